@@ -1,0 +1,33 @@
+// Pressure from continuity d(af)/dt + div(af U) = 0 with U = HbyA - rAU af grad p.
+{
+    volScalarField rAU(1.0/UEqn.A());
+    surfaceScalarField rAUf("rAUf", fvc::interpolate(rAU));
+    volVectorField HbyA(constrainHbyA(rAU*UEqn.H(), U, p));
+    surfaceScalarField phiHbyA("phiHbyA", fvc::flux(HbyA) + rAUf*fvc::ddtCorr(U, phi));
+
+    if (p.needReference())
+    {
+        adjustPhi(phiHbyA, U, p);
+    }
+    surfaceScalarField Dp("Dp", sqr(alphafF)*rAUf);
+    constrainPressure(p, U, phiHbyA, Dp);
+
+    while (pimple.correctNonOrthogonal())
+    {
+        fvScalarMatrix pEqn
+        (
+            fvm::laplacian(Dp, p) == fvc::ddt(alphaf) + fvc::div(alphafF*phiHbyA)
+        );
+        pEqn.setReference(pRefCell, pRefValue);
+        pEqn.solve(mesh.solver(p.select(pimple.finalInnerIter())));
+
+        if (pimple.finalNonOrthogonalIter())
+        {
+            phi = phiHbyA - pEqn.flux()/alphafF;
+            alphaPhi = alphafF*phi;
+            p.relax();
+            U = HbyA - rAU*alphaf*fvc::reconstruct(pEqn.flux()/Dp);
+            U.correctBoundaryConditions();
+        }
+    }
+}

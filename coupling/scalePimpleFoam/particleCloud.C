@@ -1,0 +1,105 @@
+#include "particleCloud.H"
+
+namespace Foam
+{
+
+particleCloud::particleCloud
+(
+    const fvMesh& mesh, const volVectorField& U, const volScalarField& p,
+    volScalarField& alphaf, const dimensionedScalar& rho, const dimensionedScalar& nu
+)
+:
+    mesh_(mesh),
+    dict_(IOobject("couplingProperties", mesh.time().constant(), mesh, IOobject::MUST_READ, IOobject::NO_WRITE)),
+    U_(U), p_(p), alphaf_(alphaf), rho_(rho), nu_(nu),
+    alphaMin_(dict_.get<scalar>("alphaMin")),
+    Kimp_
+    (
+        IOobject("Kimp", mesh.time().timeName(), mesh, IOobject::NO_READ, IOobject::NO_WRITE),
+        mesh, dimensionedScalar("0", dimDensity/dimTime, 0)
+    ),
+    Sexp_
+    (
+        IOobject("Fcoupling", mesh.time().timeName(), mesh, IOobject::NO_READ, IOobject::AUTO_WRITE),
+        mesh, dimensionedVector("0", dimForce/dimVolume, Zero)
+    )
+{
+    if (!(alphaMin_ > 0 && alphaMin_ < 1))
+    {
+        FatalIOErrorInFunction(dict_) << "alphaMin must be in (0,1), got " << alphaMin_ << exit(FatalIOError);
+    }
+    const dictionary& fm = dict_.subDict("forceModels");
+    for (const entry& e : fm)
+    {
+        if (!e.isDict())
+        {
+            FatalIOErrorInFunction(fm) << "forceModels entry " << e.keyword() << " must be a dictionary" << exit(FatalIOError);
+        }
+        forces_.append(particleForce::New(e.keyword(), *this, e.dict()).ptr());
+        Info<< "particle force model: " << e.keyword() << endl;
+    }
+}
+
+
+void particleCloud::setParticles(const List<scalar>& data)
+{
+    const label n = data.size()/10;
+    pos_.setSize(n); vel_.setSize(n); omega_.setSize(n); d_.setSize(n); cell_.setSize(n);
+    nLost_ = 0;
+    for (label i = 0; i < n; ++i)
+    {
+        const scalar* q = &data[10*i];
+        pos_[i] = vector(q[0], q[1], q[2]);
+        vel_[i] = vector(q[3], q[4], q[5]);
+        omega_[i] = vector(q[6], q[7], q[8]);
+        d_[i] = 2*q[9];
+        cell_[i] = mesh_.findCell(pos_[i]);
+        if (cell_[i] < 0) ++nLost_;
+    }
+
+    // Particle volume to the cell holding its centre.
+    scalarField alphaP(mesh_.nCells(), 0.0);
+    const scalarField& V = mesh_.V();
+    forAll(cell_, i)
+    {
+        if (cell_[i] >= 0) alphaP[cell_[i]] += volume(i)/V[cell_[i]];
+    }
+    nOverPacked_ = 0;
+    forAll(alphaP, c)
+    {
+        scalar af = 1 - alphaP[c];
+        if (af < alphaMin_) { af = alphaMin_; ++nOverPacked_; }
+        alphaf_.primitiveFieldRef()[c] = af;
+    }
+    alphaf_.correctBoundaryConditions();
+}
+
+
+void particleCloud::computeForces()
+{
+    for (particleForce& f : forces_) f.correct();
+
+    const label n = size();
+    F_.setSize(n); T_.setSize(n);
+    scalarField& K = Kimp_.primitiveFieldRef();
+    vectorField& S = Sexp_.primitiveFieldRef();
+    K = 0; S = Zero;
+    const scalarField& V = mesh_.V();
+    for (label i = 0; i < n; ++i)
+    {
+        F_[i] = Zero; T_[i] = Zero;
+        const label c = cell_[i];
+        if (c < 0) continue;  // not on this rank (or lost): zero force, reported as not found
+        particleForceContribution sum;
+        for (const particleForce& f : forces_) f.add(i, sum);
+        F_[i] = sum.force;
+        T_[i] = sum.torque;
+        // fluid source: -reaction, with -beta*U implicit so that at U = U_f it is exactly -reaction
+        K[c] += sum.beta/V[c];
+        S[c] += (sum.beta*Uf(i) - sum.reaction)/V[c];
+    }
+    Kimp_.correctBoundaryConditions();
+    Sexp_.correctBoundaryConditions();
+}
+
+} // End namespace Foam

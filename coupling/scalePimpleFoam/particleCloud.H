@@ -1,0 +1,74 @@
+/*  The particles received from YADE at one exchange, located in the mesh, and what the
+    fluid gets back from them: the fluid volume fraction alpha_f and the momentum sources
+    (implicit drag coefficient Kimp and explicit source Sexp, per unit volume).
+*/
+#ifndef particleCloud_H
+#define particleCloud_H
+
+#include "fvCFD.H"
+#include "particleForce.H"
+
+namespace Foam
+{
+
+class particleCloud
+{
+    const fvMesh& mesh_;
+    IOdictionary dict_;
+    const volVectorField& U_;
+    const volScalarField& p_;
+    volScalarField& alphaf_;
+    const dimensionedScalar rho_;
+    const dimensionedScalar nu_;
+    const scalar alphaMin_;   // floor of alpha_f
+
+    PtrList<particleForce> forces_;
+
+    // particle state of this exchange
+    List<vector> pos_, vel_, omega_;
+    scalarField d_;
+    labelList cell_;
+    List<vector> F_, T_;
+
+    volScalarField Kimp_;   // sum of beta/V [kg/m3/s]
+    volVectorField Sexp_;   // explicit reaction [N/m3]
+    label nLost_ = 0, nOverPacked_ = 0;
+
+public:
+    particleCloud(const fvMesh& mesh, const volVectorField& U, const volScalarField& p,
+                  volScalarField& alphaf, const dimensionedScalar& rho, const dimensionedScalar& nu);
+
+    //- Take 10 doubles per particle (pos, vel, angVel, radius), locate them, update alpha_f.
+    void setParticles(const List<scalar>& data);
+
+    //- Evaluate the force models for every located particle and build the fluid sources.
+    void computeForces();
+
+    // Access used by the force models
+    const fvMesh& mesh() const { return mesh_; }
+    const volVectorField& U() const { return U_; }
+    const volScalarField& p() const { return p_; }
+    const volScalarField& alphaf() const { return alphaf_; }
+    scalar rho() const { return rho_.value(); }
+    scalar nu() const { return nu_.value(); }
+    const vector& position(label i) const { return pos_[i]; }
+    const vector& velocity(label i) const { return vel_[i]; }
+    const vector& omega(label i) const { return omega_[i]; }
+    scalar diameter(label i) const { return d_[i]; }
+    scalar volume(label i) const { return constant::mathematical::pi/6*pow3(d_[i]); }
+    label cell(label i) const { return cell_[i]; }
+    vector Uf(label i) const { return U_[cell_[i]]; }
+
+    label size() const { return pos_.size(); }
+    const labelList& cells() const { return cell_; }
+    const List<vector>& force() const { return F_; }
+    const List<vector>& torque() const { return T_; }
+    const volScalarField& Kimplicit() const { return Kimp_; }
+    const volVectorField& Sexplicit() const { return Sexp_; }
+    label nLost() const { return nLost_; }
+    label nOverPacked() const { return nOverPacked_; }
+};
+
+} // End namespace Foam
+
+#endif

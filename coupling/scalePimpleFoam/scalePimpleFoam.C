@@ -1,0 +1,155 @@
+/*  scalePimpleFoam: incompressible, alpha_f-weighted PIMPLE solver coupled to YADE through
+    FoamCoupling (4-way CFD-DEM, unresolved). Started by YADE with MPI_Comm_spawn, serial or
+    -parallel; run alone (no parent) it solves the particle-free flow.
+
+    Per fluid step: receive particles -> alpha_f and forces from the selected models -> forces
+    back to YADE -> dt exchange -> PIMPLE step with the particle sources -> outputs
+    (postProcessing/pressureDrop.csv, postProcessing/coupling.csv).
+*/
+#include "fvCFD.H"
+#include "singlePhaseTransportModel.H"
+#include "PhaseIncompressibleTurbulenceModel.H"
+#include "pimpleControl.H"
+#include "uniformDimensionedFields.H"
+#include "OFstream.H"
+#include "clockTime.H"
+#include "yadeLink.H"
+#include "particleCloud.H"
+
+namespace
+{
+// Area-weighted mean of a field over a named patch (all ranks).
+Foam::scalar patchMean(const Foam::volScalarField& f, const Foam::word& patch)
+{
+    using namespace Foam;
+    const label id = f.mesh().boundaryMesh().findPatchID(patch);
+    if (id < 0)
+    {
+        FatalErrorInFunction << "pressure-drop patch " << patch << " not in the mesh" << exit(FatalError);
+    }
+    const scalarField& A = f.mesh().magSf().boundaryField()[id];
+    return gSum(A*f.boundaryField()[id])/max(gSum(A), VSMALL);
+}
+
+int runSolver(int argc, char* argv[])
+{
+    using namespace Foam;
+    argList::addNote("alpha_f-weighted PIMPLE solver coupled to YADE (FoamCoupling)");
+    #include "setRootCase.H"
+    #include "createTime.H"
+    #include "createMesh.H"
+    pimpleControl pimple(mesh);
+    #include "readGravitationalAcceleration.H"
+    #include "createFields.H"
+
+    const dimensionedScalar nuF("nu", dimViscosity, transportProperties);
+    particleCloud cloud(mesh, U, p, alphaf, rhoF, nuF);
+    yadeLink link(mesh);
+
+    const IOdictionary coupling
+    (
+        IOobject("couplingProperties", runTime.constant(), mesh, IOobject::MUST_READ, IOobject::NO_WRITE)
+    );
+    const wordList dpPatches(coupling.lookupOrDefault<wordList>("pressureDropPatches", wordList({"inlet", "outlet"})));
+
+    autoPtr<OFstream> dpOut, cplOut;
+    if (Pstream::master())
+    {
+        const fileName dir = runTime.globalPath()/"postProcessing";
+        mkDir(dir);
+        dpOut.reset(new OFstream(dir/"pressureDrop.csv"));
+        dpOut() << "time,dp_Pa" << endl;
+        cplOut.reset(new OFstream(dir/"coupling.csv"));
+        cplOut() << "time,n_particles,n_lost,n_overpacked,t_wait_s,t_fluid_s,t_exchange_s" << endl;
+    }
+
+    Info<< "\nStarting time loop\n" << endl;
+    bool dtChecked = false;
+    List<scalar> data;
+    clockTime clock;
+    while (link.standalone() ? runTime.run() : true)
+    {
+        clock.timeIncrement();
+        if (!link.receiveParticles(data))
+        {
+            Info<< "YADE asked to stop at t = " << runTime.timeName() << endl;
+            break;
+        }
+        const scalar tWait = clock.timeIncrement();   // DEM time of YADE, seen from here
+        runTime++;
+        cloud.setParticles(data);
+        link.sendFound(cloud.cells());
+        cloud.computeForces();
+        link.sendForces(cloud.force(), cloud.torque());
+        const scalar dtY = link.exchangeDeltaT(runTime.deltaTValue());
+        if (!dtChecked && !link.standalone())
+        {
+            // YADE runs floor(dtF/dtY) DEM steps per fluid step: keep both clocks equal.
+            const scalar dtF = runTime.deltaTValue();
+            const scalar k = max(1.0, std::floor(dtF/dtY + 1e-9));
+            if (mag(k*dtY - dtF) > 1e-9*dtF)
+            {
+                WarningInFunction << "fluid deltaT " << dtF << " is not a multiple of YADE dt " << dtY
+                    << "; using " << k*dtY << " from the next step" << endl;
+                runTime.setDeltaT(k*dtY);
+            }
+            dtChecked = true;
+        }
+        const scalar tExchange = clock.timeIncrement();
+
+        alphafF = fvc::interpolate(alphaf);
+        alphaPhi = alphafF*phi;
+        while (pimple.loop())
+        {
+            #include "UEqn.H"
+            while (pimple.correct())
+            {
+                #include "pEqn.H"
+            }
+            if (pimple.turbCorr())
+            {
+                laminarTransport.correct();
+                turbulence->correct();
+            }
+        }
+        const scalar dp = rhoF.value()*(patchMean(p, dpPatches[0]) - patchMean(p, dpPatches[1]));
+        const scalar tFluid = clock.timeIncrement();
+        const label nP = returnReduce(cloud.size() - cloud.nLost(), sumOp<label>());
+        const label nLost = returnReduce(cloud.nLost(), sumOp<label>());
+        const label nOver = returnReduce(cloud.nOverPacked(), sumOp<label>());
+        if (dpOut.valid())
+        {
+            dpOut() << runTime.value() << "," << dp << endl;
+            cplOut() << runTime.value() << "," << nP << "," << nLost << "," << nOver << ","
+                << tWait << "," << tFluid << "," << tExchange << endl;
+        }
+        runTime.write();
+        Info<< "Time = " << runTime.timeName() << "  dp = " << dp << " Pa  particles " << nP
+            << "  ExecutionTime = " << runTime.elapsedCpuTime() << " s" << endl;
+    }
+    runTime.writeNow();
+    link.disconnect();
+    Info<< "End\n" << endl;
+    return 0;
+}
+} // namespace
+
+
+int main(int argc, char* argv[])
+{
+    // A serial solver spawned by YADE must join MPI itself (OpenFOAM only does so with -parallel).
+    bool parallel = false;
+    for (int i = 1; i < argc; ++i) parallel = parallel || std::string(argv[i]) == "-parallel";
+    int flag = 0;
+    if (!parallel)
+    {
+        MPI_Initialized(&flag);
+        if (!flag) MPI_Init_thread(&argc, &argv, MPI_THREAD_SINGLE, &flag);
+    }
+    const int rc = runSolver(argc, argv);
+    MPI_Initialized(&flag);
+    int done = 0;
+    MPI_Finalized(&done);
+    if (flag && !done) MPI_Finalize();
+    return rc;
+}

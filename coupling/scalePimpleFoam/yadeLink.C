@@ -1,0 +1,124 @@
+#include "yadeLink.H"
+#include "Pstream.H"
+#include "boundBox.H"
+
+namespace Foam
+{
+
+yadeLink::yadeLink(const fvMesh& mesh)
+:
+    parent_(MPI_COMM_NULL),
+    intra_(MPI_COMM_NULL),
+    nYade_(0),
+    fluidSize_(Pstream::nProcs()),
+    fluidRank_(Pstream::myProcNo()),
+    standalone_(true)
+{
+    MPI_Comm_get_parent(&parent_);
+    if (parent_ == MPI_COMM_NULL)
+    {
+        Info<< "yadeLink: not spawned by YADE; running the fluid alone" << endl;
+        return;
+    }
+    standalone_ = false;
+    MPI_Comm_set_errhandler(parent_, MPI_ERRORS_ARE_FATAL);
+    MPI_Intercomm_merge(parent_, 1, &intra_);  // YADE ranks first, then ours
+    MPI_Comm_set_errhandler(intra_, MPI_ERRORS_ARE_FATAL);
+    MPI_Comm_remote_size(parent_, &nYade_);
+    if (nYade_ != 1)
+    {
+        FatalErrorInFunction
+            << "only a single (serial) YADE process is supported, got " << nYade_
+            << exit(FatalError);
+    }
+
+    // The local mesh bounding box, to every YADE rank.
+    const boundBox bb(mesh.points(), false);
+    double buf[6] = {bb.min().x(), bb.min().y(), bb.min().z(), bb.max().x(), bb.max().y(), bb.max().z()};
+    for (int r = 0; r < nYade_; ++r)
+    {
+        MPI_Send(buf, 6, MPI_DOUBLE, r, BBOX, intra_);
+    }
+}
+
+
+bool yadeLink::receiveParticles(List<scalar>& data)
+{
+    data.clear();
+    if (standalone_) return true;
+    std::vector<int> counts(fluidSize_);
+    MPI_Status st;
+    MPI_Recv(counts.data(), fluidSize_, MPI_INT, 0, COUNT, intra_, &st);
+    const int n = counts[fluidRank_];
+    if (n == -999) return false;
+    if (n > 0)
+    {
+        data.setSize(10*n);
+        MPI_Recv(data.data(), 10*n, MPI_DOUBLE, 0, DATA, intra_, &st);
+    }
+    return true;
+}
+
+
+void yadeLink::sendFound(const labelList& cellOf)
+{
+    if (standalone_ || cellOf.empty()) return;
+    std::vector<int> found(cellOf.size());
+    forAll(cellOf, i) found[i] = cellOf[i] >= 0 ? 1 : -1;  // never 0: YADE reads <0 miss, >0 hit
+    MPI_Send(found.data(), int(found.size()), MPI_INT, 0, FOUND, intra_);
+
+    // Shared-particle records: a count, then that many variable-length messages. We own
+    // a particle by findCell alone, so they are read and dropped.
+    MPI_Status st;
+    int nShared = 0;
+    MPI_Recv(&nShared, 1, MPI_INT, 0, SHARED, intra_, &st);
+    for (int k = 0; k < nShared; ++k)
+    {
+        int len = 0;
+        MPI_Probe(0, SHARED, intra_, &st);
+        MPI_Get_count(&st, MPI_INT, &len);
+        std::vector<int> rec(std::max(len, 1));
+        MPI_Recv(rec.data(), len, MPI_INT, 0, SHARED, intra_, &st);
+    }
+}
+
+
+void yadeLink::sendForces(const List<vector>& F, const List<vector>& T)
+{
+    if (standalone_ || F.empty()) return;
+    std::vector<double> buf(6*F.size());
+    forAll(F, i)
+    {
+        for (int c = 0; c < 3; ++c)
+        {
+            buf[6*i + c] = F[i][c];
+            buf[6*i + 3 + c] = T[i][c];
+        }
+    }
+    MPI_Send(buf.data(), int(buf.size()), MPI_DOUBLE, 0, FORCE, intra_);
+}
+
+
+scalar yadeLink::exchangeDeltaT(scalar fluidDt)
+{
+    if (standalone_) return fluidDt;
+    double dt = fluidDt;
+    if (fluidRank_ == 0)
+    {
+        MPI_Send(&dt, 1, MPI_DOUBLE, 0, FLUID_DT, intra_);
+    }
+    double yadeDt = 0;
+    MPI_Bcast(&yadeDt, 1, MPI_DOUBLE, 0, intra_);
+    return yadeDt;
+}
+
+
+void yadeLink::disconnect()
+{
+    if (standalone_) return;
+    MPI_Comm_disconnect(&intra_);
+    MPI_Comm_disconnect(&parent_);
+    standalone_ = true;
+}
+
+} // End namespace Foam

@@ -1,0 +1,52 @@
+/*  The fluid side of YADE's FoamCoupling protocol (YADE spawns us with MPI_Comm_spawn).
+    Per fluid step: counts (tag 1003; all -999 = stop), particle data (1002, 10 doubles:
+    pos, vel, angVel, radius), found flags (1004), shared-particle records (1080, drained),
+    forces and torques (1005, 6 doubles), then our dt (1050) and YADE's dt (broadcast).
+    See coupling/PROTOCOL.md.
+*/
+#ifndef yadeLink_H
+#define yadeLink_H
+
+#include "fvMesh.H"
+#include <mpi.h>
+
+namespace Foam
+{
+
+class yadeLink
+{
+    MPI_Comm parent_;
+    MPI_Comm intra_;
+    int nYade_;       // YADE ranks (1: serial YADE)
+    int fluidSize_;   // our ranks
+    int fluidRank_;
+    bool standalone_; // no parent: run without particles (tests, baseline timing)
+
+public:
+    enum tags { BBOX = 1001, DATA = 1002, COUNT = 1003, FOUND = 1004, FORCE = 1005, FLUID_DT = 1050, SHARED = 1080 };
+
+    //- Connect to the parent (if any) and send this rank's mesh bounding box.
+    explicit yadeLink(const fvMesh& mesh);
+
+    bool standalone() const { return standalone_; }
+
+    //- Receive this step's particles (10 doubles each) into data.
+    //  Returns false when YADE asked us to stop.
+    bool receiveParticles(List<scalar>& data);
+
+    //- Reply found flags (1/-1) and drain the shared-particle records.
+    void sendFound(const labelList& cellOf);
+
+    //- Send force (3) and torque (3) per received particle; zeros where not owned.
+    void sendForces(const List<vector>& F, const List<vector>& T);
+
+    //- Send our time step; return YADE's.
+    scalar exchangeDeltaT(scalar fluidDt);
+
+    //- Leave the coupling cleanly.
+    void disconnect();
+};
+
+} // End namespace Foam
+
+#endif

@@ -1,0 +1,244 @@
+"""A circular tube swept along a centreline: one description gives both the structured
+OpenFOAM hex mesh (O-grid cross-section) and the YADE wall facets (the mesh's own wall faces),
+so fluid walls and DEM walls coincide exactly.
+
+    tube = Tube(Straight(length=5e-3), radius=0.25e-3, n_core=4, n_ring=2, cell_length=0.25e-3)
+    tube.write_polymesh("case/constant/polyMesh")
+    tris, s, side = tube.wall_triangles()
+"""
+import os
+
+import numpy as np
+
+
+class Straight:
+    """Straight centreline along +x from the origin."""
+
+    def __init__(self, length):
+        if not length > 0:
+            raise ValueError(f"Straight: length must be > 0, got {length}")
+        self.length = float(length)
+
+    def frame(self, s):
+        """Position and orthonormal frame (t, n1, n2) at arc lengths s (arrays)."""
+        s = np.asarray(s, float)
+        pos = np.stack([s, 0 * s, 0 * s], axis=-1)
+        t = np.broadcast_to([1.0, 0, 0], pos.shape)
+        n1 = np.broadcast_to([0, 1.0, 0], pos.shape)
+        n2 = np.broadcast_to([0, 0, 1.0], pos.shape)
+        return pos, t, n1, n2
+
+
+class Helix:
+    """Helix about the z axis: coil diameter Dc (of the centreline), pitch p per turn.
+    n1 points to the coil axis (the inner side of the coil)."""
+
+    def __init__(self, coil_diameter, pitch, length):
+        for k, v in (("coil_diameter", coil_diameter), ("pitch", pitch), ("length", length)):
+            if not v > 0:
+                raise ValueError(f"Helix: {k} must be > 0, got {v}")
+        self.a = coil_diameter / 2.0
+        self.c = pitch / (2 * np.pi)
+        self.length = float(length)
+
+    def frame(self, s):
+        s = np.asarray(s, float)
+        k = np.hypot(self.a, self.c)
+        th = s / k
+        pos = np.stack([self.a * np.cos(th), self.a * np.sin(th), self.c * th], axis=-1)
+        t = np.stack([-self.a * np.sin(th), self.a * np.cos(th), self.c + 0 * th], axis=-1) / k
+        n1 = np.stack([-np.cos(th), -np.sin(th), 0 * th], axis=-1)  # Frenet normal: to the axis
+        n2 = np.cross(t, n1)
+        return pos, t, n1, n2
+
+
+def _cross_section(n_core, n_ring, core_fraction):
+    """2-D O-grid of the unit disk. Returns points (P,2), quads (Q,4) and the ids of the
+    outer (wall) edges as (E,2) point pairs."""
+    a = core_fraction / np.sqrt(2.0)  # half-width of the core square
+    g = np.linspace(-a, a, n_core + 1)
+    core = np.array([(x, y) for y in g for x in g])
+    cid = lambda i, j: j * (n_core + 1) + i  # noqa: E731
+    quads = [(cid(i, j), cid(i + 1, j), cid(i + 1, j + 1), cid(i, j + 1))
+             for j in range(n_core) for i in range(n_core)]
+    # core perimeter, counter-clockwise from the (-a,-a) corner
+    per = ([cid(i, 0) for i in range(n_core)] + [cid(n_core, j) for j in range(n_core)]
+           + [cid(i, n_core) for i in range(n_core, 0, -1)] + [cid(0, j) for j in range(n_core, 0, -1)])
+    n_per = len(per)
+    ang = -0.75 * np.pi + 2 * np.pi * np.arange(n_per) / n_per
+    circle = np.stack([np.cos(ang), np.sin(ang)], axis=-1)
+    pts = [core]
+    ring_ids = [np.array(per)]
+    for k in range(1, n_ring + 1):
+        t = k / n_ring
+        layer = (1 - t) * core[per] + t * circle
+        ring_ids.append(len(np.concatenate(pts)) + np.arange(n_per))
+        pts.append(layer)
+    pts = np.concatenate(pts)
+    for k in range(n_ring):
+        r0, r1 = ring_ids[k], ring_ids[k + 1]
+        for p in range(n_per):
+            q = (p + 1) % n_per
+            quads.append((r0[p], r0[q], r1[q], r1[p]))
+    outer = ring_ids[-1]
+    wall_edges = np.array([(outer[p], outer[(p + 1) % n_per]) for p in range(n_per)])
+    return pts, np.array(quads), wall_edges
+
+
+class Tube:
+    """Swept tube. n_core: cells across the core square; n_ring: radial cells in the ring;
+    cell_length: target axial cell size. Patches: inlet (s=0), outlet (s=L), wall."""
+
+    def __init__(self, centreline, radius, n_core=4, n_ring=2, cell_length=None, core_fraction=0.55):
+        if not radius > 0:
+            raise ValueError(f"Tube: radius must be > 0, got {radius}")
+        if n_core < 1 or n_ring < 1:
+            raise ValueError(f"Tube: n_core and n_ring must be >= 1, got {n_core}, {n_ring}")
+        self.centreline, self.radius = centreline, float(radius)
+        cl = cell_length if cell_length else 2 * radius / n_core
+        if not cl > 0:
+            raise ValueError(f"Tube: cell_length must be > 0, got {cell_length}")
+        self.n_axial = max(1, int(round(centreline.length / cl)))
+        self.n_core, self.n_ring = n_core, n_ring
+        self._xs, self._quads, self._wall_edges = _cross_section(n_core, n_ring, core_fraction)
+        self._build()
+
+    # --- mesh --------------------------------------------------------------------------------
+    def _build(self):
+        P = len(self._xs)
+        s = np.linspace(0.0, self.centreline.length, self.n_axial + 1)
+        pos, _, n1, n2 = self.centreline.frame(s)
+        xs = self.radius * self._xs
+        self.s_layers = s
+        self.points = (pos[:, None, :] + xs[None, :, 0:1] * n1[:, None, :]
+                       + xs[None, :, 1:2] * n2[:, None, :]).reshape(-1, 3)
+        q = self._quads
+        hexes = [np.concatenate([q + l * P, q + (l + 1) * P], axis=1) for l in range(self.n_axial)]
+        self.hexes = np.concatenate(hexes)
+        e = self._wall_edges
+        self._wall_quads = np.concatenate(
+            [np.stack([e[:, 0] + l * P, e[:, 1] + l * P, e[:, 1] + (l + 1) * P, e[:, 0] + (l + 1) * P], 1)
+             for l in range(self.n_axial)])
+        self._wall_layer = np.repeat(np.arange(self.n_axial), len(e))
+
+    @property
+    def n_cells(self):
+        return len(self.hexes)
+
+    def min_cell_width(self):
+        """Smallest edge length of the cross-section cells (unresolved coupling needs it >= ~3 d_p)."""
+        xs = self.radius * self._xs
+        q = self._quads
+        d = np.linalg.norm(xs[q] - xs[np.roll(q, -1, axis=1)], axis=-1)
+        return float(d.min())
+
+    def write_polymesh(self, folder):
+        """Writes points/faces/owner/neighbour/boundary in OpenFOAM ASCII format."""
+        hexes, pts = self.hexes, self.points
+        # the six faces of each hex (bottom 0-3, top 4-7)
+        loc = np.array([[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]])
+        faces = hexes[:, loc].reshape(-1, 4)
+        cell_of = np.repeat(np.arange(len(hexes)), 6)
+        key = np.sort(faces, axis=1)
+        _, inv, cnt = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+        inv = inv.ravel()
+        order = np.argsort(inv, kind="stable")
+        cc = pts[hexes].mean(axis=1)
+        first = np.ones(len(order), bool)
+        first[1:] = inv[order][1:] != inv[order][:-1]
+        idx_first = order[first]
+        u_cnt = cnt
+        internal, boundary = [], []
+        pos_in_group = np.cumsum(first) - 1
+        second = np.full(len(u_cnt), -1)
+        not_first = ~first
+        second[pos_in_group[not_first]] = order[not_first]
+        for g, f0 in enumerate(idx_first):
+            if u_cnt[g] == 2:
+                f1 = second[g]
+                c0, c1 = cell_of[f0], cell_of[f1]
+                if c0 > c1:
+                    f0, c0, c1 = f1, c1, c0
+                internal.append((c0, c1, f0))
+            else:
+                boundary.append((cell_of[f0], f0))
+        internal.sort()
+        fc = lambda f: pts[faces[f]]  # noqa: E731
+
+        def oriented(f, towards):
+            v = fc(f)
+            nrm = np.cross(v[1] - v[0], v[2] - v[0]) + np.cross(v[2] - v[0], v[3] - v[0])
+            return faces[f] if np.dot(nrm, towards - v.mean(0)) > 0 else faces[f][::-1]
+
+        out_faces, owner, neigh = [], [], []
+        for c0, c1, f in internal:
+            out_faces.append(oriented(f, cc[c1]))
+            owner.append(c0)
+            neigh.append(c1)
+        # classify boundary faces: inlet (layer 0 bottom), outlet (top of last), wall (rest)
+        P = len(self._xs)
+        patches = {"inlet": [], "outlet": [], "wall": []}
+        for c, f in boundary:
+            ids = faces[f]
+            if np.all(ids < P):
+                patches["inlet"].append((c, f))
+            elif np.all(ids >= self.n_axial * P):
+                patches["outlet"].append((c, f))
+            else:
+                patches["wall"].append((c, f))
+        starts = {}
+        for name in ("inlet", "outlet", "wall"):
+            starts[name] = len(out_faces)
+            for c, f in sorted(patches[name]):
+                v = oriented(f, cc[c])[::-1]  # outward
+                out_faces.append(v)
+                owner.append(c)
+        os.makedirs(folder, exist_ok=True)
+        hdr = lambda cls, obj, note="": (  # noqa: E731
+            "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class %s;\n%s    location \"constant/polyMesh\";\n"
+            "    object %s;\n}\n" % (cls, note, obj))
+        with open(os.path.join(folder, "points"), "w") as fh:
+            fh.write(hdr("vectorField", "points") + "%d\n(\n" % len(pts))
+            fh.writelines("(%.12g %.12g %.12g)\n" % tuple(p) for p in pts)
+            fh.write(")\n")
+        with open(os.path.join(folder, "faces"), "w") as fh:
+            fh.write(hdr("faceList", "faces") + "%d\n(\n" % len(out_faces))
+            fh.writelines("4(%d %d %d %d)\n" % tuple(f) for f in out_faces)
+            fh.write(")\n")
+        note = '    note "nPoints:%d nCells:%d nFaces:%d nInternalFaces:%d";\n' % (
+            len(pts), len(hexes), len(out_faces), len(internal))
+        for name, data in (("owner", owner), ("neighbour", neigh)):
+            with open(os.path.join(folder, name), "w") as fh:
+                fh.write(hdr("labelList", name, note) + "%d\n(\n" % len(data))
+                fh.writelines("%d\n" % d for d in data)
+                fh.write(")\n")
+        with open(os.path.join(folder, "boundary"), "w") as fh:
+            fh.write(hdr("polyBoundaryMesh", "boundary") + "3\n(\n")
+            for name in ("inlet", "outlet", "wall"):
+                typ = "wall" if name == "wall" else "patch"
+                fh.write("    %s\n    {\n        type %s;\n        nFaces %d;\n        startFace %d;\n    }\n"
+                         % (name, typ, len(patches[name]), starts[name]))
+            fh.write(")\n")
+        self.inlet_face_centres = np.array([pts[faces[f]].mean(0) for _, f in sorted(patches["inlet"])])
+
+    # --- DEM walls ---------------------------------------------------------------------------
+    def wall_triangles(self):
+        """Wall quads of the mesh split in two triangles each.
+        Returns (T,3,3) vertices, (T,) arc length of each triangle's layer centre, and
+        (T,) side: +1 where the face is on the n1 side (inner side of a helix), -1 otherwise."""
+        q = self._wall_quads
+        v = self.points[q]
+        tris = np.concatenate([v[:, [0, 1, 2]], v[:, [0, 2, 3]]])
+        layer = np.concatenate([self._wall_layer, self._wall_layer])
+        s = 0.5 * (self.s_layers[layer] + self.s_layers[layer + 1])
+        pos, _, n1, _ = self.centreline.frame(s)
+        side = np.where(np.einsum("ij,ij->i", tris.mean(1) - pos, n1) > 0, 1, -1)
+        return tris, s, side
+
+    def inlet_profile(self, mean_velocity):
+        """Developed laminar (Poiseuille) axial velocity at the inlet face centres (call after
+        write_polymesh); returns (F,3) vectors along the centreline tangent at s=0."""
+        pos, t, _, _ = self.centreline.frame(np.array([0.0]))
+        r = np.linalg.norm(self.inlet_face_centres - pos[0], axis=1)
+        u = 2 * mean_velocity * np.clip(1 - (r / self.radius) ** 2, 0, None)
+        return u[:, None] * t[0][None, :]

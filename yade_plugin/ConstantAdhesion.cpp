@@ -1,0 +1,89 @@
+#include "ConstantAdhesion.hpp"
+#include <core/Scene.hpp>
+#include <pkg/common/Sphere.hpp>
+
+namespace yade {
+
+YADE_PLUGIN((AdhesiveFrictMat)(AdhesivePhys)(Ip2_AdhesiveFrictMat_AdhesiveFrictMat_AdhesivePhys)(Law2_ScGeom_AdhesivePhys_ConstantAdhesion));
+
+namespace {
+	// Only spheres are particles; any other shape (facet, wall, box) is a wall of infinite mass.
+	const Sphere* sphereOf(const Body* b) { return b ? dynamic_cast<const Sphere*>(b->shape.get()) : nullptr; }
+}
+
+void Ip2_AdhesiveFrictMat_AdhesiveFrictMat_AdhesivePhys::go(
+        const shared_ptr<Material>& m1, const shared_ptr<Material>& m2, const shared_ptr<Interaction>& I)
+{
+	if (I->phys) return;
+	const auto*   a  = static_cast<const AdhesiveFrictMat*>(m1.get());
+	const auto*   b  = static_cast<const AdhesiveFrictMat*>(m2.get());
+	const Body*   b1 = Body::byId(I->getId1(), scene).get();
+	const Body*   b2 = Body::byId(I->getId2(), scene).get();
+	const Sphere* s1 = sphereOf(b1);
+	const Sphere* s2 = sphereOf(b2);
+	if (!s1 && !s2) throw std::runtime_error("Ip2_AdhesiveFrictMat_AdhesiveFrictMat_AdhesivePhys: interaction without any sphere");
+	const Real r1 = s1 ? s1->radius : s2->radius;
+	const Real r2 = s2 ? s2->radius : s1->radius;
+
+	auto p = shared_ptr<AdhesivePhys>(new AdhesivePhys());
+	const Real k1 = a->young * r1, k2 = b->young * r2;
+	p->kn          = 2 * k1 * k2 / (k1 + k2);
+	const Real e   = math::min(a->restitution, b->restitution);
+	if (!(e > 0 && e <= 1)) throw std::invalid_argument("AdhesiveFrictMat.restitution must be in (0,1], got " + std::to_string(e));
+	p->kUnload = p->kn / (e * e);
+	p->ks      = p->kn * math::min(a->poisson, b->poisson);
+	p->muS     = math::min(a->staticFriction, b->staticFriction);
+	p->muD     = math::min(a->dynamicFriction, b->dynamicFriction);
+	p->tangensOfFrictionAngle = p->muS;
+	p->withWall               = !(s1 && s2);
+	Real mMin                 = p->withWall ? (s1 ? b1->state->mass : b2->state->mass) : math::min(b1->state->mass, b2->state->mass);
+	p->adhForce               = math::min(a->fAdh, b->fAdh) * gravity * mMin;
+	p->adhRange               = p->withWall ? math::min(a->adhRangePW, b->adhRangePW) : math::min(a->adhRangePP, b->adhRangePP);
+	I->phys                   = p;
+}
+
+bool Law2_ScGeom_AdhesivePhys_ConstantAdhesion::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I)
+{
+	auto*      g = static_cast<ScGeom*>(ig.get());
+	auto*      p = static_cast<AdhesivePhys*>(ip.get());
+	const Real u = g->penetrationDepth;
+	if (-u > p->adhRange) return false; // beyond the adhesive range: erase
+
+	Vector3r& fs = g->rotate(p->shearForce);
+	Real      fe = 0; // repulsive (elastic) normal force
+	if (u > 0) {
+		if (u > p->maxOverlap) p->maxOverlap = u;
+		const Real u0 = p->maxOverlap * (1 - p->kn / p->kUnload);
+		fe            = math::max(Real(0), math::min(p->kn * u, p->kUnload * (u - u0)));
+		fs -= p->ks * g->shearIncrement();
+		const Real lim = (p->sliding ? p->muD : p->muS) * fe;
+		if (fs.squaredNorm() > lim * lim) {
+			p->sliding     = true;
+			const Real lmd = p->muD * fe;
+			const Real n   = fs.norm();
+			fs *= (n > 0 ? lmd / n : 0);
+		} else
+			p->sliding = false;
+	} else { // separated but within range: only adhesion acts; the next impact starts a fresh loading branch
+		p->maxOverlap = 0;
+		fs            = Vector3r::Zero();
+		p->sliding    = false;
+	}
+	p->normalForce = (fe - p->adhForce) * g->normal;
+
+	const Body::id_t id1 = I->getId1(), id2 = I->getId2();
+	const Vector3r   f   = -p->normalForce - fs; // on body 1
+	if (sphericalBodies) {
+		scene->forces.addForce(id1, f);
+		scene->forces.addForce(id2, -f);
+		scene->forces.addTorque(id1, (g->radius1 - 0.5 * u) * g->normal.cross(f));
+		scene->forces.addTorque(id2, (g->radius2 - 0.5 * u) * g->normal.cross(f));
+	} else {
+		const Vector3r shift2 = scene->isPeriodic ? Vector3r(scene->cell->hSize * I->cellDist.cast<Real>()) : Vector3r::Zero();
+		applyForceAtContactPoint(
+		        f, g->contactPoint, id1, Body::byId(id1, scene)->state->pos, id2, Body::byId(id2, scene)->state->pos + shift2);
+	}
+	return true;
+}
+
+} // namespace yade

@@ -1,0 +1,91 @@
+// Constant-adhesion contact model for scale crystals (SPEC.md §2, seed eq. 11):
+// Walton-Braun linear hysteresis in the normal direction, linear tangential spring with
+// static/dynamic Coulomb limit, and a constant attractive force f_adh*g*min(m_i,m_j)
+// acting whenever the surface gap is at most delta_adh.
+#pragma once
+
+#include <core/Dispatching.hpp>
+#include <pkg/common/ElastMat.hpp>
+#include <pkg/dem/FrictPhys.hpp>
+#include <pkg/dem/ScGeom.hpp>
+
+namespace yade {
+
+class AdhesiveFrictMat : public FrictMat {
+public:
+	virtual ~AdhesiveFrictMat() = default;
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR(AdhesiveFrictMat, FrictMat,
+		"Material of the constant-adhesion model (scale crystals and the walls they foul). "
+		":yref:`ElastMat::young` is Young's modulus E [Pa]; :yref:`ElastMat::poisson` is the ratio ks/kn of "
+		"tangential to loading stiffness. :yref:`FrictMat::frictionAngle` is ignored: friction comes from "
+		"staticFriction and dynamicFriction. Walls (facets) carry this material too; their mass counts as infinite.",
+		((Real, restitution, 0.3, , "Normal restitution coefficient e in (0,1]; unloading stiffness K2 = K1/e^2."))
+		((Real, staticFriction, 0.7, , "Static Coulomb coefficient mu_s: the limit a sticking contact must exceed to start sliding."))
+		((Real, dynamicFriction, 0.7, , "Dynamic Coulomb coefficient mu_d: the limit while sliding."))
+		((Real, fAdh, 0, , "Adhesive force over particle weight f_adh [-]: F_adh = f_adh*g*min(m_i,m_j)."))
+		((Real, adhRangePP, 0, , "Adhesive range delta_adh for particle-particle pairs, an absolute surface gap [m]."))
+		((Real, adhRangePW, 0, , "Adhesive range delta_adh for particle-wall pairs, an absolute surface gap [m].")),
+		createIndex();
+	);
+	// clang-format on
+	REGISTER_CLASS_INDEX(AdhesiveFrictMat, FrictMat);
+};
+REGISTER_SERIALIZABLE(AdhesiveFrictMat);
+
+class AdhesivePhys : public FrictPhys {
+public:
+	virtual ~AdhesivePhys() = default;
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR(AdhesivePhys, FrictPhys,
+		"Physics of the constant-adhesion model. :yref:`NormPhys::kn` is the loading stiffness K1.",
+		((Real, kUnload, 0, , "Unloading/reloading stiffness K2 = K1/e^2 [N/m]."))
+		((Real, maxOverlap, 0, , "Largest overlap reached in the current contact [m]."))
+		((Real, muS, 0.7, , "Static friction coefficient of the pair."))
+		((Real, muD, 0.7, , "Dynamic friction coefficient of the pair."))
+		((Real, adhForce, 0, , "Magnitude of the constant adhesive force F_adh [N]."))
+		((Real, adhRange, 0, , "Surface gap up to which adhesion acts and the interaction lives [m]."))
+		((bool, sliding, false, , "True while the tangential force is at the dynamic limit."))
+		((bool, withWall, false, , "True for a particle-wall pair.")),
+		createIndex();
+	);
+	// clang-format on
+	REGISTER_CLASS_INDEX(AdhesivePhys, FrictPhys);
+};
+REGISTER_SERIALIZABLE(AdhesivePhys);
+
+class Ip2_AdhesiveFrictMat_AdhesiveFrictMat_AdhesivePhys : public IPhysFunctor {
+public:
+	void go(const shared_ptr<Material>& m1, const shared_ptr<Material>& m2, const shared_ptr<Interaction>& I) override;
+	FUNCTOR2D(AdhesiveFrictMat, AdhesiveFrictMat);
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS(Ip2_AdhesiveFrictMat_AdhesiveFrictMat_AdhesivePhys, IPhysFunctor,
+		"Builds :yref:`AdhesivePhys`. Loading stiffness K1 = 2 k1 k2/(k1+k2) with k_i = E_i r_i (r_i the sphere "
+		"radius; a wall takes the sphere's radius), i.e. K1 = E r for two equal spheres, as YADE's "
+		":yref:`Ip2_FrictMat_FrictMat_FrictPhys`. K2 = K1/e^2 with e the smaller restitution of the pair. "
+		"ks = K1 * min(poisson). F_adh = fAdh*gravity*min(m_i,m_j), a wall counting as infinitely heavy; fAdh and the "
+		"range are the smaller of the two materials' values (adhRangePW for a particle-wall pair).",
+		((Real, gravity, 9.81, , "Gravitational acceleration g in F_adh = f_adh*g*min(m_i,m_j) [m/s2]."))
+	);
+	// clang-format on
+};
+REGISTER_SERIALIZABLE(Ip2_AdhesiveFrictMat_AdhesiveFrictMat_AdhesivePhys);
+
+class Law2_ScGeom_AdhesivePhys_ConstantAdhesion : public LawFunctor {
+public:
+	bool go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I) override;
+	FUNCTOR2D(ScGeom, AdhesivePhys);
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS(Law2_ScGeom_AdhesivePhys_ConstantAdhesion, LawFunctor,
+		"Walton-Braun hysteresis (no viscous damping) + Coulomb friction (static/dynamic) + constant adhesion. "
+		"With overlap u: loading F = K1 u; unloading/reloading F = K2 (u - u0), u0 = u_max (1 - K1/K2); "
+		"F = max(0, min(K1 u, K2 (u - u0))). The adhesive force F_adh pulls the pair together whenever the gap "
+		"-u <= adhRange, in contact too. The interaction is erased when the gap exceeds adhRange. "
+		"The Coulomb limit is mu times the repulsive (elastic) normal force, which balances adhesion at rest.",
+		((bool, sphericalBodies, true, , "Branch vectors from radii (spheres and facets); set false for other shapes."))
+	);
+	// clang-format on
+};
+REGISTER_SERIALIZABLE(Law2_ScGeom_AdhesivePhys_ConstantAdhesion);
+
+} // namespace yade
