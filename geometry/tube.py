@@ -235,10 +235,21 @@ class Tube:
         side = np.where(np.einsum("ij,ij->i", tris.mean(1) - pos, n1) > 0, 1, -1)
         return tris, s, side
 
-    def inlet_profile(self, mean_velocity):
-        """Developed laminar (Poiseuille) axial velocity at the inlet face centres (call after
-        write_polymesh); returns (F,3) vectors along the centreline tangent at s=0."""
-        pos, t, _, _ = self.centreline.frame(np.array([0.0]))
-        r = np.linalg.norm(self.inlet_face_centres - pos[0], axis=1)
+    def cell_centres(self):
+        """Cell centres in the order of the written mesh."""
+        return self.points[self.hexes].mean(axis=1)
+
+    def poiseuille(self, x, mean_velocity):
+        """Developed laminar velocity 2U(1 - r^2/R^2) along the local tangent at points x
+        (nearest centreline point found on the layer grid, exact for a straight tube)."""
+        x = np.asarray(x, float)
+        s = np.linspace(0, self.centreline.length, 4 * self.n_axial + 1)
+        pos, t, _, _ = self.centreline.frame(s)
+        k = np.argmin(((x[:, None, :] - pos[None, :, :]) ** 2).sum(-1), axis=1)
+        r = np.linalg.norm(x - pos[k], axis=1)
         u = 2 * mean_velocity * np.clip(1 - (r / self.radius) ** 2, 0, None)
-        return u[:, None] * t[0][None, :]
+        return u[:, None] * t[k]
+
+    def inlet_profile(self, mean_velocity):
+        """Poiseuille velocity at the inlet face centres (call after write_polymesh)."""
+        return self.poiseuille(self.inlet_face_centres, mean_velocity)

@@ -7,8 +7,7 @@ tarball=$SRC_DIR/openfoam_1912.200626.orig.tar.bz2
 tree=$FOAM_ROOT/OpenFOAM-v1912
 stamp=$FOAM_ROOT/.tree-ready
 if [ ! -f "$stamp" ]; then
-  want_sha=$(apt-cache showsrc "openfoam=$FOAM_DEB_VERSION" 2>/dev/null | awk -v f="$(basename "$tarball")" '
-    /^Checksums-Sha256:/ {c=1; next} /^[^ ]/ {c=0} c && $3==f {print $1; exit}')
+  want_sha=$(src_sha256 openfoam "$FOAM_DEB_VERSION" "$(basename "$tarball")")
   [ -n "$want_sha" ] || die "openfoam $FOAM_DEB_VERSION: no SHA-256 in 'apt-cache showsrc openfoam' (deb-src for bookworm missing? see toolchain/apt_sources.sh)"
   if [ ! -f "$tarball" ] || [ "$(sha256sum < "$tarball" | cut -d' ' -f1)" != "$want_sha" ]; then
     log "downloading openfoam $FOAM_DEB_VERSION source"

@@ -12,8 +12,7 @@ fi
 
 # 1. source tarball, verified against the signed source index
 tarball=$SRC_DIR/$YADE_TARBALL
-want_sha=$(apt-cache showsrc yade 2>/dev/null | awk -v f="$YADE_TARBALL" '
-  /^Checksums-Sha256:/ {c=1; next} /^[^ ]/ {c=0} c && $3==f {print $1; exit}')
+want_sha=$(src_sha256 yade "$YADE_DEB_VERSION" "$YADE_TARBALL")
 [ -n "$want_sha" ] || die "yade $YADE_DEB_VERSION: no SHA-256 for $YADE_TARBALL in 'apt-cache showsrc yade' (deb-src for trixie missing? see toolchain/apt_sources.sh)"
 if [ ! -f "$tarball" ] || [ "$(sha256sum < "$tarball" | cut -d' ' -f1)" != "$want_sha" ]; then
   log "downloading yade $YADE_DEB_VERSION source"

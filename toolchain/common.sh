@@ -53,3 +53,10 @@ files_hash() {
 # solver_bin NAME: path of our OpenFOAM solver coupling/NAME built from this checkout's sources.
 solver_hash() { files_hash $(find "$REPO/coupling/$1" -type f ! -path '*/Make/linux64*' | sort); }
 solver_bin() { echo "$FOAM_ROOT/bin-$1-$(solver_hash "$1")/$1"; }
+
+# src_sha256 PACKAGE VERSION FILE: SHA-256 of FILE in the signed source index for PACKAGE=VERSION.
+src_sha256() {
+  apt-cache showsrc "$1" 2>/dev/null | awk -v v="$2" -v f="$3" '
+    /^Package:/ {inv=0} /^Version:/ {inv=($2==v)}
+    /^Checksums-Sha256:/ {c=1; next} /^[^ ]/ {c=0} inv && c && $3==f {print $1; exit}'
+}

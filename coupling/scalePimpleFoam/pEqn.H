@@ -3,7 +3,7 @@
     volScalarField rAU(1.0/UEqn.A());
     surfaceScalarField rAUf("rAUf", fvc::interpolate(rAU));
     volVectorField HbyA(constrainHbyA(rAU*UEqn.H(), U, p));
-    surfaceScalarField phiHbyA("phiHbyA", fvc::flux(HbyA) + rAUf*fvc::ddtCorr(U, phi));
+    surfaceScalarField phiHbyA("phiHbyA", fvc::flux(HbyA) + alphafF*rAUf*fvc::ddtCorr(U, phi));
 
     if (p.needReference())
     {
@@ -26,7 +26,7 @@
             phi = phiHbyA - pEqn.flux()/alphafF;
             alphaPhi = alphafF*phi;
             p.relax();
-            U = HbyA - rAU*alphaf*fvc::reconstruct(pEqn.flux()/Dp);
+            U = HbyA - rAU*alphaf*fvc::grad(p);
             U.correctBoundaryConditions();
         }
     }

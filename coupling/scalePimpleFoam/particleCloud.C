@@ -1,4 +1,6 @@
 #include "particleCloud.H"
+#include "treeDataCell.H"
+#include "indexedOctree.H"
 
 namespace Foam
 {
@@ -28,6 +30,11 @@ particleCloud::particleCloud
     {
         FatalIOErrorInFunction(dict_) << "alphaMin must be in (0,1), got " << alphaMin_ << exit(FatalIOError);
     }
+    // findCell builds this lazily with a parallel sync: build it now on every rank, or a rank
+    // with no particles would skip the collective and the others would wait forever.
+    (void)mesh_.tetBasePtIs();
+    (void)mesh_.cellTree();
+
     const dictionary& fm = dict_.subDict("forceModels");
     for (const entry& e : fm)
     {

@@ -52,12 +52,22 @@ int runSolver(int argc, char* argv[])
     );
     const wordList dpPatches(coupling.lookupOrDefault<wordList>("pressureDropPatches", wordList({"inlet", "outlet"})));
 
-    autoPtr<OFstream> dpOut, cplOut;
+    const label nTrace = coupling.lookupOrDefault<label>("traceParticles", 0);
+    autoPtr<OFstream> dpOut, cplOut, traceOut;
+    if (nTrace > 0)
+    {
+        const fileName dir = runTime.globalPath()/"postProcessing";
+        mkDir(dir);
+        traceOut.reset(new OFstream(dir/("particles." + Foam::name(Pstream::myProcNo()) + ".csv")));
+        traceOut().precision(12);
+        traceOut() << "time,index,x,y,z,up_x,up_y,up_z,uf_x,uf_y,uf_z,F_x,F_y,F_z" << endl;
+    }
     if (Pstream::master())
     {
         const fileName dir = runTime.globalPath()/"postProcessing";
         mkDir(dir);
         dpOut.reset(new OFstream(dir/"pressureDrop.csv"));
+        dpOut().precision(12);
         dpOut() << "time,dp_Pa" << endl;
         cplOut.reset(new OFstream(dir/"coupling.csv"));
         cplOut() << "time,n_particles,n_lost,n_overpacked,t_wait_s,t_fluid_s,t_exchange_s" << endl;
@@ -81,6 +91,17 @@ int runSolver(int argc, char* argv[])
         link.sendFound(cloud.cells());
         cloud.computeForces();
         link.sendForces(cloud.force(), cloud.torque());
+        for (label i = 0; i < min(nTrace, cloud.size()); ++i)
+        {
+            if (cloud.cell(i) < 0) continue;
+            const vector& x = cloud.position(i);
+            const vector& up = cloud.velocity(i);
+            const vector uf = cloud.Uf(i);
+            const vector& F = cloud.force()[i];
+            traceOut() << runTime.value() - runTime.deltaTValue() << "," << i << ","
+                << x.x() << "," << x.y() << "," << x.z() << "," << up.x() << "," << up.y() << "," << up.z() << ","
+                << uf.x() << "," << uf.y() << "," << uf.z() << "," << F.x() << "," << F.y() << "," << F.z() << nl;
+        }
         const scalar dtY = link.exchangeDeltaT(runTime.deltaTValue());
         if (!dtChecked && !link.standalone())
         {
@@ -117,6 +138,7 @@ int runSolver(int argc, char* argv[])
         const label nP = returnReduce(cloud.size() - cloud.nLost(), sumOp<label>());
         const label nLost = returnReduce(cloud.nLost(), sumOp<label>());
         const label nOver = returnReduce(cloud.nOverPacked(), sumOp<label>());
+        if (traceOut.valid()) traceOut().flush();
         if (dpOut.valid())
         {
             dpOut() << runTime.value() << "," << dp << endl;

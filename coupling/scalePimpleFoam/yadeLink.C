@@ -1,6 +1,13 @@
 #include "yadeLink.H"
 #include "Pstream.H"
 #include "boundBox.H"
+#include <fstream>
+#include <thread>
+#include <chrono>
+#include <csignal>
+#include <cerrno>
+#include <unistd.h>
+#include <fcntl.h>
 
 namespace Foam
 {
@@ -21,6 +28,14 @@ yadeLink::yadeLink(const fvMesh& mesh)
         return;
     }
     standalone_ = false;
+    {
+        // Our output to a log in the case, not into YADE's terminal.
+        const std::string log = "log.scalePimpleFoam" + (fluidRank_ ? "." + std::to_string(fluidRank_) : std::string());
+        std::cout.flush();
+        const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        if (fd >= 0) { ::dup2(fd, 1); ::dup2(fd, 2); ::close(fd); }
+    }
+    startWatchdog();
     MPI_Comm_set_errhandler(parent_, MPI_ERRORS_ARE_FATAL);
     MPI_Intercomm_merge(parent_, 1, &intra_);  // YADE ranks first, then ours
     MPI_Comm_set_errhandler(intra_, MPI_ERRORS_ARE_FATAL);
@@ -39,6 +54,31 @@ yadeLink::yadeLink(const fvMesh& mesh)
     {
         MPI_Send(buf, 6, MPI_DOUBLE, r, BBOX, intra_);
     }
+}
+
+
+void yadeLink::startWatchdog()
+{
+    // A dead YADE leaves us blocked in MPI_Recv: watch its pid (written by coupling/yadefoam.py)
+    // and leave within a second. Our own pid lets YADE watch us the same way.
+    {
+        std::ofstream(".fluid." + std::to_string(fluidRank_) + ".pid") << ::getpid() << std::endl;
+    }
+    long pid = 0;
+    std::ifstream in(".yade.pid");
+    if (!(in >> pid) || pid <= 0) return;
+    std::thread([pid]()
+    {
+        while (true)
+        {
+            std::this_thread::sleep_for(std::chrono::milliseconds(500));
+            if (::kill(pid_t(pid), 0) != 0 && errno == ESRCH)
+            {
+                std::cerr << "scalePimpleFoam: YADE (pid " << pid << ") is gone; exiting" << std::endl;
+                ::_exit(3);
+            }
+        }
+    }).detach();
 }
 
 
@@ -115,9 +155,8 @@ scalar yadeLink::exchangeDeltaT(scalar fluidDt)
 
 void yadeLink::disconnect()
 {
-    if (standalone_) return;
-    MPI_Comm_disconnect(&intra_);
-    MPI_Comm_disconnect(&parent_);
+    // No MPI_Comm_disconnect: OpenMPI 4.1 hangs in it when the parent is a singleton.
+    // We finalize together with YADE; the watchdog keeps a vanished YADE from blocking us.
     standalone_ = true;
 }
 

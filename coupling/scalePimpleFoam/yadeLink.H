@@ -22,6 +22,8 @@ class yadeLink
     int fluidRank_;
     bool standalone_; // no parent: run without particles (tests, baseline timing)
 
+    void startWatchdog();
+
 public:
     enum tags { BBOX = 1001, DATA = 1002, COUNT = 1003, FOUND = 1004, FORCE = 1005, FLUID_DT = 1050, SHARED = 1080 };
 

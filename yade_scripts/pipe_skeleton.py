@@ -1,0 +1,81 @@
+"""Walking skeleton of the coupled toolchain: a short straight pipe (DTB case I fluid, developed
+laminar inflow), a handful of 25 um crystals, our solver spawned by FoamCoupling (serial or
+-parallel), a few hundred DEM steps per fluid step with the fluid force sent back to YADE.
+
+    bin/yade -n -x yade_scripts/pipe_skeleton.py n_procs=2 out=runs/skeleton
+
+Writes <out>/result.json (velocity history of every particle, timings) and the fluid case in
+<out>/case (postProcessing/pressureDrop.csv, particles.0.csv trace of particle 0).
+The flow starts developed (Poiseuille). Gravity is off and only drag is selected, so particle 0 (released at rest on the axis) obeys
+m du/dt = F_drag(u_f - u): the test checks exactly that. Two particles start within the
+adhesive range of each other and form a doublet through our contact law.
+"""
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from coupling import yadefoam  # noqa: E402
+from geometry.tube import Straight, Tube  # noqa: E402
+from yade_scripts import scene_tools as st  # noqa: E402
+
+P = st.parse_args(dict(
+    out="runs/skeleton", n_procs=1,
+    length=4e-3, diameter=0.5e-3, n_core=3, n_ring=2, cell_length=0.2e-3,
+    rho_f=934.8, mu_f=2.13e-4, U_mean=0.849,          # seed table 1, case I
+    rho_p=2795.0, d_p=25e-6,
+    E=1e7, e=0.3, mu=0.7, f_adh=1e4, range_pp=5e-6, range_pw=5e-6,
+    dem_dt=4e-8, fluid_dt=2e-6, fluid_steps=250,
+    tol=1e-12,
+))
+out = os.path.abspath(P["out"])
+case = os.path.join(out, "case")
+
+from yade import O  # noqa: E402
+
+tube = Tube(Straight(P["length"]), P["diameter"] / 2, n_core=P["n_core"], n_ring=P["n_ring"],
+            cell_length=P["cell_length"], core_fraction=0.6)
+yadefoam.prepare_case("tube", case, tube, dict(
+    RHO_F=P["rho_f"], NU_F=P["mu_f"] / P["rho_f"], SIMULATION_TYPE="laminar",
+    U_INIT=yadefoam.vector_field(tube.poiseuille(tube.cell_centres(), P["U_mean"])), INLET_U=lambda t: yadefoam.vector_field(t.inlet_profile(P["U_mean"])),
+    GRAVITY="(0 0 0)", END_TIME=1e9, FLUID_DT=P["fluid_dt"], WRITE_INTERVAL=10 ** 9,
+    P_TOL=P["tol"], U_TOL=P["tol"], ALPHA_MIN=0.3, TRACE_PARTICLES=1,
+    FORCE_MODELS=yadefoam.force_models_block({"MorsiAlexanderDrag": {}}),
+), n_procs=P["n_procs"])
+
+mat = st.adhesive_material(P["E"], P["e"], P["mu"], P["mu"], P["f_adh"], P["range_pp"], P["range_pw"], P["rho_p"])
+O.materials.append(mat)
+st.add_walls(tube.wall_triangles()[0], mat)
+r = P["d_p"] / 2
+gap = 2e-6
+centres = [(0.4e-3, 0, 0), (0.4e-3, 0.08e-3, 0), (0.4e-3, 0, -0.08e-3),
+           (1.0e-3, 0, 0.08e-3), (1.0e-3 + 2 * r + gap, 0, 0.08e-3)]
+ids = st.add_spheres(centres, r, mat)
+
+O.dt = P["dem_dt"]
+fc = yadefoam.start_fluid(case, ids, P["n_procs"])
+O.engines = st.dem_engines(fc, gravity=(0, 0, 0), range_factor=1 + P["range_pp"] / r)
+
+hist = {"t": [], "vel": [], "pos": []}
+
+
+def record():
+    hist["t"].append(O.time)
+    hist["vel"].append([list(O.bodies[i].state.vel) for i in ids])
+    hist["pos"].append([list(O.bodies[i].state.pos) for i in ids])
+
+
+n_sub = int(round(P["fluid_dt"] / P["dem_dt"]))
+t0 = time.time()
+record()
+for k in range(P["fluid_steps"]):
+    O.run(n_sub, True)
+    record()
+wall = time.time() - t0
+yadefoam.stop_fluid(fc)
+
+contacts = sum(1 for i in O.interactions if i.isReal and i.id1 in ids and i.id2 in ids)
+st.write_json(os.path.join(out, "result.json"), dict(
+    params=P, ids=list(ids), dem_steps=O.iter, wall_seconds=wall, sub_steps=n_sub,
+    exchange_interval=fc.dataExchangeInterval, particle_contacts=contacts, **hist))
+print(f"skeleton: {O.iter} DEM steps, {P['fluid_steps']} fluid steps on {P['n_procs']} rank(s) in {wall:.1f} s")

@@ -1,0 +1,87 @@
+"""Machinery shared by every scene (run inside bin/yade): parameters from the command line,
+materials, DEM walls from a geometry, the engine list with the coupling engine in place.
+A scene is a parameter set plus a geometry; it should not need more than these calls."""
+import json
+import os
+import sys
+
+import numpy as np
+
+
+def parse_args(defaults, argv=None):
+    """key=value arguments after the script name, typed like the defaults; unknown keys and
+    bad values are errors that name the key."""
+    params = dict(defaults)
+    for arg in (sys.argv[1:] if argv is None else argv):
+        if "=" not in arg:
+            raise SystemExit(f"argument '{arg}' is not key=value; known keys: {', '.join(sorted(defaults))}")
+        k, v = arg.split("=", 1)
+        if k not in defaults:
+            raise SystemExit(f"unknown parameter '{k}'; known: {', '.join(sorted(defaults))}")
+        typ = type(defaults[k])
+        try:
+            params[k] = (v.lower() in ("1", "true", "yes")) if typ is bool else typ(v)
+        except ValueError:
+            raise SystemExit(f"parameter '{k}': cannot read '{v}' as {typ.__name__}")
+    return params
+
+
+def adhesive_material(E, e, mu_s, mu_d, f_adh, range_pp, range_pw, density, ks_ratio=0.25, label=None):
+    """Our plugin's AdhesiveFrictMat, checked: a bad value names its parameter."""
+    from yade import AdhesiveFrictMat
+    checks = {"E": E > 0, "e": 0 < e <= 1, "mu_s": mu_s >= 0, "mu_d": 0 <= mu_d <= mu_s or mu_s == 0,
+              "f_adh": f_adh >= 0, "range_pp": range_pp >= 0, "range_pw": range_pw >= 0, "density": density > 0}
+    bad = [k for k, ok in checks.items() if not ok]
+    if bad:
+        vals = dict(E=E, e=e, mu_s=mu_s, mu_d=mu_d, f_adh=f_adh, range_pp=range_pp, range_pw=range_pw, density=density)
+        raise ValueError("invalid material parameter(s): " + ", ".join(f"{k}={vals[k]}" for k in bad))
+    m = AdhesiveFrictMat(young=E, poisson=ks_ratio, restitution=e, staticFriction=mu_s, dynamicFriction=mu_d,
+                         fAdh=f_adh, adhRangePP=range_pp, adhRangePW=range_pw, density=density)
+    if label:
+        m.label = label
+    return m
+
+
+def add_walls(triangles, material):
+    """YADE facets from (T,3,3) wall triangles (a geometry's own wall faces); returns ids."""
+    from yade import O, utils
+    return O.bodies.append([utils.facet([tuple(v) for v in tri], material=material, fixed=True, wire=True)
+                            for tri in np.asarray(triangles)])
+
+
+def add_spheres(centres, radius, material):
+    from yade import O, utils
+    if not radius > 0:
+        raise ValueError(f"sphere radius must be > 0, got {radius}")
+    return O.bodies.append([utils.sphere(tuple(c), radius, material=material) for c in np.asarray(centres)])
+
+
+def dem_engines(coupling_engine=None, gravity=(0, 0, 0), range_factor=1.0, extra=()):
+    """The DEM loop with our contact law. range_factor > 1 widens the sphere-sphere detection
+    so pairs within the adhesive range interact before touching."""
+    from yade import (ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, Bo1_Facet_Aabb,
+                      Bo1_FluidDomainBbox_Aabb, InteractionLoop, Ig2_Sphere_Sphere_ScGeom,
+                      Ig2_Facet_Sphere_ScGeom, Ip2_AdhesiveFrictMat_AdhesiveFrictMat_AdhesivePhys,
+                      Law2_ScGeom_AdhesivePhys_ConstantAdhesion, NewtonIntegrator)
+    engines = [
+        ForceResetter(),
+        InsertionSortCollider([Bo1_Sphere_Aabb(aabbEnlargeFactor=range_factor), Bo1_Facet_Aabb(),
+                               Bo1_FluidDomainBbox_Aabb()], label="collider"),
+        InteractionLoop([Ig2_Sphere_Sphere_ScGeom(interactionDetectionFactor=range_factor), Ig2_Facet_Sphere_ScGeom()],
+                        [Ip2_AdhesiveFrictMat_AdhesiveFrictMat_AdhesivePhys()],
+                        [Law2_ScGeom_AdhesivePhys_ConstantAdhesion()]),
+    ]
+    if coupling_engine is not None:
+        engines.append(coupling_engine)  # after the contact forces, before integration
+    engines += list(extra)
+    engines.append(NewtonIntegrator(damping=0.0, gravity=tuple(gravity), label="newton"))
+    return engines
+
+
+def write_json(path, data):
+    """Writes atomically, so an interrupted run never leaves a half-written result."""
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    tmp = path + ".tmp"
+    with open(tmp, "w") as fh:
+        json.dump(data, fh, indent=1)
+    os.replace(tmp, path)
