@@ -1,0 +1,31 @@
+"""Shared helpers: run scenes through bin/yade with a time limit; never hang."""
+import json
+import os
+import subprocess
+import time
+
+import pytest
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+YADE = os.path.join(REPO, "bin", "yade")
+
+
+def run_yade(script, args=(), timeout=600, cwd=None):
+    """Runs `bin/yade -n -x script args`; returns (returncode, output, seconds)."""
+    t0 = time.time()
+    try:
+        p = subprocess.run([YADE, "-n", "-x", script, *args], cwd=cwd or REPO, stdout=subprocess.PIPE,
+                           stderr=subprocess.STDOUT, text=True, timeout=timeout)
+        return p.returncode, p.stdout, time.time() - t0
+    except subprocess.TimeoutExpired as e:
+        out = e.stdout.decode() if isinstance(e.stdout, bytes) else (e.stdout or "")
+        pytest.fail(f"{script} did not finish within {timeout} s:\n{out[-3000:]}")
+
+
+def run_scene(name, out_dir, args=(), timeout=600):
+    """Runs yade_scripts/<name>.py with out=<out_dir>; fails with the log on error;
+    returns (result.json as dict, wall seconds)."""
+    rc, out, dt = run_yade(os.path.join(REPO, "yade_scripts", name + ".py"), [f"out={out_dir}", *args], timeout)
+    assert rc == 0, f"{name} failed (exit {rc}):\n{out[-4000:]}"
+    with open(os.path.join(out_dir, "result.json")) as fh:
+        return json.load(fh), dt
