@@ -50,7 +50,7 @@ if [ ! -f "$YADE_BUILD/Makefile" ] || [ "$src/.patched-$patch_hash" -nt "$YADE_B
     cmake "$src" -DCMAKE_INSTALL_PREFIX="$YADE_PREFIX" -DCMAKE_CXX_COMPILER_LAUNCHER=ccache \
       -DPYTHON_VERSION=3.11 -DPYTHON_EXECUTABLE=/usr/bin/python3 $YADE_CMAKE_OPTS
 fi
-log "building YADE $YADE_VERSION with make -j$(nproc) (log: $SCALEDEM_CACHE/logs/yade-build.log; about 25-45 min the first time)"
+log "building YADE $YADE_VERSION with make -j$(nproc) (log: $SCALEDEM_CACHE/logs/yade-build.log; about 13 min the first time on 2 cores)"
 run_logged "build of yade $YADE_VERSION" "$SCALEDEM_CACHE/logs/yade-build.log" make -j"$(nproc)"
 run_logged "install of yade $YADE_VERSION" "$SCALEDEM_CACHE/logs/yade-install.log" make install
 t1=$(date +%s)
