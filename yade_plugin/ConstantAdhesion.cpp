@@ -1,14 +1,23 @@
 #include "ConstantAdhesion.hpp"
 #include <core/Scene.hpp>
 #include <pkg/common/Sphere.hpp>
+#include <sstream>
 
 namespace yade {
 
-YADE_PLUGIN((AdhesiveFrictMat)(AdhesivePhys)(Ip2_AdhesiveFrictMat_AdhesiveFrictMat_AdhesivePhys)(Law2_ScGeom_AdhesivePhys_ConstantAdhesion));
+YADE_PLUGIN((AdhesiveFrictMat)(AdhesivePhys)(Ip2_AdhesiveFrictMat_AdhesiveFrictMat_AdhesivePhys)(Law2_ScGeom_AdhesivePhys_ConstantAdhesion)(
+        NearestWallAdhesion)(AdhesiveTimeStep));
 
 namespace {
 	// Only spheres are particles; any other shape (facet, wall, box) is a wall of infinite mass.
 	const Sphere* sphereOf(const Body* b) { return b ? dynamic_cast<const Sphere*>(b->shape.get()) : nullptr; }
+	std::string   fmt(Real x)
+	{
+		std::ostringstream o;
+		o.precision(6);
+		o << x;
+		return o.str();
+	}
 }
 
 void Ip2_AdhesiveFrictMat_AdhesiveFrictMat_AdhesivePhys::go(
@@ -29,7 +38,7 @@ void Ip2_AdhesiveFrictMat_AdhesiveFrictMat_AdhesivePhys::go(
 	const Real k1 = a->young * r1, k2 = b->young * r2;
 	p->kn          = 2 * k1 * k2 / (k1 + k2);
 	const Real e   = math::min(a->restitution, b->restitution);
-	if (!(e > 0 && e <= 1)) throw std::invalid_argument("AdhesiveFrictMat.restitution must be in (0,1], got " + std::to_string(e));
+	if (!(e > 0 && e <= 1)) throw std::invalid_argument("AdhesiveFrictMat.restitution must be in (0,1], got " + fmt(e));
 	p->kUnload = p->kn / (e * e);
 	p->ks      = p->kn * math::min(a->poisson, b->poisson);
 	p->muS     = math::min(a->staticFriction, b->staticFriction);
@@ -69,7 +78,9 @@ bool Law2_ScGeom_AdhesivePhys_ConstantAdhesion::go(shared_ptr<IGeom>& ig, shared
 		fs            = Vector3r::Zero();
 		p->sliding    = false;
 	}
-	p->normalForce = (fe - p->adhForce) * g->normal;
+	// wall pairs: adhesion comes from NearestWallAdhesion (one wall element per particle)
+	p->adhering    = !p->withWall && p->adhForce > 0;
+	p->normalForce = (fe - (p->withWall ? 0 : p->adhForce)) * g->normal;
 
 	const Body::id_t id1 = I->getId1(), id2 = I->getId2();
 	const Vector3r   f   = -p->normalForce - fs; // on body 1
@@ -84,6 +95,75 @@ bool Law2_ScGeom_AdhesivePhys_ConstantAdhesion::go(shared_ptr<IGeom>& ig, shared
 		        f, g->contactPoint, id1, Body::byId(id1, scene)->state->pos, id2, Body::byId(id2, scene)->state->pos + shift2);
 	}
 	return true;
+}
+
+void NearestWallAdhesion::action()
+{
+	// One pass over the interactions (a flat vector; the class index is an integer compare):
+	// keep, per particle, its nearest wall element within range, then pull along its normal.
+	const size_t nb = scene->bodies->size();
+	if (bestGap.size() < nb) {
+		bestGap.resize(nb, std::numeric_limits<Real>::max());
+		best.resize(nb, nullptr);
+	}
+	touched.clear();
+	const int idx = AdhesivePhys::getClassIndexStatic();
+	for (const auto& I : *scene->interactions) {
+		if (!I->isReal() || I->phys->getClassIndex() != idx) continue;
+		auto* p = static_cast<AdhesivePhys*>(I->phys.get());
+		if (!p->withWall || p->adhForce <= 0) continue;
+		p->adhering     = false;
+		const Real gap  = -static_cast<ScGeom*>(I->geom.get())->penetrationDepth;
+		const Body::id_t s = sphereOf(Body::byId(I->getId2(), scene).get()) ? I->getId2() : I->getId1();
+		if (gap > p->adhRange || s >= (Body::id_t)nb) continue;
+		if (!best[s]) touched.push_back(s);
+		if (gap < bestGap[s]) {
+			bestGap[s] = gap;
+			best[s]    = I.get();
+		}
+	}
+	for (Body::id_t s : touched) {
+		Interaction* I = best[s];
+		auto*        p = static_cast<AdhesivePhys*>(I->phys.get());
+		auto*        g = static_cast<ScGeom*>(I->geom.get());
+		p->adhering    = true;
+		// the ScGeom normal points from body 1 to body 2: pull them together
+		const Vector3r f = p->adhForce * g->normal;
+		scene->forces.addForce(I->getId1(), f);
+		scene->forces.addForce(I->getId2(), -f);
+		best[s]    = nullptr;
+		bestGap[s] = std::numeric_limits<Real>::max();
+	}
+}
+
+Real AdhesiveTimeStep::criticalStep() const
+{
+	Real kMax = 0, mMin = std::numeric_limits<Real>::max(), eMin = 1;
+	for (const auto& b : *scene->bodies) {
+		const Sphere* s = b ? sphereOf(b.get()) : nullptr;
+		if (!s) continue;
+		const auto* m = dynamic_cast<const AdhesiveFrictMat*>(b->material.get());
+		if (!m) continue;
+		kMax = math::max(kMax, m->young * s->radius);
+		mMin = math::min(mMin, b->state->mass);
+		eMin = math::min(eMin, m->restitution);
+	}
+	if (kMax <= 0) return std::numeric_limits<Real>::infinity();
+	return 2 / std::sqrt(4 * kMax / (eMin * eMin * mMin));
+}
+
+void AdhesiveTimeStep::action()
+{
+	if (lastIter >= 0 && scene->iter - lastIter < interval) return;
+	lastIter = scene->iter;
+	dtCrit   = criticalStep();
+	if (!std::isfinite(dtCrit)) return;
+	if (automatic) scene->dt = safetyFactor * dtCrit;
+	else if (scene->dt > dtCrit) {
+		throw std::runtime_error(
+		        "AdhesiveTimeStep: O.dt = " + fmt(scene->dt) + " s is above the critical time step dtCrit = " + fmt(dtCrit)
+		        + " s of the constant-adhesion model; lower O.dt or set automatic=True");
+	}
 }
 
 } // namespace yade

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <core/Dispatching.hpp>
+#include <core/GlobalEngine.hpp>
 #include <pkg/common/ElastMat.hpp>
 #include <pkg/dem/FrictPhys.hpp>
 #include <pkg/dem/ScGeom.hpp>
@@ -46,7 +47,8 @@ public:
 		((Real, adhForce, 0, , "Magnitude of the constant adhesive force F_adh [N]."))
 		((Real, adhRange, 0, , "Surface gap up to which adhesion acts and the interaction lives [m]."))
 		((bool, sliding, false, , "True while the tangential force is at the dynamic limit."))
-		((bool, withWall, false, , "True for a particle-wall pair.")),
+		((bool, withWall, false, , "True for a particle-wall pair."))
+		((bool, adhering, false, , "True when the adhesive force acted at the last step (for a wall pair: this is the particle's nearest wall element).")),
 		createIndex();
 	);
 	// clang-format on
@@ -81,11 +83,51 @@ public:
 		"With overlap u: loading F = K1 u; unloading/reloading F = K2 (u - u0), u0 = u_max (1 - K1/K2); "
 		"F = max(0, min(K1 u, K2 (u - u0))). The adhesive force F_adh pulls the pair together whenever the gap "
 		"-u <= adhRange, in contact too. The interaction is erased when the gap exceeds adhRange. "
-		"The Coulomb limit is mu times the repulsive (elastic) normal force, which balances adhesion at rest.",
+		"The Coulomb limit is mu times the repulsive (elastic) normal force, which balances adhesion at rest. "
+		"Particle-particle adhesion is applied here; particle-wall adhesion by :yref:`NearestWallAdhesion`, once per "
+		"particle, because a particle is within range of several facets of one wall.",
 		((bool, sphericalBodies, true, , "Branch vectors from radii (spheres and facets); set false for other shapes."))
 	);
 	// clang-format on
 };
 REGISTER_SERIALIZABLE(Law2_ScGeom_AdhesivePhys_ConstantAdhesion);
+
+class NearestWallAdhesion : public GlobalEngine {
+public:
+	void action() override;
+	// clang-format off
+	YADE_CLASS_BASE_DOC(NearestWallAdhesion, GlobalEngine,
+		"Applies the particle-wall adhesive force F_adh of :yref:`AdhesivePhys` once per particle, along the normal of "
+		"its nearest wall element (facet) within the adhesive range. Place it right after the InteractionLoop. "
+		"Without it, walls do not adhere; with it, a tessellated wall pulls like one surface.");
+	// clang-format on
+	std::vector<Real>         bestGap; // per body, reset after use
+	std::vector<Interaction*> best;
+	std::vector<Body::id_t>   touched;
+};
+REGISTER_SERIALIZABLE(NearestWallAdhesion);
+
+class AdhesiveTimeStep : public GlobalEngine {
+public:
+	void action() override;
+	Real criticalStep() const;
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS_INIT_CTOR_PY(AdhesiveTimeStep, GlobalEngine,
+		"Critical time step of the constant-adhesion model and its check. dtCrit = 2/omega_max with "
+		"omega_max^2 = 4 max(E r)/(e_min^2 m_min) over the spheres carrying :yref:`AdhesiveFrictMat`: a bound on the "
+		"unloading (stiffest) branch K2 = K1/e^2 of any pair (K1 <= 2 E r, m_eff >= m_min/2). With `automatic` the "
+		"engine sets O.dt = safetyFactor*dtCrit; otherwise a given O.dt above dtCrit is an error naming both.",
+		((bool, automatic, true, , "Set O.dt to safetyFactor*dtCrit; if false, only check the O.dt given."))
+		((Real, safetyFactor, 0.1, , "Fraction of dtCrit used when automatic (0.1 resolves a contact in about 30 steps at e = 0.3)."))
+		((long, interval, 1000, , "Recompute every so many steps (new particles may be injected)."))
+		((Real, dtCrit, NaN, Attr::readonly, "Last critical step computed [s].")),
+		/*init*/,
+		/*ctor*/,
+		.def("critical", &AdhesiveTimeStep::criticalStep, "Compute and return dtCrit for the current bodies.")
+	);
+	// clang-format on
+	long lastIter = -1;
+};
+REGISTER_SERIALIZABLE(AdhesiveTimeStep);
 
 } // namespace yade

@@ -8,7 +8,7 @@ OBJS := $(patsubst $(CURDIR)/%.cpp,$(OUT)/%.o,$(SRCS))
 CXX  := ccache g++
 
 $(OUT)/libscaledem.so: $(OBJS)
-	$(CXX) -shared -fopenmp -o $@.tmp $^ -L$(YADE_LIBDIR) -lyade -lpkg_common -lpkg_dem -Wl,-rpath,$(YADE_LIBDIR)
+	$(CXX) -shared -fopenmp -o $@.tmp $^ -L$(YADE_LIBDIR) -lyade -lpkg_common -lpkg_dem -lpkg_openfoam -Wl,-rpath,$(YADE_LIBDIR)
 	mv $@.tmp $@
 
 $(OUT)/%.o: $(CURDIR)/%.cpp $(wildcard $(CURDIR)/*.hpp)

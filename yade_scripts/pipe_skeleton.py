@@ -54,7 +54,7 @@ ids = st.add_spheres(centres, r, mat)
 
 O.dt = P["dem_dt"]
 fc = yadefoam.start_fluid(case, ids, P["n_procs"])
-O.engines = st.dem_engines(fc, gravity=(0, 0, 0), range_factor=1 + P["range_pp"] / r)
+O.engines = st.dem_engines(fc, gravity=(0, 0, 0), range_factor=1 + P["range_pp"] / P["d_p"], wall_range=P["range_pw"])
 
 hist = {"t": [], "vel": [], "pos": []}
 

@@ -49,6 +49,15 @@ def add_walls(triangles, material):
                             for tri in np.asarray(triangles)])
 
 
+def box_triangles(lo, hi, open_top=False):
+    """The 12 (10 with open_top) triangles of an axis-aligned box, as (T,3,3)."""
+    (x0, y0, z0), (x1, y1, z1) = lo, hi
+    c = np.array([[x0, y0, z0], [x1, y0, z0], [x1, y1, z0], [x0, y1, z0],
+                  [x0, y0, z1], [x1, y0, z1], [x1, y1, z1], [x0, y1, z1]])
+    quads = [(0, 1, 2, 3), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6), (3, 0, 4, 7)] + ([] if open_top else [(4, 5, 6, 7)])
+    return np.array([c[[q[0], q[1], q[2]]] for q in quads] + [c[[q[0], q[2], q[3]]] for q in quads])
+
+
 def add_spheres(centres, radius, material):
     from yade import O, utils
     if not radius > 0:
@@ -56,20 +65,26 @@ def add_spheres(centres, radius, material):
     return O.bodies.append([utils.sphere(tuple(c), radius, material=material) for c in np.asarray(centres)])
 
 
-def dem_engines(coupling_engine=None, gravity=(0, 0, 0), range_factor=1.0, extra=()):
-    """The DEM loop with our contact law. range_factor > 1 widens the sphere-sphere detection
-    so pairs within the adhesive range interact before touching."""
-    from yade import (ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, Bo1_Facet_Aabb,
+def dem_engines(coupling_engine=None, gravity=(0, 0, 0), range_factor=1.0, wall_range=0.0, extra=()):
+    """The DEM loop with our contact law. range_factor > 1 widens sphere-sphere detection so pairs
+    within the particle-particle adhesive range interact before touching (1 + range_pp/d for
+    equal spheres); wall_range grows only the facets' boxes, for the particle-wall range.
+    Order: contacts, wall adhesion (once per particle), coupling forces, extras, integration."""
+    from yade import (ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, Bo1_Facet_RangeAabb,
                       Bo1_FluidDomainBbox_Aabb, InteractionLoop, Ig2_Sphere_Sphere_ScGeom,
-                      Ig2_Facet_Sphere_ScGeom, Ip2_AdhesiveFrictMat_AdhesiveFrictMat_AdhesivePhys,
-                      Law2_ScGeom_AdhesivePhys_ConstantAdhesion, NewtonIntegrator)
+                      Ig2_Facet_Sphere_RangeScGeom, Ip2_AdhesiveFrictMat_AdhesiveFrictMat_AdhesivePhys,
+                      Law2_ScGeom_AdhesivePhys_ConstantAdhesion, NearestWallAdhesion, NewtonIntegrator)
+    if range_factor < 1 or wall_range < 0:
+        raise ValueError(f"dem_engines: range_factor must be >= 1 and wall_range >= 0, got {range_factor}, {wall_range}")
     engines = [
         ForceResetter(),
-        InsertionSortCollider([Bo1_Sphere_Aabb(aabbEnlargeFactor=range_factor), Bo1_Facet_Aabb(),
+        InsertionSortCollider([Bo1_Sphere_Aabb(aabbEnlargeFactor=range_factor), Bo1_Facet_RangeAabb(range=wall_range),
                                Bo1_FluidDomainBbox_Aabb()], label="collider"),
-        InteractionLoop([Ig2_Sphere_Sphere_ScGeom(interactionDetectionFactor=range_factor), Ig2_Facet_Sphere_ScGeom()],
+        InteractionLoop([Ig2_Sphere_Sphere_ScGeom(interactionDetectionFactor=range_factor),
+                         Ig2_Facet_Sphere_RangeScGeom(range=wall_range)],
                         [Ip2_AdhesiveFrictMat_AdhesiveFrictMat_AdhesivePhys()],
-                        [Law2_ScGeom_AdhesivePhys_ConstantAdhesion()]),
+                        [Law2_ScGeom_AdhesivePhys_ConstantAdhesion()], label="interactions"),
+        NearestWallAdhesion(label="wallAdhesion"),
     ]
     if coupling_engine is not None:
         engines.append(coupling_engine)  # after the contact forces, before integration

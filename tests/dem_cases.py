@@ -1,0 +1,216 @@
+"""Small DEM scenes for the contact-law tests, run inside bin/yade:
+    bin/yade -n -x tests/dem_cases.py <case> out=<file.json> key=value ...
+Each case prints nothing of interest and writes its measurements to the JSON file."""
+import json
+import math
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from yade_scripts import scene_tools as st  # noqa: E402
+from yade import O, utils  # noqa: E402
+import yade  # noqa: E402
+
+case = sys.argv[1]
+P = st.parse_args(dict(out="case.json", e=0.5, E=1e8, r=10e-6, rho=2795.0, v=0.1, f_adh=0.0,
+                       range_pp=5e-6, range_pw=20e-6, mu_s=0.7, mu_d=0.7, pull=0.0, gap=0.0,
+                       tan_ratio=1.0, steps=0, n=0, dt_frac=1e-3, seed=1), sys.argv[2:])
+R = {}
+
+
+def material(**kw):
+    args = dict(E=P["E"], e=P["e"], mu_s=P["mu_s"], mu_d=P["mu_d"], f_adh=P["f_adh"],
+                range_pp=P["range_pp"], range_pw=P["range_pw"], density=P["rho"])
+    args.update(kw)
+    m = st.adhesive_material(**args)
+    O.materials.append(m)
+    return m
+
+
+def contact_time(m_eff, K1, e):
+    return math.pi / 2 * (math.sqrt(m_eff / K1) + math.sqrt(m_eff * e * e / K1))
+
+
+def impact(wall):
+    """Head-on impact at speed v; returns measured restitution and contact duration."""
+    mat = material(f_adh=0.0, mu_s=0.0, mu_d=0.0)
+    r = P["r"]
+    if wall:
+        f = O.bodies.append(utils.facet([(-10 * r, -10 * r, 0), (10 * r, -10 * r, 0), (0, 10 * r, 0)], material=mat, fixed=True))
+        s = O.bodies.append(utils.sphere((0, 0, r * 1.0001), r, material=mat))
+        O.bodies[s].state.vel = (0, 0, -P["v"])
+        m_eff = O.bodies[s].state.mass
+        pair = (f, s)
+    else:
+        a = O.bodies.append(utils.sphere((0, 0, 0), r, material=mat))
+        b = O.bodies.append(utils.sphere((0, 0, 2 * r * 1.0001), r, material=mat))
+        O.bodies[a].state.vel = (0, 0, P["v"] / 2)
+        O.bodies[b].state.vel = (0, 0, -P["v"] / 2)
+        m_eff = O.bodies[a].state.mass / 2
+        pair = (a, b)
+    K1 = P["E"] * r
+    tc = contact_time(m_eff, K1, P["e"])
+    O.engines = st.dem_engines(range_factor=1.0, wall_range=P["range_pw"])
+    O.dt = P["dt_frac"] * tc
+    steps_in_contact = 0
+    for _ in range(int(20 / P["dt_frac"])):
+        O.step()
+        i = O.interactions[pair[0], pair[1]] if O.interactions.has(pair[0], pair[1]) else None
+        if i is not None and i.isReal and i.phys.normalForce.norm() > 0:  # force-free once unloaded to u0
+            steps_in_contact += 1
+        elif steps_in_contact:
+            break
+    if wall:
+        v_after = O.bodies[pair[1]].state.vel[2]
+    else:
+        v_after = O.bodies[pair[1]].state.vel[2] - O.bodies[pair[0]].state.vel[2]
+    R.update(e_measured=v_after / P["v"], tc_measured=steps_in_contact * O.dt, tc_analytic=tc, dt=O.dt)
+
+
+def pull_off():
+    """Sphere resting on a facet under a normal pull of `pull` x F_adh: stays or leaves."""
+    mat = material(mu_s=0.0, mu_d=0.0)
+    r = P["r"]
+    f = O.bodies.append(utils.facet([(-10 * r, -10 * r, 0), (10 * r, -10 * r, 0), (0, 10 * r, 0)], material=mat, fixed=True))
+    s = O.bodies.append(utils.sphere((0, 0, r), r, material=mat))
+    m = O.bodies[s].state.mass
+    F_adh = P["f_adh"] * 9.81 * m
+    O.forces.setPermF(s, (0, 0, P["pull"] * F_adh))
+    O.engines = st.dem_engines(range_factor=1.0, wall_range=P["range_pw"])
+    tc = contact_time(m, P["E"] * r, P["e"])
+    O.dt = 0.02 * tc
+    # long enough to leave the range at the smallest net acceleration tested
+    a_net = abs(P["pull"] - 1) * F_adh / m
+    T = 4 * math.sqrt(2 * P["range_pw"] / a_net) if a_net > 0 else 200 * tc
+    O.run(int(T / O.dt) + 1, True)
+    R.update(gap=O.bodies[s].state.pos[2] - r, F_adh=F_adh, range_pw=P["range_pw"])
+
+
+def passing():
+    """Sphere moving parallel to a facet at a surface gap `gap`: pulled onto it or not."""
+    mat = material()
+    r = P["r"]
+    L = 200 * r
+    f = O.bodies.append(utils.facet([(-L, -L, 0), (L, -L, 0), (0, L, 0)], material=mat, fixed=True))
+    s = O.bodies.append(utils.sphere((-L / 4, 0, r + P["gap"]), r, material=mat))
+    O.bodies[s].state.vel = (P["v"], 0, 0)
+    m = O.bodies[s].state.mass
+    O.engines = st.dem_engines(range_factor=1.0, wall_range=P["range_pw"])
+    O.dt = 0.02 * contact_time(m, P["E"] * r, P["e"])
+    T = (L / 2) / P["v"]
+    O.run(int(T / O.dt), True)
+    R.update(z=O.bodies[s].state.pos[2] - r, vz=O.bodies[s].state.vel[2],
+             in_contact=O.interactions.has(f, s) and O.interactions[f, s].geom.penetrationDepth > 0)
+
+
+def incline():
+    """Non-rotating sphere on a facet inclined at tan(angle) = tan_ratio*mu_s, gravity ramped in
+    slowly (no dynamic overshoot of the tangential spring); returns its slide."""
+    mat = material(f_adh=0.0)
+    r = P["r"]
+    th = math.atan(P["tan_ratio"] * P["mu_s"])
+    L = 50 * r
+    f = O.bodies.append(utils.facet([(-L, -L, 0), (L, -L, 0), (0, L, 0)], material=mat, fixed=True))
+    s = O.bodies.append(utils.sphere((0, 0, r), r, material=mat))
+    O.bodies[s].state.blockedDOFs = "XYZ"  # a sliding block: rotation would let a sphere roll
+    m = O.bodies[s].state.mass
+    g = 9.81
+    gvec = (g * math.sin(th), 0, -g * math.cos(th))  # the facet stays flat, gravity is tilted
+    O.engines = st.dem_engines(range_factor=1.0, wall_range=P["range_pw"])
+    tc = contact_time(m, P["E"] * r, P["e"])
+    O.dt = 0.05 * tc
+    # smooth (half-cosine) ramp over many periods, updated every step: no spring overshoot
+    newton = [e for e in O.engines if e.label == "newton"][0]
+    nramp = int(1000 * tc / O.dt)
+    for k in range(nramp):
+        w = 0.5 * (1 - math.cos(math.pi * (k + 1) / nramp))
+        newton.gravity = (gvec[0] * w, 0, gvec[2] * w)
+        O.step()
+    x0 = O.bodies[s].state.pos[0]
+    hold = 2000 * tc
+    O.run(int(hold / O.dt), True)
+    R.update(slide=O.bodies[s].state.pos[0] - x0, vx=O.bodies[s].state.vel[0], hold=hold, r=r,
+             a_expected=g * math.cos(th) * (math.tan(th) - P["mu_d"]))
+
+
+def energy_box():
+    """n spheres with random velocities in a closed facet box, e = 1: total energy must not grow."""
+    import random
+    random.seed(P["seed"])
+    mat = material(e=1.0, f_adh=0.0)
+    r = P["r"]
+    n = P["n"]
+    side = 2 * r * math.ceil(n ** (1 / 3)) * 2.0
+    st.add_walls(st.box_triangles((0, 0, 0), (side, side, side)), mat)
+    k = 0
+    m = int(math.ceil(n ** (1 / 3)))
+    for i in range(m):
+        for j in range(m):
+            for l in range(m):
+                if k >= n:
+                    break
+                c = ((i + 0.5) * side / m, (j + 0.5) * side / m, (l + 0.5) * side / m)
+                b = O.bodies.append(utils.sphere(c, r, material=mat))
+                O.bodies[b].state.vel = tuple(random.uniform(-P["v"], P["v"]) for _ in range(3))
+                k += 1
+    O.engines = st.dem_engines(range_factor=1.0, wall_range=0.0)
+    mass = O.bodies[-1].state.mass
+    O.dt = 0.05 * contact_time(mass / 2, P["E"] * r, 1.0)
+
+    def total():
+        ek = sum(0.5 * b.state.mass * b.state.vel.squaredNorm() + 0.5 * (b.state.inertia[0] * b.state.angVel.squaredNorm())
+                 for b in O.bodies if isinstance(b.shape, yade.Sphere))
+        ep = 0.0
+        for i in O.interactions:
+            if i.isReal and i.geom.penetrationDepth > 0:
+                ep += 0.5 * i.phys.normalForce.squaredNorm() / i.phys.kn
+                if i.phys.ks > 0:
+                    ep += 0.5 * i.phys.shearForce.squaredNorm() / i.phys.ks
+        return ek + ep
+
+    e0 = total()
+    O.run(P["steps"], True)
+    inside = all(all(-1e-9 <= x <= side + 1e-9 for x in b.state.pos) for b in O.bodies if isinstance(b.shape, yade.Sphere))
+    R.update(E0=e0, E1=total(), inside=inside, steps=O.iter)
+
+
+def robustness():
+    """Settling with adhesion in a facet box with the automatic time step."""
+    import random
+    random.seed(P["seed"])
+    mat = material()
+    r = P["r"]
+    side = 20 * r
+    st.add_walls(st.box_triangles((0, 0, 0), (side, side, 2 * side)), mat)
+    for k in range(P["n"]):
+        c = tuple(random.uniform(2 * r, side - 2 * r) for _ in range(2)) + (random.uniform(2 * r, 2 * side - 2 * r),)
+        O.bodies.append(utils.sphere(c, r, material=mat))
+    ts = yade.AdhesiveTimeStep(automatic=True, safetyFactor=0.1)
+    O.engines = [ts] + st.dem_engines(gravity=(0, 0, -9.81), range_factor=1 + P["range_pp"] / (2 * r), wall_range=P["range_pw"])
+    O.dt = 1e-12
+    O.run(P["steps"], True)
+    pos = [b.state.pos for b in O.bodies if isinstance(b.shape, yade.Sphere)]
+    finite = all(all(math.isfinite(x) for x in p) for p in pos)
+    inside = finite and all(-r <= p[0] <= side + r and -r <= p[1] <= side + r and -r <= p[2] <= 2 * side + r for p in pos)
+    R.update(finite=finite, inside=inside, dt=O.dt, dtCrit=ts.dtCrit)
+
+
+def dt_check():
+    """A requested O.dt above the critical step must be refused with both values named."""
+    mat = material()
+    O.bodies.append(utils.sphere((0, 0, 0), P["r"], material=mat))
+    ts = yade.AdhesiveTimeStep(automatic=False)
+    O.engines = [ts] + st.dem_engines()
+    crit = ts.critical()
+    O.dt = 2 * crit
+    try:
+        O.run(1, True)
+        R.update(raised=False)
+    except Exception as exc:  # YADE re-raises engine errors from O.run(wait=True)
+        R.update(raised=True, message=str(exc), crit=crit)
+
+
+{"impact_pp": lambda: impact(False), "impact_pw": lambda: impact(True), "pull_off": pull_off,
+ "passing": passing, "incline": incline, "energy_box": energy_box, "robustness": robustness,
+ "dt_check": dt_check}[case]()
+st.write_json(P["out"], R)

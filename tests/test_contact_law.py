@@ -1,0 +1,84 @@
+"""Issue 3: the constant-adhesion contact law against analytical results.
+
+References: linear-hysteresis (Walton & Braun 1986) restitution e = sqrt(K1/K2) and contact
+duration pi/2 (sqrt(m/K1) + sqrt(m/K2)); the constant adhesive force F_adh = f_adh g m acting
+up to the range delta_adh (Marshall & Li 2014); Coulomb's law for a block on an incline
+(sliding iff tan(angle) > mu_s, then a = g cos(angle) (tan(angle) - mu_d)).
+"""
+import json
+import os
+
+import pytest
+
+from conftest import REPO, run_yade
+
+CASES = os.path.join(REPO, "tests", "dem_cases.py")
+
+
+def case(name, tmp_path, timeout=300, **kw):
+    out = tmp_path / f"{name}.json"
+    args = [name, f"out={out}"] + [f"{k}={v}" for k, v in kw.items()]
+    rc, log, _ = run_yade(CASES, args, timeout=timeout)
+    assert rc == 0, log[-3000:]
+    return json.loads(out.read_text())
+
+
+@pytest.mark.parametrize("e", [0.3, 0.6, 0.9])
+@pytest.mark.parametrize("kind", ["impact_pp", "impact_pw"])
+def test_head_on_impact_restitution_and_duration(kind, e, tmp_path):
+    r = case(kind, tmp_path, e=e, dt_frac=2e-3)
+    assert abs(r["e_measured"] - e) < 0.01 * e, r
+    assert abs(r["tc_measured"] - r["tc_analytic"]) < 0.02 * r["tc_analytic"], r
+
+
+@pytest.mark.parametrize("pull,leaves", [(0.99, False), (1.01, True)])
+def test_pull_off_at_the_adhesive_force(pull, leaves, tmp_path):
+    r = case("pull_off", tmp_path, f_adh=1e4, pull=pull, e=0.3)
+    if leaves:
+        assert r["gap"] > r["range_pw"], r
+    else:
+        assert r["gap"] < 0.01 * r["range_pw"], r
+
+
+@pytest.mark.parametrize("ratio,captured", [(0.9, True), (1.1, False)])
+def test_passing_sphere_captured_only_within_range(ratio, captured, tmp_path):
+    rng = 20e-6
+    r = case("passing", tmp_path, f_adh=1e3, gap=ratio * rng, range_pw=rng, v=0.05)
+    if captured:
+        assert r["z"] < 0.01 * rng, r
+    else:
+        assert abs(r["vz"]) == 0.0 and abs(r["z"] - ratio * rng) < 1e-12, r
+
+
+@pytest.mark.parametrize("ratio,slides", [(0.97, False), (1.05, True)])
+def test_incline_slides_only_above_static_friction(ratio, slides, tmp_path):
+    r = case("incline", tmp_path, mu_s=0.7, mu_d=0.5, tan_ratio=ratio, f_adh=0.0, e=0.5, E=1e7)
+    if slides:
+        expected = 0.5 * r["a_expected"] * r["hold"] ** 2
+        assert r["slide"] > 0.5 * expected, r
+    else:
+        assert abs(r["slide"]) < 1e-3 * r["r"], r
+
+
+@pytest.mark.parametrize("mu", [0.0, 0.3])
+def test_energy_not_gained_in_closed_box(mu, tmp_path):
+    """1000 spheres, e = 1, 1e5 steps: conserved without friction, only lost with it."""
+    r = case("energy_box", tmp_path, timeout=900, n=1000, steps=100000, e=1.0, v=0.05, mu_s=mu, mu_d=mu)
+    assert r["inside"] and r["steps"] >= 100000
+    assert r["E1"] <= r["E0"] * 1.001, r
+    if mu == 0:
+        assert r["E1"] >= r["E0"] * 0.999, r
+
+
+@pytest.mark.parametrize("E", [1e6, 1e8, 1e11])
+@pytest.mark.parametrize("f_adh", [0.0, 1e3, 1e6])
+def test_stable_at_the_extremes_with_automatic_step(E, f_adh, tmp_path):
+    r = case("robustness", tmp_path, E=E, f_adh=f_adh, n=60, steps=3000, range_pp=5e-6, range_pw=20e-6)
+    assert r["finite"] and r["inside"], r
+    assert r["dt"] <= r["dtCrit"], r
+
+
+def test_time_step_above_critical_is_refused(tmp_path):
+    r = case("dt_check", tmp_path)
+    assert r["raised"], r
+    assert "dtCrit" in r["message"] and "O.dt" in r["message"], r

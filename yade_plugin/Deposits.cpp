@@ -1,0 +1,149 @@
+#include "Deposits.hpp"
+#include "ConstantAdhesion.hpp"
+#include <core/Scene.hpp>
+#include <pkg/common/Sphere.hpp>
+#include <deque>
+
+namespace yade {
+
+YADE_PLUGIN((DepositTracker));
+CREATE_LOGGER(DepositTracker);
+
+void DepositTracker::setRegion(const std::string& name, const std::vector<Body::id_t>& wallIds)
+{
+	if (name.empty()) throw std::invalid_argument("DepositTracker.setRegion: empty region name");
+	auto it  = std::find(regionNames.begin(), regionNames.end(), name);
+	int  idx = int(it - regionNames.begin());
+	if (it == regionNames.end()) {
+		regionNames.push_back(name);
+		regionMass.push_back(0);
+		regionCount.push_back(0);
+	}
+	for (Body::id_t id : wallIds) {
+		if (id < 0 || id >= (Body::id_t)scene->bodies->size() || !(*scene->bodies)[id])
+			throw std::invalid_argument("DepositTracker.setRegion('" + name + "'): no body with id " + std::to_string(id));
+		if ((Body::id_t)wallRegion.size() <= id) wallRegion.resize(id + 1, -1);
+		wallRegion[id] = idx;
+	}
+}
+
+int DepositTracker::bodyRegion(Body::id_t id) const { return (id >= 0 && id < (Body::id_t)region.size()) ? region[id] : -1; }
+
+std::vector<Body::id_t> DepositTracker::adheredIds() const
+{
+	std::vector<Body::id_t> ids;
+	for (size_t i = 0; i < region.size(); ++i)
+		if (region[i] >= 0) ids.push_back(Body::id_t(i));
+	return ids;
+}
+
+void DepositTracker::update()
+{
+	const auto&  bodies = *scene->bodies;
+	const size_t n      = bodies.size();
+	if (wallRegion.size() < n) wallRegion.resize(n, -1);
+	region.assign(n, -1);
+	if (restTime.size() < n) restTime.resize(n, 0);
+	std::deque<Body::id_t> queue;
+	// seeds: particles whose nearest wall element adheres them
+	for (size_t i = 0; i < n; ++i) {
+		const shared_ptr<Body>& b = bodies[i];
+		if (!b || !dynamic_cast<const Sphere*>(b->shape.get())) continue;
+		for (const auto& kv : b->intrs) {
+			const Interaction* I = kv.second.get();
+			if (!I->isReal()) continue;
+			const auto* p = dynamic_cast<const AdhesivePhys*>(I->phys.get());
+			if (p && p->withWall && p->adhering) {
+				const int w = (kv.first < (Body::id_t)n) ? wallRegion[kv.first] : -1;
+				region[i]   = w >= 0 ? w : 0;
+				queue.push_back(Body::id_t(i));
+				break;
+			}
+		}
+	}
+	// breadth-first through particle-particle pairs within the adhesive range
+	while (!queue.empty()) {
+		const Body::id_t i = queue.front();
+		queue.pop_front();
+		for (const auto& kv : bodies[i]->intrs) {
+			const Interaction* I = kv.second.get();
+			if (!I->isReal()) continue;
+			const auto* p = dynamic_cast<const AdhesivePhys*>(I->phys.get());
+			if (!p || p->withWall || !p->adhering) continue;
+			const Body::id_t j = kv.first;
+			if (region[j] < 0) {
+				region[j] = region[i];
+				queue.push_back(j);
+			}
+		}
+	}
+	std::fill(regionMass.begin(), regionMass.end(), 0.);
+	std::fill(regionCount.begin(), regionCount.end(), 0);
+	adheredMass  = 0;
+	adheredCount = 0;
+	for (size_t i = 0; i < n; ++i) {
+		if (region[i] < 0) continue;
+		const Real m = bodies[i]->state->mass;
+		regionMass[region[i]] += m;
+		regionCount[region[i]] += 1;
+		adheredMass += m;
+		adheredCount += 1;
+	}
+}
+
+void DepositTracker::thawAndFreeze()
+{
+	scene->forces.sync();
+	// thaw: a frozen particle whose resultant force beats its adhesion moves again
+	for (size_t k = 0; k < frozen.size();) {
+		const Body::id_t        id = frozen[k];
+		const shared_ptr<Body>& b  = (id < (Body::id_t)scene->bodies->size()) ? (*scene->bodies)[id] : shared_ptr<Body>();
+		bool                    go = !b;
+		if (b) {
+			const auto* m   = dynamic_cast<const AdhesiveFrictMat*>(b->material.get());
+			const Real  fad = m ? m->fAdh * 9.81 * b->state->mass : 0;
+			if (scene->forces.getForce(id).norm() > thawFactor * fad) {
+				b->setDynamic(true);
+				restTime[id] = 0;
+				nThawed += 1;
+				go = true;
+			}
+		}
+		if (go) {
+			frozen[k] = frozen.back();
+			frozen.pop_back();
+		} else
+			++k;
+	}
+	nFrozen = (long)frozen.size();
+}
+
+void DepositTracker::action()
+{
+	if (freeze && !frozen.empty()) thawAndFreeze();
+	if (lastIter >= 0 && scene->iter - lastIter < iterPeriod) return;
+	const Real elapsed = lastIter >= 0 ? (scene->iter - lastIter) * scene->dt : 0;
+	lastIter           = scene->iter;
+	update();
+	if (!freeze) return;
+	const auto& bodies = *scene->bodies;
+	for (size_t i = 0; i < region.size(); ++i) {
+		const shared_ptr<Body>& b = bodies[i];
+		if (!b || !b->isDynamic() || region[i] < 0) {
+			if (i < restTime.size() && (!b || b->isDynamic())) restTime[i] = 0;
+			continue;
+		}
+		if (b->state->vel.norm() < restVelocity) restTime[i] += elapsed;
+		else
+			restTime[i] = 0;
+		if (restTime[i] >= restDuration) {
+			b->setDynamic(false);
+			b->state->vel    = Vector3r::Zero();
+			b->state->angVel = Vector3r::Zero();
+			frozen.push_back(Body::id_t(i));
+		}
+	}
+	nFrozen = (long)frozen.size();
+}
+
+} // namespace yade

@@ -1,0 +1,59 @@
+// Deposit bookkeeping: which particles are adhered (to a wall, or through a chain of adhered
+// particles) and to which named wall region; optionally freezes deposits at rest.
+#pragma once
+
+#include <core/Body.hpp>
+#include <core/GlobalEngine.hpp>
+#include <lib/serialization/Serializable.hpp>
+
+namespace yade {
+
+class DepositTracker : public GlobalEngine {
+public:
+	void action() override;
+	void update();
+	void setRegion(const std::string& name, const std::vector<Body::id_t>& wallIds);
+	int  bodyRegion(Body::id_t id) const;
+	std::vector<Body::id_t> adheredIds() const;
+	// state per body id (resized as bodies appear)
+	std::vector<int>  wallRegion; // region index of a wall body, -1 otherwise
+	std::vector<int>  region;     // region of an adhered particle, -1 if suspended
+	std::vector<Real> restTime;   // time spent adhered and at rest (for freezing)
+	void thawAndFreeze();
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS_INIT_CTOR_PY(DepositTracker, GlobalEngine,
+		"Deposit ledger of the constant-adhesion model. A particle is adhered when its nearest wall element is within "
+		"the particle-wall adhesive range (:yref:`AdhesivePhys::adhering`), or when it is within the particle-particle "
+		"range of an adhered particle; it takes the region of the wall its chain starts from (breadth-first from the "
+		"walls, so the nearest wall in hops). Walls get a region with setRegion(name, ids); walls without one belong "
+		"to region 0, 'unassigned'. update() costs one pass over bodies and interactions.\\n\\n"
+		"Frozen deposits (freeze=True): an adhered particle slower than restVelocity for restTime becomes non-dynamic "
+		"(saves integration and keeps deposits still); it thaws when its resultant contact force exceeds thawFactor "
+		"times its adhesive force. Freezing is checked every `iterPeriod` steps, thawing every step.",
+		((std::vector<std::string>, regionNames, std::vector<std::string>(1, "unassigned"), Attr::readonly, "Names of the wall regions; index 0 is 'unassigned'."))
+		((std::vector<Real>, regionMass, std::vector<Real>(1, 0.), Attr::readonly, "Adhered mass per region at the last update [kg]."))
+		((std::vector<long>, regionCount, std::vector<long>(1, 0), Attr::readonly, "Adhered particle count per region at the last update."))
+		((Real, adheredMass, 0, Attr::readonly, "Total adhered mass at the last update [kg]."))
+		((long, adheredCount, 0, Attr::readonly, "Total adhered particles at the last update."))
+		((long, iterPeriod, 100, , "Update (and freezing check) every so many steps when run as an engine."))
+		((bool, freeze, false, , "Freeze adhered particles at rest (see above)."))
+		((Real, restVelocity, 1e-3, , "Speed below which an adhered particle counts as at rest [m/s]."))
+		((Real, restDuration, 1e-4, , "Time at rest after which an adhered particle is frozen [s]."))
+		((Real, thawFactor, 1.0, , "A frozen particle thaws when |contact force| > thawFactor*F_adh."))
+		((long, nFrozen, 0, Attr::readonly, "Particles frozen now."))
+		((long, nThawed, 0, Attr::readonly, "Thaw events so far.")),
+		/*init*/,
+		/*ctor*/,
+		.def("update", &DepositTracker::update, "Recompute adhesion state, per-region mass and count now.")
+		.def("setRegion", &DepositTracker::setRegion, (boost::python::arg("name"), boost::python::arg("wallIds")), "Name the region made of these wall bodies (facets); returns nothing. A name already used adds the walls to it.")
+		.def("bodyRegion", &DepositTracker::bodyRegion, (boost::python::arg("id")), "Region index of an adhered particle at the last update, -1 if suspended.")
+		.def("adheredIds", &DepositTracker::adheredIds, "Ids of the particles adhered at the last update.")
+	);
+	// clang-format on
+	DECLARE_LOGGER;
+	long lastIter = -1;
+	std::vector<Body::id_t> frozen;
+};
+REGISTER_SERIALIZABLE(DepositTracker);
+
+} // namespace yade

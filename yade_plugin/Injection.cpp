@@ -1,0 +1,159 @@
+#include "Injection.hpp"
+#include <core/Omega.hpp>
+#include <core/Scene.hpp>
+#include <core/Aabb.hpp>
+#include <pkg/common/Sphere.hpp>
+#include <pkg/openfoam/FoamCoupling.hpp>
+
+namespace yade {
+
+YADE_PLUGIN((MassLedger)(CrystalInjector)(OutletRemover));
+CREATE_LOGGER(CrystalInjector);
+
+void MassLedger::recordLost(const std::string& reason, Real mass)
+{
+	auto   it = std::find(lostReasons.begin(), lostReasons.end(), reason);
+	size_t k  = size_t(it - lostReasons.begin());
+	if (it == lostReasons.end()) {
+		lostReasons.push_back(reason);
+		lostCounts.push_back(0);
+		lostMasses.push_back(0);
+	}
+	lostCounts[k] += 1;
+	lostMasses[k] += mass;
+}
+
+long MassLedger::presentCount(const Scene* scene) const
+{
+	long n = 0;
+	for (size_t i = 0; i < tracked.size() && i < scene->bodies->size(); ++i)
+		if (tracked[i] && (*scene->bodies)[i]) ++n;
+	return n;
+}
+
+Real MassLedger::presentMass(const Scene* scene) const
+{
+	Real m = 0;
+	for (size_t i = 0; i < tracked.size() && i < scene->bodies->size(); ++i)
+		if (tracked[i] && (*scene->bodies)[i]) m += (*scene->bodies)[i]->state->mass;
+	return m;
+}
+
+long MassLedger::presentCountPy() const { return presentCount(Omega::instance().getScene().get()); }
+Real MassLedger::presentMassPy() const { return presentMass(Omega::instance().getScene().get()); }
+
+namespace {
+	void requireThat(bool ok, const std::string& what)
+	{
+		if (!ok) throw std::invalid_argument(what);
+	}
+	FoamCoupling* couplingOf(const shared_ptr<Engine>& e) { return e ? dynamic_cast<FoamCoupling*>(e.get()) : nullptr; }
+}
+
+Real CrystalInjector::drawDiameter()
+{
+	if (sizeSigma <= 0) return diameter;
+	std::lognormal_distribution<Real> dist(std::log(diameter), sizeSigma);
+	return dist(rng);
+}
+
+void CrystalInjector::action()
+{
+	requireThat(massRate >= 0, "CrystalInjector.massRate must be >= 0");
+	requireThat(diameter > 0, "CrystalInjector.diameter must be > 0");
+	requireThat(sizeSigma >= 0, "CrystalInjector.sizeSigma must be >= 0");
+	requireThat(outerRadius > innerRadius && innerRadius >= 0, "CrystalInjector: need outerRadius > innerRadius >= 0");
+	requireThat(normal.norm() > 0, "CrystalInjector.normal must be non-zero");
+	requireThat(bool(material), "CrystalInjector.material is not set");
+	requireThat(bool(ledger), "CrystalInjector.ledger is not set");
+	requireThat(material->density > 0, "CrystalInjector.material.density must be > 0");
+	if (!seeded) {
+		rng.seed((unsigned long)seed);
+		seeded = true;
+	}
+	massDebt += massRate * scene->dt;
+	const Vector3r n  = normal.normalized();
+	const Vector3r e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+	std::uniform_real_distribution<Real> U(0, 1);
+	auto& bodies = *scene->bodies;
+	// forget old insertions that have left the injection slab
+	const Real slab = (depth > 0 ? depth : diameter) + 3 * diameter;
+	recent.erase(std::remove_if(recent.begin(), recent.end(), [&](Body::id_t id) {
+		             return id >= (Body::id_t)bodies.size() || !bodies[id] || (bodies[id]->state->pos - centre).dot(n) > slab;
+	             }),
+	             recent.end());
+	FoamCoupling* fc = couplingOf(coupling);
+	while (true) {
+		const Real d = drawDiameter(), r = d / 2;
+		const Real m = material->density * M_PI / 6 * d * d * d;
+		if (massDebt < m) break; // the next sphere is not due yet (its mass stays owed)
+		bool     placed = false;
+		Vector3r x;
+		for (int k = 0; k < maxAttempts && !placed; ++k) {
+			const Real rr = std::sqrt(U(rng) * (outerRadius * outerRadius - innerRadius * innerRadius) + innerRadius * innerRadius);
+			const Real th = 2 * M_PI * U(rng);
+			const Real ax = r + U(rng) * (depth > 0 ? depth : d);
+			x             = centre + n * ax + rr * (std::cos(th) * e1 + std::sin(th) * e2);
+			placed        = true;
+			for (Body::id_t j : recent) {
+				const auto* s = static_cast<const Sphere*>(bodies[j]->shape.get());
+				if ((bodies[j]->state->pos - x).norm() < r + s->radius) {
+					placed = false;
+					break;
+				}
+			}
+		}
+		if (!placed) {
+			deferred += 1;
+			break;
+		}
+		shared_ptr<Body> b(new Body);
+		b->shape            = shared_ptr<Sphere>(new Sphere(r));
+		b->material         = material;
+		b->state->pos       = x;
+		b->state->vel       = velocity;
+		b->state->mass      = m;
+		b->state->inertia   = Vector3r::Constant(0.4 * m * r * r);
+		b->bound            = shared_ptr<Aabb>(new Aabb);
+		b->groupMask        = mask;
+		const Body::id_t id = bodies.insert(b);
+		recent.push_back(id);
+		if ((Body::id_t)ledger->tracked.size() <= id) ledger->tracked.resize(id + 1, 0);
+		ledger->tracked[id] = 1;
+		ledger->injectedCount += 1;
+		ledger->injectedMass += m;
+		massDebt -= m;
+		if (fc) fc->insertBodyId(id);
+	}
+}
+
+void OutletRemover::action()
+{
+	if (!ledger) throw std::invalid_argument("OutletRemover.ledger is not set");
+	const Vector3r n      = normal.normalized();
+	auto&          bodies = *scene->bodies;
+	FoamCoupling*  fc     = couplingOf(coupling);
+	const size_t   N      = std::min(bodies.size(), ledger->tracked.size());
+	for (size_t i = 0; i < N; ++i) {
+		if (!ledger->tracked[i] || !bodies[i]) continue;
+		const Vector3r& x = bodies[i]->state->pos;
+		const Real      m = bodies[i]->state->mass;
+		std::string     why;
+		if (!x.allFinite()) why = "nan";
+		else if ((x - point).dot(n) > 0 && ((x - point) - (x - point).dot(n) * n).norm() <= outletRadius)
+			why = "outlet";
+		else if ((x.array() < domainMin.array()).any() || (x.array() > domainMax.array()).any())
+			why = "escaped";
+		if (why.empty()) continue;
+		if (why == "outlet") {
+			ledger->removedCount += 1;
+			ledger->removedMass += m;
+		} else
+			ledger->recordLost(why, m);
+		ledger->tracked[i] = 0;
+		if (fc) fc->eraseId(Body::id_t(i));
+		bodies.erase(Body::id_t(i), false);
+	}
+}
+
+} // namespace yade

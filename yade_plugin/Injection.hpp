@@ -1,0 +1,95 @@
+// Continuous injection of crystals over an inlet disc or annulus, removal at an outlet, and a
+// mass ledger kept exactly: injected = present (suspended + adhered) + removed + lost.
+#pragma once
+
+#include <core/Body.hpp>
+#include <core/GlobalEngine.hpp>
+#include <lib/serialization/Serializable.hpp>
+#include <random>
+
+namespace yade {
+
+class MassLedger : public Serializable {
+public:
+	void recordLost(const std::string& reason, Real mass);
+	long presentCount(const Scene* scene) const;
+	Real presentMass(const Scene* scene) const;
+	std::vector<char> tracked; // by body id: inserted by an injector and still present
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS_INIT_CTOR_PY(MassLedger, Serializable,
+		"Counts and masses of injected, removed and lost particles. Present = injected - removed - lost, and "
+		"present is also counted directly (presentCount/presentMass), so the balance is checked, not assumed.",
+		((long, injectedCount, 0, Attr::readonly, "Particles injected."))
+		((Real, injectedMass, 0, Attr::readonly, "Mass injected [kg]."))
+		((long, removedCount, 0, Attr::readonly, "Particles removed at an outlet."))
+		((Real, removedMass, 0, Attr::readonly, "Mass removed at an outlet [kg]."))
+		((std::vector<std::string>, lostReasons, , Attr::readonly, "Why particles were lost (escaped, nan, ...)."))
+		((std::vector<long>, lostCounts, , Attr::readonly, "Particles lost, per reason."))
+		((std::vector<Real>, lostMasses, , Attr::readonly, "Mass lost, per reason [kg].")),
+		/*init*/,
+		/*ctor*/,
+		.def("presentCount", &MassLedger::presentCountPy, "Tracked particles present in the scene now.")
+		.def("presentMass", &MassLedger::presentMassPy, "Mass of the tracked particles present now [kg].")
+	);
+	// clang-format on
+	long presentCountPy() const;
+	Real presentMassPy() const;
+};
+REGISTER_SERIALIZABLE(MassLedger);
+
+class CrystalInjector : public GlobalEngine {
+public:
+	void action() override;
+	std::mt19937_64 rng;
+	bool            seeded = false;
+	Real            massDebt = 0; // mass due but not yet inserted [kg]
+	std::vector<Body::id_t> recent; // inserted lately, checked for overlap
+	Real drawDiameter();
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS(CrystalInjector, GlobalEngine,
+		"Inserts spheres at `massRate` over a disc (or annulus) of the inlet plane, at random positions that overlap "
+		"no sphere inserted before and still near the inlet. Diameters: `diameter`, or log-normal with geometric "
+		"standard deviation exp(`sizeSigma`) when sizeSigma > 0. New spheres get `velocity`, `material`, join "
+		"`ledger` and, if `coupling` (a FoamCoupling) is set, the fluid coupling.",
+		((Real, massRate, 0, , "Solid mass rate [kg/s]."))
+		((Real, diameter, 0, , "Median diameter [m]."))
+		((Real, sizeSigma, 0, , "Log-normal sigma (of ln d); 0 = one size."))
+		((Vector3r, centre, Vector3r::Zero(), , "Centre of the inlet disc [m]."))
+		((Vector3r, normal, Vector3r::UnitX(), , "Inlet normal, pointing into the domain."))
+		((Real, outerRadius, 0, , "Outer radius of the disc/annulus where centres are placed [m]."))
+		((Real, innerRadius, 0, , "Inner radius (annulus) [m]."))
+		((Real, depth, 0, , "Centres are placed between 0 and depth along the normal (0: one diameter) [m]."))
+		((Vector3r, velocity, Vector3r::Zero(), , "Initial velocity [m/s]."))
+		((shared_ptr<Material>, material, , , "Material of the new spheres (its density gives the mass)."))
+		((shared_ptr<MassLedger>, ledger, , , "Ledger to record injections."))
+		((shared_ptr<Engine>, coupling, , , "FoamCoupling engine to add the new spheres to (optional)."))
+		((int, maxAttempts, 50, , "Random positions tried per sphere before it is deferred to the next step."))
+		((long, seed, 1, , "Random seed (reproducible runs)."))
+		((long, deferred, 0, Attr::readonly, "Insertions deferred for lack of space (the mass stays due)."))
+		((int, mask, 1, , "groupMask of the new spheres."))
+	);
+	// clang-format on
+	DECLARE_LOGGER;
+};
+REGISTER_SERIALIZABLE(CrystalInjector);
+
+class OutletRemover : public GlobalEngine {
+public:
+	void action() override;
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS(OutletRemover, GlobalEngine,
+		"Deletes tracked spheres whose centre crossed the outlet plane (point, outward normal): removed. Spheres "
+		"outside the box [domainMin, domainMax] or with a non-finite position are deleted as lost ('escaped', 'nan').",
+		((Vector3r, point, Vector3r::Zero(), , "A point of the outlet plane [m]."))
+		((Vector3r, normal, Vector3r::UnitX(), , "Outward normal of the outlet."))
+		((Real, outletRadius, std::numeric_limits<Real>::infinity(), , "Only crossings within this distance of `point` count as the outlet [m]."))
+		((Vector3r, domainMin, Vector3r::Constant(-std::numeric_limits<Real>::infinity()), , "Lower corner of the domain box [m]."))
+		((Vector3r, domainMax, Vector3r::Constant(std::numeric_limits<Real>::infinity()), , "Upper corner of the domain box [m]."))
+		((shared_ptr<MassLedger>, ledger, , , "Ledger shared with the injector."))
+		((shared_ptr<Engine>, coupling, , , "FoamCoupling engine to remove deleted spheres from (optional)."))
+	);
+	// clang-format on
+};
+REGISTER_SERIALIZABLE(OutletRemover);
+
+} // namespace yade
