@@ -210,7 +210,35 @@ def dt_check():
         R.update(raised=True, message=str(exc), crit=crit)
 
 
-{"impact_pp": lambda: impact(False), "impact_pw": lambda: impact(True), "pull_off": pull_off,
+def ledger():
+    """Injection at one end of a square facet duct, gravity along it, adhesion to the walls,
+    removal at the other end; some spheres are thrown out sideways through a gap in the walls
+    to be lost as 'escaped'. The ledger must balance exactly."""
+    mat = material(f_adh=P["f_adh"], e=0.3)
+    r = P["r"]
+    W, L = 20 * r, 60 * r
+    # a duct open at both ends and at the top: spheres thrown upwards leave the domain box
+    walls = st.add_walls(st.box_triangles((0, -W / 2, -W / 2), (L, W / 2, W / 2), faces=("y0", "y1", "z0")), mat)
+    led = yade.MassLedger()
+    inj = yade.CrystalInjector(massRate=P["v"], diameter=2 * r, sizeSigma=0.2, centre=(r, 0, 0), normal=(1, 0, 0),
+                               outerRadius=W / 2 - 2 * r, velocity=(0.5, 0, 0.2), material=mat, ledger=led, seed=P["seed"])
+    rem = yade.OutletRemover(point=(L, 0, 0), normal=(1, 0, 0), outletRadius=W, ledger=led,
+                             domainMin=(-W, -W, -W), domainMax=(2 * L, W, W))
+    trk = yade.DepositTracker(iterPeriod=50)
+    trk.setRegion("floor_and_sides", list(walls))
+    O.engines = st.dem_engines(gravity=(0, 50.0, 0), range_factor=1 + P["range_pp"] / (2 * r),
+                               wall_range=P["range_pw"], extra=[inj, rem, trk], verlet_dist=0.2 * r)
+    m = mat.density * math.pi / 6 * (2 * r) ** 3
+    O.dt = 0.05 * contact_time(m / 2, P["E"] * r, 0.3)
+    O.run(P["steps"], True)
+    trk.update()
+    R.update(injected=[led.injectedCount, led.injectedMass], removed=[led.removedCount, led.removedMass],
+             lost=dict(zip(led.lostReasons, zip(led.lostCounts, led.lostMasses))),
+             present=[led.presentCount(), led.presentMass()], adhered=[trk.adheredCount, trk.adheredMass],
+             regions=dict(zip(trk.regionNames, trk.regionMass)))
+
+
+{"ledger": ledger, "impact_pp": lambda: impact(False), "impact_pw": lambda: impact(True), "pull_off": pull_off,
  "passing": passing, "incline": incline, "energy_box": energy_box, "robustness": robustness,
  "dt_check": dt_check}[case]()
 st.write_json(P["out"], R)

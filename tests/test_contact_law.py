@@ -82,3 +82,17 @@ def test_time_step_above_critical_is_refused(tmp_path):
     r = case("dt_check", tmp_path)
     assert r["raised"], r
     assert "dtCrit" in r["message"] and "O.dt" in r["message"], r
+
+
+def test_mass_ledger_balances_exactly(tmp_path):
+    """Injection, wall adhesion, outflow and escape through an open side: every injected
+    sphere is present (suspended or adhered), removed at the outlet, or lost with a reason."""
+    r = case("ledger", tmp_path, steps=100000, v=2e-6, f_adh=2, r=10e-6, E=1e7)
+    n_in, m_in = r["injected"]
+    n_lost = sum(c for c, _ in r["lost"].values())
+    m_lost = sum(m for _, m in r["lost"].values())
+    assert r["removed"][0] > 0 and n_lost > 0 and r["adhered"][0] > 0, r  # every path exercised
+    assert n_in == r["present"][0] + r["removed"][0] + n_lost, r
+    assert abs(m_in - (r["present"][1] + r["removed"][1] + m_lost)) <= 1e-12 * m_in, r
+    assert r["adhered"][0] <= r["present"][0]
+    assert abs(sum(r["regions"].values()) - r["adhered"][1]) <= 1e-12 * m_in

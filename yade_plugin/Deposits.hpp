@@ -32,7 +32,7 @@ public:
 		"times its adhesive force. Freezing is checked every `iterPeriod` steps, thawing every step.",
 		((std::vector<std::string>, regionNames, std::vector<std::string>(1, "unassigned"), Attr::readonly, "Names of the wall regions; index 0 is 'unassigned'."))
 		((std::vector<Real>, regionMass, std::vector<Real>(1, 0.), Attr::readonly, "Adhered mass per region at the last update [kg]."))
-		((std::vector<long>, regionCount, std::vector<long>(1, 0), Attr::readonly, "Adhered particle count per region at the last update."))
+		((std::vector<int>, regionCount, std::vector<int>(1, 0), Attr::readonly, "Adhered particle count per region at the last update."))
 		((Real, adheredMass, 0, Attr::readonly, "Total adhered mass at the last update [kg]."))
 		((long, adheredCount, 0, Attr::readonly, "Total adhered particles at the last update."))
 		((long, iterPeriod, 100, , "Update (and freezing check) every so many steps when run as an engine."))

@@ -24,7 +24,7 @@ public:
 		((long, removedCount, 0, Attr::readonly, "Particles removed at an outlet."))
 		((Real, removedMass, 0, Attr::readonly, "Mass removed at an outlet [kg]."))
 		((std::vector<std::string>, lostReasons, , Attr::readonly, "Why particles were lost (escaped, nan, ...)."))
-		((std::vector<long>, lostCounts, , Attr::readonly, "Particles lost, per reason."))
+		((std::vector<int>, lostCounts, , Attr::readonly, "Particles lost, per reason."))
 		((std::vector<Real>, lostMasses, , Attr::readonly, "Mass lost, per reason [kg].")),
 		/*init*/,
 		/*ctor*/,

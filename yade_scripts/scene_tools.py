@@ -49,13 +49,20 @@ def add_walls(triangles, material):
                             for tri in np.asarray(triangles)])
 
 
-def box_triangles(lo, hi, open_top=False):
-    """The 12 (10 with open_top) triangles of an axis-aligned box, as (T,3,3)."""
+def box_triangles(lo, hi, faces=("x0", "x1", "y0", "y1", "z0", "z1")):
+    """Triangles (T,3,3) of the chosen faces of an axis-aligned box ('z0' is the face z = lo[2])."""
     (x0, y0, z0), (x1, y1, z1) = lo, hi
     c = np.array([[x0, y0, z0], [x1, y0, z0], [x1, y1, z0], [x0, y1, z0],
                   [x0, y0, z1], [x1, y0, z1], [x1, y1, z1], [x0, y1, z1]])
-    quads = [(0, 1, 2, 3), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6), (3, 0, 4, 7)] + ([] if open_top else [(4, 5, 6, 7)])
-    return np.array([c[[q[0], q[1], q[2]]] for q in quads] + [c[[q[0], q[2], q[3]]] for q in quads])
+    quads = {"z0": (0, 1, 2, 3), "y0": (0, 1, 5, 4), "x1": (1, 2, 6, 5), "y1": (2, 3, 7, 6), "x0": (3, 0, 4, 7), "z1": (4, 5, 6, 7)}
+    bad = set(faces) - set(quads)
+    if bad:
+        raise ValueError(f"box_triangles: unknown faces {sorted(bad)}; use {sorted(quads)}")
+    tris = []
+    for f in faces:
+        q = quads[f]
+        tris += [c[[q[0], q[1], q[2]]], c[[q[0], q[2], q[3]]]]
+    return np.array(tris)
 
 
 def add_spheres(centres, radius, material):
@@ -65,10 +72,12 @@ def add_spheres(centres, radius, material):
     return O.bodies.append([utils.sphere(tuple(c), radius, material=material) for c in np.asarray(centres)])
 
 
-def dem_engines(coupling_engine=None, gravity=(0, 0, 0), range_factor=1.0, wall_range=0.0, extra=()):
+def dem_engines(coupling_engine=None, gravity=(0, 0, 0), range_factor=1.0, wall_range=0.0, extra=(), verlet_dist=-0.5):
     """The DEM loop with our contact law. range_factor > 1 widens sphere-sphere detection so pairs
     within the particle-particle adhesive range interact before touching (1 + range_pp/d for
     equal spheres); wall_range grows only the facets' boxes, for the particle-wall range.
+    verlet_dist: the collider's sweep distance (negative: that fraction of the smallest sphere
+    radius; give a length when spheres are injected later, as YADE cannot derive it then).
     Order: contacts, wall adhesion (once per particle), coupling forces, extras, integration."""
     from yade import (ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, Bo1_Facet_RangeAabb,
                       Bo1_FluidDomainBbox_Aabb, InteractionLoop, Ig2_Sphere_Sphere_ScGeom,
@@ -79,7 +88,7 @@ def dem_engines(coupling_engine=None, gravity=(0, 0, 0), range_factor=1.0, wall_
     engines = [
         ForceResetter(),
         InsertionSortCollider([Bo1_Sphere_Aabb(aabbEnlargeFactor=range_factor), Bo1_Facet_RangeAabb(range=wall_range),
-                               Bo1_FluidDomainBbox_Aabb()], label="collider"),
+                               Bo1_FluidDomainBbox_Aabb()], verletDist=verlet_dist, label="collider"),
         InteractionLoop([Ig2_Sphere_Sphere_ScGeom(interactionDetectionFactor=range_factor),
                          Ig2_Facet_Sphere_RangeScGeom(range=wall_range)],
                         [Ip2_AdhesiveFrictMat_AdhesiveFrictMat_AdhesivePhys()],
