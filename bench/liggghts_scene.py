@@ -16,10 +16,11 @@ from yade_scripts.scene_tools import parse_args  # noqa: E402
 P = parse_args(dict(n=1000, steps=500, r=1e-3, E=1e7, rho=2500.0, out=""))
 r, n = P["r"], P["n"]
 m = int(math.ceil(n ** (1 / 3)))
-side = 2.2 * r * m
+a = 2.05 * r
+side = a * m
 mass = 4 / 3 * math.pi * r ** 3 * P["rho"]
 dt = 0.1 * math.pi * math.sqrt(mass / 2 / (P["E"] * r)) * 0.3
-settle = max(200, int(0.05 / dt) // 50)
+settle = 400
 # a lattice region holding exactly the first n sites is not expressible; fill m^3 sites and
 # delete the extra atoms by id, as the YADE scene stops at n
 script = f"""
@@ -47,12 +48,13 @@ fix wx1 all wall/gran model hooke tangential history primitive type 1 xplane 0.0
 fix wx2 all wall/gran model hooke tangential history primitive type 1 xplane {side}
 fix wy1 all wall/gran model hooke tangential history primitive type 1 yplane 0.0
 fix wy2 all wall/gran model hooke tangential history primitive type 1 yplane {side}
-lattice sc {2.2 * r} origin 0.5 0.5 0.5
-region lat block 0 {side} 0 {side} {r} {side + r} units box
+lattice sc {a} origin 0.5 0.5 {1.02 * r / a}
+region lat block 0 {side} 0 {side} 0 {side} units box
 create_atoms 1 region lat
 group extra id > {n}
 delete_atoms group extra
 set group all diameter {2 * r} density {P['rho']}
+velocity all set 0.0 0.0 -0.1 units box
 fix integr all nve/sphere
 thermo 100000
 run {settle}

@@ -14,7 +14,8 @@ import yade  # noqa: E402
 case = sys.argv[1]
 P = st.parse_args(dict(out="case.json", e=0.5, E=1e8, r=10e-6, rho=2795.0, v=0.1, f_adh=0.0,
                        range_pp=5e-6, range_pw=20e-6, mu_s=0.7, mu_d=0.7, pull=0.0, gap=0.0,
-                       tan_ratio=1.0, steps=0, n=0, dt_frac=1e-3, seed=1), sys.argv[2:])
+                       tan_ratio=1.0, steps=0, n=0, dt_frac=1e-3, seed=1, vz=0.2, freeze=False,
+                       rest_duration=1e-4, rest_fraction=0.05, vx=0.5), sys.argv[2:])
 R = {}
 
 
@@ -221,18 +222,22 @@ def ledger():
     walls = st.add_walls(st.box_triangles((0, -W / 2, -W / 2), (L, W / 2, W / 2), faces=("y0", "y1", "z0")), mat)
     led = yade.MassLedger()
     inj = yade.CrystalInjector(massRate=P["v"], diameter=2 * r, sizeSigma=0.2, centre=(r, 0, 0), normal=(1, 0, 0),
-                               outerRadius=W / 2 - 2 * r, velocity=(0.5, 0, 0.2), material=mat, ledger=led, seed=P["seed"])
+                               outerRadius=W / 2 - 2 * r, velocity=(P["vx"], 0, P["vz"]), material=mat, ledger=led, seed=P["seed"])
     rem = yade.OutletRemover(point=(L, 0, 0), normal=(1, 0, 0), outletRadius=W, ledger=led,
                              domainMin=(-W, -W, -W), domainMax=(2 * L, W, W))
-    trk = yade.DepositTracker(iterPeriod=50)
+    trk = yade.DepositTracker(iterPeriod=50, freeze=P["freeze"], restDuration=P["rest_duration"], restFraction=P["rest_fraction"])
     trk.setRegion("floor_and_sides", list(walls))
     O.engines = st.dem_engines(gravity=(0, 50.0, 0), range_factor=1 + P["range_pp"] / (2 * r),
                                wall_range=P["range_pw"], extra=[inj, rem, trk], verlet_dist=0.2 * r)
     m = mat.density * math.pi / 6 * (2 * r) ** 3
     O.dt = 0.05 * contact_time(m / 2, P["E"] * r, 0.3)
+    import time
+    t0 = time.time()
     O.run(P["steps"], True)
+    wall = time.time() - t0
     trk.update()
-    R.update(injected=[led.injectedCount, led.injectedMass], removed=[led.removedCount, led.removedMass],
+    speeds = sorted(O.bodies[i].state.vel.norm() for i in trk.adheredIds())
+    R.update(adhered_speed_median=speeds[len(speeds) // 2] if speeds else 0.0, wall_seconds=wall, frozen=trk.nFrozen, thawed=trk.nThawed, injected=[led.injectedCount, led.injectedMass], removed=[led.removedCount, led.removedMass],
              lost=dict(zip(led.lostReasons, zip(led.lostCounts, led.lostMasses))),
              present=[led.presentCount(), led.presentMass()], adhered=[trk.adheredCount, trk.adheredMass],
              regions=dict(zip(trk.regionNames, trk.regionMass)))

@@ -43,7 +43,10 @@ void DepositTracker::update()
 	const size_t n      = bodies.size();
 	if (wallRegion.size() < n) wallRegion.resize(n, -1);
 	region.assign(n, -1);
-	if (restTime.size() < n) restTime.resize(n, 0);
+	if (restTime.size() < n) {
+		restTime.resize(n, 0);
+		restPos.resize(n, Vector3r::Zero());
+	}
 	std::deque<Body::id_t> queue;
 	// seeds: particles whose nearest wall element adheres them
 	for (size_t i = 0; i < n; ++i) {
@@ -102,7 +105,7 @@ void DepositTracker::thawAndFreeze()
 		if (b) {
 			const auto* m   = dynamic_cast<const AdhesiveFrictMat*>(b->material.get());
 			const Real  fad = m ? m->fAdh * 9.81 * b->state->mass : 0;
-			if (scene->forces.getForce(id).norm() > thawFactor * fad) {
+			if ((scene->forces.getForce(id) - frozenForce[k]).norm() > thawFactor * fad) {
 				b->setDynamic(true);
 				restTime[id] = 0;
 				nThawed += 1;
@@ -110,8 +113,10 @@ void DepositTracker::thawAndFreeze()
 			}
 		}
 		if (go) {
-			frozen[k] = frozen.back();
+			frozen[k]      = frozen.back();
+			frozenForce[k] = frozenForce.back();
 			frozen.pop_back();
+			frozenForce.pop_back();
 		} else
 			++k;
 	}
@@ -126,6 +131,7 @@ void DepositTracker::action()
 	lastIter           = scene->iter;
 	update();
 	if (!freeze) return;
+	scene->forces.sync();
 	const auto& bodies = *scene->bodies;
 	for (size_t i = 0; i < region.size(); ++i) {
 		const shared_ptr<Body>& b = bodies[i];
@@ -133,14 +139,18 @@ void DepositTracker::action()
 			if (i < restTime.size() && (!b || b->isDynamic())) restTime[i] = 0;
 			continue;
 		}
-		if (b->state->vel.norm() < restVelocity) restTime[i] += elapsed;
-		else
-			restTime[i] = 0;
+		const Real r = static_cast<const Sphere*>(b->shape.get())->radius;
+		if (restTime[i] > 0 && (b->state->pos - restPos[i]).norm() < restFraction * r) restTime[i] += elapsed;
+		else { // (re)start the rest window here
+			restTime[i] = std::numeric_limits<Real>::min();
+			restPos[i]  = b->state->pos;
+		}
 		if (restTime[i] >= restDuration) {
 			b->setDynamic(false);
 			b->state->vel    = Vector3r::Zero();
 			b->state->angVel = Vector3r::Zero();
 			frozen.push_back(Body::id_t(i));
+			frozenForce.push_back(scene->forces.getForce(Body::id_t(i)));
 		}
 	}
 	nFrozen = (long)frozen.size();

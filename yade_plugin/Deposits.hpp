@@ -18,7 +18,8 @@ public:
 	// state per body id (resized as bodies appear)
 	std::vector<int>  wallRegion; // region index of a wall body, -1 otherwise
 	std::vector<int>  region;     // region of an adhered particle, -1 if suspended
-	std::vector<Real> restTime;   // time spent adhered and at rest (for freezing)
+	std::vector<Real>     restTime; // time spent adhered and at rest (for freezing)
+	std::vector<Vector3r> restPos;  // where the current rest window started
 	void thawAndFreeze();
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS_INIT_CTOR_PY(DepositTracker, GlobalEngine,
@@ -27,9 +28,11 @@ public:
 		"range of an adhered particle; it takes the region of the wall its chain starts from (breadth-first from the "
 		"walls, so the nearest wall in hops). Walls get a region with setRegion(name, ids); walls without one belong "
 		"to region 0, 'unassigned'. update() costs one pass over bodies and interactions.\\n\\n"
-		"Frozen deposits (freeze=True): an adhered particle slower than restVelocity for restTime becomes non-dynamic "
-		"(saves integration and keeps deposits still); it thaws when its resultant contact force exceeds thawFactor "
-		"times its adhesive force. Freezing is checked every `iterPeriod` steps, thawing every step.",
+		"Frozen deposits (freeze=True): an adhered particle that stays within restFraction of its radius of one place "
+		"for restDuration becomes non-dynamic (saves integration, keeps deposits still). Displacement, not speed, is "
+		"the criterion, because the undamped hysteretic contact lets a deposit vibrate in place. It thaws when its "
+		"resultant force changes, from the value it had when frozen, by more than thawFactor times its adhesive force "
+		"(an impact, a heavier drag). Freezing is checked every `iterPeriod` steps, thawing every step.",
 		((std::vector<std::string>, regionNames, std::vector<std::string>(1, "unassigned"), Attr::readonly, "Names of the wall regions; index 0 is 'unassigned'."))
 		((std::vector<Real>, regionMass, std::vector<Real>(1, 0.), Attr::readonly, "Adhered mass per region at the last update [kg]."))
 		((std::vector<int>, regionCount, std::vector<int>(1, 0), Attr::readonly, "Adhered particle count per region at the last update."))
@@ -37,9 +40,9 @@ public:
 		((long, adheredCount, 0, Attr::readonly, "Total adhered particles at the last update."))
 		((long, iterPeriod, 100, , "Update (and freezing check) every so many steps when run as an engine."))
 		((bool, freeze, false, , "Freeze adhered particles at rest (see above)."))
-		((Real, restVelocity, 1e-3, , "Speed below which an adhered particle counts as at rest [m/s]."))
+		((Real, restFraction, 0.05, , "An adhered particle is at rest while it stays within this fraction of its radius of where it was."))
 		((Real, restDuration, 1e-4, , "Time at rest after which an adhered particle is frozen [s]."))
-		((Real, thawFactor, 1.0, , "A frozen particle thaws when |contact force| > thawFactor*F_adh."))
+		((Real, thawFactor, 1.0, , "A frozen particle thaws when its resultant force changed by more than thawFactor*F_adh."))
 		((long, nFrozen, 0, Attr::readonly, "Particles frozen now."))
 		((long, nThawed, 0, Attr::readonly, "Thaw events so far.")),
 		/*init*/,
@@ -53,6 +56,7 @@ public:
 	DECLARE_LOGGER;
 	long lastIter = -1;
 	std::vector<Body::id_t> frozen;
+	std::vector<Vector3r>   frozenForce; // resultant force when frozen (the load it was holding)
 };
 REGISTER_SERIALIZABLE(DepositTracker);
 

@@ -1,0 +1,42 @@
+"""Frozen deposits: effect on the result and on the cost. The ledger scene of the tests
+(injection into a duct, wall adhesion, outflow) with strong adhesion, run with freezing off and
+on; reports adhered mass and wall time. Writes bench/frozen_deposits.json.
+    /usr/bin/python3 bench/frozen_deposits.py [steps=200000]"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, REPO)
+from yade_scripts.scene_tools import parse_args  # noqa: E402
+
+P = parse_args(dict(steps=200000, f_adh=50.0, vz=0.0, vx=0.05, rest_duration=2e-5))
+
+
+def run(freeze):
+    with tempfile.TemporaryDirectory() as d:
+        out = os.path.join(d, "r.json")
+        args = ["ledger", f"out={out}", f"steps={P['steps']}", "v=2e-6", f"f_adh={P['f_adh']}", "r=10e-6", "E=1e7",
+                f"vz={P['vz']}", f"vx={P['vx']}", f"freeze={freeze}", f"rest_duration={P['rest_duration']}"]
+        p = subprocess.run([os.path.join(REPO, "bin", "yade"), "-n", "-j1", "-x", os.path.join(REPO, "tests", "dem_cases.py"), *args],
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        if p.returncode != 0:
+            raise SystemExit(p.stdout[-3000:])
+        return json.load(open(out))
+
+
+off, on = run(False), run(True)
+res = dict(command="/usr/bin/python3 bench/frozen_deposits.py steps=%d" % P["steps"],
+           date=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+           scene="tests/dem_cases.py ledger: 20 um spheres injected into a duct, f_adh=%g, 1 thread" % P["f_adh"],
+           freeze_off=dict(adhered_mass=off["adhered"][1], adhered_count=off["adhered"][0], wall_s=off["wall_seconds"]),
+           freeze_on=dict(adhered_mass=on["adhered"][1], adhered_count=on["adhered"][0], wall_s=on["wall_seconds"],
+                          frozen=on["frozen"], thawed=on["thawed"]),
+           adhered_mass_change=on["adhered"][1] / off["adhered"][1] - 1 if off["adhered"][1] else None,
+           speedup=off["wall_seconds"] / on["wall_seconds"])
+with open(os.path.join(REPO, "bench", "frozen_deposits.json"), "w") as fh:
+    json.dump(res, fh, indent=1)
+print(json.dumps(res, indent=1))
