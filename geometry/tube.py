@@ -52,9 +52,10 @@ class Helix:
         return pos, t, n1, n2
 
 
-def _cross_section(n_core, n_ring, core_fraction):
+def _cross_section(n_core, n_ring, core_fraction, equal_area=True):
     """2-D O-grid of the unit disk. Returns points (P,2), quads (Q,4) and the ids of the
-    outer (wall) edges as (E,2) point pairs."""
+    outer (wall) edges as (E,2) point pairs. With equal_area the wall polygon is scaled to the
+    disk's area, so a flow rate gives the nominal mean velocity (and pressure drop)."""
     a = core_fraction / np.sqrt(2.0)  # half-width of the core square
     g = np.linspace(-a, a, n_core + 1)
     core = np.array([(x, y) for y in g for x in g])
@@ -66,7 +67,8 @@ def _cross_section(n_core, n_ring, core_fraction):
            + [cid(i, n_core) for i in range(n_core, 0, -1)] + [cid(0, j) for j in range(n_core, 0, -1)])
     n_per = len(per)
     ang = -0.75 * np.pi + 2 * np.pi * np.arange(n_per) / n_per
-    circle = np.stack([np.cos(ang), np.sin(ang)], axis=-1)
+    scale = np.sqrt(np.pi / (0.5 * n_per * np.sin(2 * np.pi / n_per))) if equal_area else 1.0
+    circle = scale * np.stack([np.cos(ang), np.sin(ang)], axis=-1)
     pts = [core]
     ring_ids = [np.array(per)]
     for k in range(1, n_ring + 1):
@@ -89,7 +91,7 @@ class Tube:
     """Swept tube. n_core: cells across the core square; n_ring: radial cells in the ring;
     cell_length: target axial cell size. Patches: inlet (s=0), outlet (s=L), wall."""
 
-    def __init__(self, centreline, radius, n_core=4, n_ring=2, cell_length=None, core_fraction=0.55):
+    def __init__(self, centreline, radius, n_core=4, n_ring=2, cell_length=None, core_fraction=0.55, equal_area=True):
         if not radius > 0:
             raise ValueError(f"Tube: radius must be > 0, got {radius}")
         if n_core < 1 or n_ring < 1:
@@ -100,7 +102,7 @@ class Tube:
             raise ValueError(f"Tube: cell_length must be > 0, got {cell_length}")
         self.n_axial = max(1, int(round(centreline.length / cl)))
         self.n_core, self.n_ring = n_core, n_ring
-        self._xs, self._quads, self._wall_edges = _cross_section(n_core, n_ring, core_fraction)
+        self._xs, self._quads, self._wall_edges = _cross_section(n_core, n_ring, core_fraction, equal_area)
         self._build()
 
     # --- mesh --------------------------------------------------------------------------------
@@ -220,6 +222,8 @@ class Tube:
                          % (name, typ, len(patches[name]), starts[name]))
             fh.write(")\n")
         self.inlet_face_centres = np.array([pts[faces[f]].mean(0) for _, f in sorted(patches["inlet"])])
+        quad_area = lambda v: 0.5 * np.linalg.norm(np.cross(v[2] - v[0], v[3] - v[1]))  # noqa: E731
+        self.inlet_face_areas = np.array([quad_area(pts[faces[f]]) for _, f in sorted(patches["inlet"])])
 
     # --- DEM walls ---------------------------------------------------------------------------
     def wall_triangles(self):

@@ -48,15 +48,17 @@ void DepositTracker::update()
 		restPos.resize(n, Vector3r::Zero());
 	}
 	std::deque<Body::id_t> queue;
+	const int              adhesive  = AdhesivePhys::getClassIndexStatic(); // integer compares, not dynamic_cast
+	const int              sphereIdx = Sphere::getClassIndexStatic();
 	// seeds: particles whose nearest wall element adheres them
 	for (size_t i = 0; i < n; ++i) {
 		const shared_ptr<Body>& b = bodies[i];
-		if (!b || !dynamic_cast<const Sphere*>(b->shape.get())) continue;
+		if (!b || b->shape->getClassIndex() != sphereIdx) continue;
 		for (const auto& kv : b->intrs) {
 			const Interaction* I = kv.second.get();
-			if (!I->isReal()) continue;
-			const auto* p = dynamic_cast<const AdhesivePhys*>(I->phys.get());
-			if (p && p->withWall && p->adhering) {
+			if (!I->isReal() || I->phys->getClassIndex() != adhesive) continue;
+			const auto* p = static_cast<const AdhesivePhys*>(I->phys.get());
+			if (p->withWall && p->adhering) {
 				const int w = (kv.first < (Body::id_t)n) ? wallRegion[kv.first] : -1;
 				region[i]   = w >= 0 ? w : 0;
 				queue.push_back(Body::id_t(i));
@@ -70,9 +72,9 @@ void DepositTracker::update()
 		queue.pop_front();
 		for (const auto& kv : bodies[i]->intrs) {
 			const Interaction* I = kv.second.get();
-			if (!I->isReal()) continue;
-			const auto* p = dynamic_cast<const AdhesivePhys*>(I->phys.get());
-			if (!p || p->withWall || !p->adhering) continue;
+			if (!I->isReal() || I->phys->getClassIndex() != adhesive) continue;
+			const auto* p = static_cast<const AdhesivePhys*>(I->phys.get());
+			if (p->withWall || !p->adhering) continue;
 			const Body::id_t j = kv.first;
 			if (region[j] < 0) {
 				region[j] = region[i];

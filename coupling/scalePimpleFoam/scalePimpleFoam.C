@@ -149,7 +149,7 @@ int runSolver(int argc, char* argv[])
         Info<< "Time = " << runTime.timeName() << "  dp = " << dp << " Pa  particles " << nP
             << "  ExecutionTime = " << runTime.elapsedCpuTime() << " s" << endl;
     }
-    runTime.writeNow();
+    if (!link.standalone()) runTime.writeNow();  // YADE stopped us: keep the last state
     link.disconnect();
     Info<< "End\n" << endl;
     return 0;

@@ -1,0 +1,58 @@
+"""Per-step cost of our solver with no particles against stock /usr/bin/pimpleFoam on the same
+mesh, schemes and tolerances (alternated A B A B, medians of the per-step ExecutionTime).
+Writes bench/fluid_solver_cost.json.
+    /usr/bin/python3 bench/fluid_solver_cost.py [reps=3] [steps=100]"""
+import json
+import os
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, REPO)
+from coupling import yadefoam  # noqa: E402
+from geometry.tube import Straight, Tube  # noqa: E402
+from yade_scripts.scene_tools import parse_args  # noqa: E402
+
+P = parse_args(dict(reps=3, steps=100, dt=2e-5))
+rho, mu, U, D, L = 934.8, 2.13e-4, 0.849, 0.5e-3, 20e-3
+tube = Tube(Straight(L), D / 2, n_core=6, n_ring=4, cell_length=0.05e-3)
+
+
+def run(exe, case):
+    import shutil
+    for t in os.listdir(case):  # always start from 0
+        if t != "0" and t.replace(".", "").replace("e-", "").isdigit():
+            shutil.rmtree(os.path.join(case, t))
+    env = dict(os.environ, WM_PROJECT_DIR="/usr/share/openfoam", WM_PROJECT_VERSION="v1912")
+    p = subprocess.run([exe, "-case", case], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
+    if p.returncode != 0:
+        raise SystemExit(f"{exe} failed:\n{p.stdout[-2000:]}")
+    t = [float(x) for x in re.findall(r"ExecutionTime = ([0-9.eE+-]+) s", p.stdout)]
+    return (t[-1] - t[0]) / (len(t) - 1)
+
+
+with tempfile.TemporaryDirectory() as d:
+    case = yadefoam.prepare_case("tube", os.path.join(d, "c"), tube, dict(
+        RHO_F=rho, NU_F=mu / rho, SIMULATION_TYPE="laminar",
+        U_INIT=yadefoam.vector_field(tube.poiseuille(tube.cell_centres(), U)),
+        INLET_U=lambda t: yadefoam.vector_field(t.inlet_profile(U)), GRAVITY="(0 0 0)",
+        END_TIME=P["steps"] * P["dt"], FLUID_DT=P["dt"], WRITE_INTERVAL=10 ** 6, P_TOL=1e-8, U_TOL=1e-8,
+        ALPHA_MIN=0.3, TRACE_PARTICLES=0, FORCE_MODELS=yadefoam.force_models_block({"MorsiAlexanderDrag": {}})))
+    ours_exe = os.path.join(REPO, "bin", "scalePimpleFoam")
+    ours, stock, ratio = [], [], []
+    for _ in range(P["reps"]):
+        a, b = run(ours_exe, case), run("/usr/bin/pimpleFoam", case)
+        ours.append(a)
+        stock.append(b)
+        ratio.append(a / b)
+res = dict(command="/usr/bin/python3 bench/fluid_solver_cost.py reps=%d steps=%d" % (P["reps"], P["steps"]),
+           date=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), cells=tube.n_cells, steps=P["steps"],
+           ours_s_per_step=statistics.median(ours), stock_s_per_step=statistics.median(stock),
+           ours_over_stock=statistics.median(ratio), runs=dict(ours=ours, stock=stock), target="at most 1.2")
+with open(os.path.join(REPO, "bench", "fluid_solver_cost.json"), "w") as fh:
+    json.dump(res, fh, indent=1)
+print(json.dumps(res, indent=1))
