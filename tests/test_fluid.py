@@ -43,3 +43,19 @@ def test_clean_pipe_pressure_drop_is_hagen_poiseuille(tmp_path):
     # steady: the last steps agree with each other, and with Hagen-Poiseuille within 2%
     assert abs(dp[-1] - dp[-5]) < 1e-3 * dp_hp, dp[-5:]
     assert abs(dp[-1] - dp_hp) < 0.02 * dp_hp, f"dp = {dp[-1]:.4g} Pa, Hagen-Poiseuille {dp_hp:.4g} Pa"
+
+
+def test_spinning_particle_decays_as_stokes_rotational_drag(tmp_path):
+    """Quiescent fluid, torque T = -pi mu d^3 omega: omega = omega0 exp(-t/tau),
+    tau = I/(pi mu d^3) = rho_p d^2 / (60 mu)."""
+    from conftest import run_scene
+    res, _ = run_scene("pipe_skeleton", str(tmp_path / "spin"),
+                       ["U_mean=0.0", "spin=1000.0", "force_models=rotationalDrag", "fluid_steps=150"], timeout=300)
+    P = res["params"]
+    tau = P["rho_p"] * P["d_p"] ** 2 / (60 * P["mu_f"])
+    t = np.array(res["t"])
+    w = np.array(res["angvel"])[:, 0, 2]
+    keep = t <= 2 * tau
+    assert keep.sum() > 20 and t[-1] > 2 * tau
+    err = np.abs(w[keep] - 1000.0 * np.exp(-t[keep] / tau)).max() / 1000.0
+    assert err < 0.03, f"spin-down deviates from Stokes rotational drag by {100 * err:.2f}% of omega0"

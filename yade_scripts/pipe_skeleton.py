@@ -6,8 +6,9 @@ laminar inflow), a handful of 25 um crystals, our solver spawned by FoamCoupling
 
 Writes <out>/result.json (velocity history of every particle, timings) and the fluid case in
 <out>/case (postProcessing/pressureDrop.csv, particles.0.csv trace of particle 0).
-The flow starts developed (Poiseuille). Gravity is off and only drag is selected, so particle 0 (released at rest on the axis) obeys
-m du/dt = F_drag(u_f - u): the test checks exactly that. Two particles start within the
+The flow starts developed (Poiseuille). Gravity is off and only drag is selected (force_models=...), so particle 0 (released at rest on
+the axis) obeys m du/dt = F_drag(u_f - u): the test checks exactly that. With U_mean=0,
+spin=W and force_models=rotationalDrag it spins down in quiescent fluid instead. Two particles start within the
 adhesive range of each other and form a doublet through our contact law.
 """
 import os
@@ -26,7 +27,7 @@ P = st.parse_args(dict(
     rho_p=2795.0, d_p=25e-6,
     E=1e7, e=0.3, mu=0.7, f_adh=1e4, range_pp=5e-6, range_pw=5e-6,
     dem_dt=4e-8, fluid_dt=2e-6, fluid_steps=250,
-    tol=1e-12,
+    tol=1e-12, spin=0.0, force_models="MorsiAlexanderDrag",
 ))
 out = os.path.abspath(P["out"])
 case = os.path.join(out, "case")
@@ -40,7 +41,7 @@ yadefoam.prepare_case("tube", case, tube, dict(
     U_INIT=yadefoam.vector_field(tube.poiseuille(tube.cell_centres(), P["U_mean"])), INLET_U=lambda t: yadefoam.vector_field(t.inlet_profile(P["U_mean"])),
     GRAVITY="(0 0 0)", END_TIME=1e9, FLUID_DT=P["fluid_dt"], WRITE_INTERVAL=10 ** 9,
     P_TOL=P["tol"], U_TOL=P["tol"], ALPHA_MIN=0.3, TRACE_PARTICLES=1,
-    FORCE_MODELS=yadefoam.force_models_block({"MorsiAlexanderDrag": {}}),
+    FORCE_MODELS=yadefoam.force_models_block({m: {} for m in P["force_models"].split(",")}),
 ), n_procs=P["n_procs"])
 
 mat = st.adhesive_material(P["E"], P["e"], P["mu"], P["mu"], P["f_adh"], P["range_pp"], P["range_pw"], P["rho_p"])
@@ -51,17 +52,19 @@ gap = 2e-6
 centres = [(0.4e-3, 0, 0), (0.4e-3, 0.08e-3, 0), (0.4e-3, 0, -0.08e-3),
            (1.0e-3, 0, 0.08e-3), (1.0e-3 + 2 * r + gap, 0, 0.08e-3)]
 ids = st.add_spheres(centres, r, mat)
+O.bodies[ids[0]].state.angVel = (0, 0, P["spin"])  # for the rotational-drag test
 
 O.dt = P["dem_dt"]
 fc = yadefoam.start_fluid(case, ids, P["n_procs"])
 O.engines = st.dem_engines(fc, gravity=(0, 0, 0), range_factor=1 + P["range_pp"] / P["d_p"], wall_range=P["range_pw"])
 
-hist = {"t": [], "vel": [], "pos": []}
+hist = {"t": [], "vel": [], "pos": [], "angvel": []}
 
 
 def record():
     hist["t"].append(O.time)
     hist["vel"].append([list(O.bodies[i].state.vel) for i in ids])
+    hist["angvel"].append([list(O.bodies[i].state.angVel) for i in ids])
     hist["pos"].append([list(O.bodies[i].state.pos) for i in ids])
 
 
