@@ -91,6 +91,7 @@ void particleCloud::computeForces()
     scalarField& K = Kimp_.primitiveFieldRef();
     vectorField& S = Sexp_.primitiveFieldRef();
     K = 0; S = Zero;
+    reactionSum_ = Zero;
     const scalarField& V = mesh_.V();
     for (label i = 0; i < n; ++i)
     {
@@ -104,7 +105,9 @@ void particleCloud::computeForces()
         // fluid source: -reaction, with -beta*U implicit so that at U = U_f it is exactly -reaction
         K[c] += sum.beta/V[c];
         S[c] += (sum.beta*Uf(i) - sum.reaction)/V[c];
+        reactionSum_ += sum.reaction;
     }
+    sourceSum_ = sum((S - K*U_.primitiveField())*V);
     Kimp_.correctBoundaryConditions();
     Sexp_.correctBoundaryConditions();
 }

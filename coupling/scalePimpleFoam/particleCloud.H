@@ -33,6 +33,8 @@ class particleCloud
     volScalarField Kimp_;   // sum of beta/V [kg/m3/s]
     volVectorField Sexp_;   // explicit reaction [N/m3]
     label nLost_ = 0, nOverPacked_ = 0;
+    vector reactionSum_ = Zero;  // sum of the coupled forces on this rank's particles [N]
+    vector sourceSum_ = Zero;    // integral of the fluid's momentum source at the current U [N]
 
 public:
     particleCloud(const fvMesh& mesh, const volVectorField& U, const volScalarField& p,
@@ -67,6 +69,9 @@ public:
     const volVectorField& Sexplicit() const { return Sexp_; }
     label nLost() const { return nLost_; }
     label nOverPacked() const { return nOverPacked_; }
+    //- Action and reaction on this rank: sourceSum = -reactionSum to round-off.
+    const vector& reactionSum() const { return reactionSum_; }
+    const vector& sourceSum() const { return sourceSum_; }
 };
 
 } // End namespace Foam

@@ -70,7 +70,9 @@ int runSolver(int argc, char* argv[])
         dpOut().precision(12);
         dpOut() << "time,dp_Pa" << endl;
         cplOut.reset(new OFstream(dir/"coupling.csv"));
-        cplOut() << "time,n_particles,n_lost,n_overpacked,t_wait_s,t_fluid_s,t_exchange_s" << endl;
+        cplOut().precision(15);
+        cplOut() << "time,n_particles,n_lost,n_overpacked,t_wait_s,t_fluid_s,t_exchange_s,"
+            "F_particles_x,F_particles_y,F_particles_z,S_fluid_x,S_fluid_y,S_fluid_z" << endl;
     }
 
     Info<< "\nStarting time loop\n" << endl;
@@ -138,12 +140,15 @@ int runSolver(int argc, char* argv[])
         const label nP = returnReduce(cloud.size() - cloud.nLost(), sumOp<label>());
         const label nLost = returnReduce(cloud.nLost(), sumOp<label>());
         const label nOver = returnReduce(cloud.nOverPacked(), sumOp<label>());
+        const vector Fp = returnReduce(cloud.reactionSum(), sumOp<vector>());
+        const vector Sf = returnReduce(cloud.sourceSum(), sumOp<vector>());
         if (traceOut.valid()) traceOut().flush();
         if (dpOut.valid())
         {
             dpOut() << runTime.value() << "," << dp << endl;
             cplOut() << runTime.value() << "," << nP << "," << nLost << "," << nOver << ","
-                << tWait << "," << tFluid << "," << tExchange << endl;
+                << tWait << "," << tFluid << "," << tExchange << ","
+                << Fp.x() << "," << Fp.y() << "," << Fp.z() << "," << Sf.x() << "," << Sf.y() << "," << Sf.z() << endl;
         }
         runTime.write();
         Info<< "Time = " << runTime.timeName() << "  dp = " << dp << " Pa  particles " << nP
