@@ -59,3 +59,13 @@ def test_spinning_particle_decays_as_stokes_rotational_drag(tmp_path):
     assert keep.sum() > 20 and t[-1] > 2 * tau
     err = np.abs(w[keep] - 1000.0 * np.exp(-t[keep] / tau)).max() / 1000.0
     assert err < 0.03, f"spin-down deviates from Stokes rotational drag by {100 * err:.2f}% of omega0"
+
+
+def test_particles_outside_the_mesh_are_counted_not_fatal(tmp_path):
+    from conftest import run_scene
+    out = tmp_path / "outside"
+    res, _ = run_scene("pipe_skeleton", str(out), ["outside=2", "fluid_steps=20"], timeout=300)
+    rows = list(csv.DictReader(open(out / "case" / "postProcessing" / "coupling.csv")))
+    assert len(rows) == 20
+    assert all(int(r["n_lost"]) == 2 for r in rows[1:]), [r["n_lost"] for r in rows]
+    assert all(int(r["n_particles"]) == 5 for r in rows[1:])

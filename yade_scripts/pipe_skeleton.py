@@ -27,7 +27,7 @@ P = st.parse_args(dict(
     rho_p=2795.0, d_p=25e-6,
     E=1e7, e=0.3, mu=0.7, f_adh=1e4, range_pp=5e-6, range_pw=5e-6,
     dem_dt=4e-8, fluid_dt=2e-6, fluid_steps=250,
-    tol=1e-12, spin=0.0, force_models="MorsiAlexanderDrag",
+    tol=1e-12, spin=0.0, force_models="MorsiAlexanderDrag", outside=0,
 ))
 out = os.path.abspath(P["out"])
 case = os.path.join(out, "case")
@@ -51,7 +51,12 @@ r = P["d_p"] / 2
 gap = 2e-6
 centres = [(0.4e-3, 0, 0), (0.4e-3, 0.08e-3, 0), (0.4e-3, 0, -0.08e-3),
            (1.0e-3, 0, 0.08e-3), (1.0e-3 + 2 * r + gap, 0, 0.08e-3)]
+# outside=N: N extra crystals held still in a corner of the mesh's bounding box but outside the
+# tube, to check that the solver counts them as lost instead of failing
+centres += [(0.5e-3 + 3 * r * k, 0.24e-3, 0.24e-3) for k in range(P["outside"])]
 ids = st.add_spheres(centres, r, mat)
+for i in ids[5:]:
+    O.bodies[i].dynamic = False
 O.bodies[ids[0]].state.angVel = (0, 0, P["spin"])  # for the rotational-drag test
 
 O.dt = P["dem_dt"]
