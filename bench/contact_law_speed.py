@@ -8,26 +8,19 @@ import os
 import statistics
 import subprocess
 import sys
-import tempfile
 import time
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from yade_scripts.scene_tools import parse_args  # noqa: E402
+from bench.yade_json import run_yade_json  # noqa: E402
 
 P = parse_args(dict(reps=3, sizes="1000,10000,100000"))
 STEPS = {1000: 20000, 10000: 2000, 100000: 200}
 
 
 def yade(law, n, steps):
-    with tempfile.TemporaryDirectory() as d:
-        out = os.path.join(d, "r.json")
-        cmd = [os.path.join(REPO, "bin", "yade"), "-n", "-j1", "-x", os.path.join(REPO, "bench", "contact_law_scene.py"),
-               f"law={law}", f"n={n}", f"steps={steps}", f"out={out}"]
-        p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        if p.returncode != 0:
-            raise SystemExit(f"{' '.join(cmd)} failed:\n{p.stdout[-2000:]}")
-        return json.load(open(out))
+    return run_yade_json("bench/contact_law_scene.py", [f"law={law}", f"n={n}", f"steps={steps}"])
 
 
 def liggghts(n, steps):

@@ -4,28 +4,21 @@ on; reports adhered mass and wall time. Writes bench/frozen_deposits.json.
     /usr/bin/python3 bench/frozen_deposits.py [steps=200000]"""
 import json
 import os
-import subprocess
 import sys
-import tempfile
 import time
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from yade_scripts.scene_tools import parse_args  # noqa: E402
+from bench.yade_json import run_yade_json  # noqa: E402
 
 P = parse_args(dict(steps=200000, f_adh=50.0, vz=0.0, vx=0.05, rest_duration=2e-5))
 
 
 def run(freeze):
-    with tempfile.TemporaryDirectory() as d:
-        out = os.path.join(d, "r.json")
-        args = ["ledger", f"out={out}", f"steps={P['steps']}", "v=2e-6", f"f_adh={P['f_adh']}", "r=10e-6", "E=1e7",
-                f"vz={P['vz']}", f"vx={P['vx']}", f"freeze={freeze}", f"rest_duration={P['rest_duration']}"]
-        p = subprocess.run([os.path.join(REPO, "bin", "yade"), "-n", "-j1", "-x", os.path.join(REPO, "tests", "dem_cases.py"), *args],
-                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        if p.returncode != 0:
-            raise SystemExit(p.stdout[-3000:])
-        return json.load(open(out))
+    return run_yade_json("tests/dem_cases.py", ["ledger", f"steps={P['steps']}", "v=2e-6", f"f_adh={P['f_adh']}", "r=10e-6",
+                                                 "E=1e7", f"vz={P['vz']}", f"vx={P['vx']}", f"freeze={freeze}",
+                                                 f"rest_duration={P['rest_duration']}"])
 
 
 off, on = run(False), run(True)

@@ -107,14 +107,14 @@ void NearestWallAdhesion::action()
 		best.resize(nb, nullptr);
 	}
 	touched.clear();
-	const int idx = AdhesivePhys::getClassIndexStatic();
+	const int idx    = AdhesivePhys::getClassIndexStatic();
+	const int sphIdx = Sphere::getClassIndexStatic();
 	for (const auto& I : *scene->interactions) {
 		if (!I->isReal() || I->phys->getClassIndex() != idx) continue;
 		auto* p = static_cast<AdhesivePhys*>(I->phys.get());
-		if (!p->withWall || p->adhForce <= 0) continue;
-		p->adhering     = false;
-		const Real gap  = -static_cast<ScGeom*>(I->geom.get())->penetrationDepth;
-		const Body::id_t s = sphereOf(Body::byId(I->getId2(), scene).get()) ? I->getId2() : I->getId1();
+		if (!p->withWall || p->adhForce <= 0) continue; // (the Law2 has cleared `adhering` this step)
+		const Real       gap = -static_cast<ScGeom*>(I->geom.get())->penetrationDepth;
+		const Body::id_t s   = Body::byId(I->getId2(), scene)->shape->getClassIndex() == sphIdx ? I->getId2() : I->getId1();
 		if (gap > p->adhRange || s >= (Body::id_t)nb) continue;
 		if (!best[s]) touched.push_back(s);
 		if (gap < bestGap[s]) {

@@ -53,9 +53,10 @@ centres = [(0.4e-3, 0, 0), (0.4e-3, 0.08e-3, 0), (0.4e-3, 0, -0.08e-3),
            (1.0e-3, 0, 0.08e-3), (1.0e-3 + 2 * r + gap, 0, 0.08e-3)]
 # outside=N: N extra crystals held still in a corner of the mesh's bounding box but outside the
 # tube, to check that the solver counts them as lost instead of failing
+n_inside = len(centres)
 centres += [(0.5e-3 + 3 * r * k, 0.24e-3, 0.24e-3) for k in range(P["outside"])]
 ids = st.add_spheres(centres, r, mat)
-for i in ids[5:]:
+for i in ids[n_inside:]:
     O.bodies[i].dynamic = False
 O.bodies[ids[0]].state.angVel = (0, 0, P["spin"])  # for the rotational-drag test
 
