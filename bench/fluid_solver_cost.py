@@ -36,7 +36,7 @@ def run(exe, case):
 
 
 with tempfile.TemporaryDirectory() as d:
-    case = yadefoam.prepare_case("tube", os.path.join(d, "c"), tube, dict(
+    case = yadefoam.prepare_case("conduit", os.path.join(d, "c"), tube, dict(
         RHO_F=rho, NU_F=mu / rho, SIMULATION_TYPE="laminar",
         U_INIT=yadefoam.vector_field(tube.poiseuille(tube.cell_centres(), U)),
         INLET_U=lambda t: yadefoam.vector_field(t.inlet_profile(U)), GRAVITY="(0 0 0)",

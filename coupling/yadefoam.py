@@ -36,21 +36,29 @@ def force_models_block(models):
     return "\n".join(f"    {name} {_foam_value(coeffs or {})}" for name, coeffs in models.items())
 
 
-def prepare_case(template, case_dir, tube, values, n_procs=1):
-    """Copies foam_cases/<template> to case_dir, substitutes every @NAME@ from values (a
-    missing one is an error that names it), writes the tube mesh and decomposes it."""
+# Template values a scene may leave out (written into the case, so a run shows what it used).
+TEMPLATE_DEFAULTS = {
+    "VOID_FRACTION": {"model": "diffusionKernel", "widthFactor": 1.0},
+    "WALL_U": "noSlip",
+}
+
+
+def prepare_case(template, case_dir, mesh, values, n_procs=1):
+    """Copies foam_cases/<template> to case_dir, substitutes every @NAME@ from values or
+    TEMPLATE_DEFAULTS (a missing one is an error that names it), writes the mesh (any geometry
+    with write_polymesh: geometry.tube.Tube, geometry.box.Box) and decomposes it."""
     src = os.path.join(CASES, template)
     if not os.path.isdir(src):
         raise FileNotFoundError(f"case template foam_cases/{template} does not exist")
     if n_procs < 1:
         raise ValueError(f"n_procs must be >= 1, got {n_procs}")
-    values = dict(values, N_PROCS=n_procs)
+    values = dict(TEMPLATE_DEFAULTS, **values, N_PROCS=n_procs)
     if os.path.exists(case_dir):
         shutil.rmtree(case_dir)
     shutil.copytree(src, case_dir)
-    tube.write_polymesh(os.path.join(case_dir, "constant", "polyMesh"))
+    mesh.write_polymesh(os.path.join(case_dir, "constant", "polyMesh"))
     if "INLET_U" in values and callable(values["INLET_U"]):
-        values["INLET_U"] = values["INLET_U"](tube)
+        values["INLET_U"] = values["INLET_U"](mesh)
     for root, _, files in os.walk(case_dir):
         if "polyMesh" in root:
             continue

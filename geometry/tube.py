@@ -6,9 +6,9 @@ so fluid walls and DEM walls coincide exactly.
     tube.write_polymesh("case/constant/polyMesh")
     tris, s, side = tube.wall_triangles()
 """
-import os
-
 import numpy as np
+
+from geometry.polymesh import quad_areas, write_hex_mesh
 
 
 class Straight:
@@ -135,95 +135,20 @@ class Tube:
         return float(d.min())
 
     def write_polymesh(self, folder):
-        """Writes points/faces/owner/neighbour/boundary in OpenFOAM ASCII format."""
-        hexes, pts = self.hexes, self.points
-        # the six faces of each hex (bottom 0-3, top 4-7)
-        loc = np.array([[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]])
-        faces = hexes[:, loc].reshape(-1, 4)
-        cell_of = np.repeat(np.arange(len(hexes)), 6)
-        key = np.sort(faces, axis=1)
-        _, inv, cnt = np.unique(key, axis=0, return_inverse=True, return_counts=True)
-        inv = inv.ravel()
-        order = np.argsort(inv, kind="stable")
-        cc = pts[hexes].mean(axis=1)
-        first = np.ones(len(order), bool)
-        first[1:] = inv[order][1:] != inv[order][:-1]
-        idx_first = order[first]
-        u_cnt = cnt
-        internal, boundary = [], []
-        pos_in_group = np.cumsum(first) - 1
-        second = np.full(len(u_cnt), -1)
-        not_first = ~first
-        second[pos_in_group[not_first]] = order[not_first]
-        for g, f0 in enumerate(idx_first):
-            if u_cnt[g] == 2:
-                f1 = second[g]
-                c0, c1 = cell_of[f0], cell_of[f1]
-                if c0 > c1:
-                    f0, c0, c1 = f1, c1, c0
-                internal.append((c0, c1, f0))
-            else:
-                boundary.append((cell_of[f0], f0))
-        internal.sort()
-        fc = lambda f: pts[faces[f]]  # noqa: E731
-
-        def oriented(f, towards):
-            v = fc(f)
-            nrm = np.cross(v[1] - v[0], v[2] - v[0]) + np.cross(v[2] - v[0], v[3] - v[0])
-            return faces[f] if np.dot(nrm, towards - v.mean(0)) > 0 else faces[f][::-1]
-
-        out_faces, owner, neigh = [], [], []
-        for c0, c1, f in internal:
-            out_faces.append(oriented(f, cc[c1]))
-            owner.append(c0)
-            neigh.append(c1)
-        # classify boundary faces: inlet (layer 0 bottom), outlet (top of last), wall (rest)
+        """Writes the mesh as an OpenFOAM polyMesh (patches inlet, outlet, wall)."""
         P = len(self._xs)
-        patches = {"inlet": [], "outlet": [], "wall": []}
-        for c, f in boundary:
-            ids = faces[f]
+        last = self.n_axial * P
+
+        def classify(ids):
             if np.all(ids < P):
-                patches["inlet"].append((c, f))
-            elif np.all(ids >= self.n_axial * P):
-                patches["outlet"].append((c, f))
-            else:
-                patches["wall"].append((c, f))
-        starts = {}
-        for name in ("inlet", "outlet", "wall"):
-            starts[name] = len(out_faces)
-            for c, f in sorted(patches[name]):
-                v = oriented(f, cc[c])[::-1]  # outward
-                out_faces.append(v)
-                owner.append(c)
-        os.makedirs(folder, exist_ok=True)
-        hdr = lambda cls, obj, note="": (  # noqa: E731
-            "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class %s;\n%s    location \"constant/polyMesh\";\n"
-            "    object %s;\n}\n" % (cls, note, obj))
-        with open(os.path.join(folder, "points"), "w") as fh:
-            fh.write(hdr("vectorField", "points") + "%d\n(\n" % len(pts))
-            fh.writelines("(%.12g %.12g %.12g)\n" % tuple(p) for p in pts)
-            fh.write(")\n")
-        with open(os.path.join(folder, "faces"), "w") as fh:
-            fh.write(hdr("faceList", "faces") + "%d\n(\n" % len(out_faces))
-            fh.writelines("4(%d %d %d %d)\n" % tuple(f) for f in out_faces)
-            fh.write(")\n")
-        note = '    note "nPoints:%d nCells:%d nFaces:%d nInternalFaces:%d";\n' % (
-            len(pts), len(hexes), len(out_faces), len(internal))
-        for name, data in (("owner", owner), ("neighbour", neigh)):
-            with open(os.path.join(folder, name), "w") as fh:
-                fh.write(hdr("labelList", name, note) + "%d\n(\n" % len(data))
-                fh.writelines("%d\n" % d for d in data)
-                fh.write(")\n")
-        with open(os.path.join(folder, "boundary"), "w") as fh:
-            fh.write(hdr("polyBoundaryMesh", "boundary") + "3\n(\n")
-            for name in ("inlet", "outlet", "wall"):
-                typ = "wall" if name == "wall" else "patch"
-                fh.write("    %s\n    {\n        type %s;\n        nFaces %d;\n        startFace %d;\n    }\n"
-                         % (name, typ, len(patches[name]), starts[name]))
-            fh.write(")\n")
-        self.inlet_face_centres = np.array([pts[faces[f]].mean(0) for _, f in sorted(patches["inlet"])])
-        quad_area = lambda v: 0.5 * np.linalg.norm(np.cross(v[2] - v[0], v[3] - v[1]))  # noqa: E731
-        self.inlet_face_areas = np.array([quad_area(pts[faces[f]]) for _, f in sorted(patches["inlet"])])
+                return "inlet"
+            if np.all(ids >= last):
+                return "outlet"
+            return "wall"
+
+        p = write_hex_mesh(folder, self.points, self.hexes, classify, {"inlet": "patch", "outlet": "patch", "wall": "wall"})
+        self.inlet_face_centres = p["inlet"][1].mean(1)
+        self.inlet_face_areas = quad_areas(p["inlet"][1])
 
     # --- DEM walls ---------------------------------------------------------------------------
     def wall_triangles(self):

@@ -28,7 +28,7 @@ def test_clean_pipe_pressure_drop_is_hagen_poiseuille(tmp_path):
     rho, mu, U, D, L = 934.8, 2.13e-4, 0.3, 0.5e-3, 6e-3   # DTB case I fluid, Re = 615
     dx = 0.1e-3
     tube = Tube(Straight(L), D / 2, n_core=8, n_ring=6, cell_length=dx)
-    case = yadefoam.prepare_case("tube", str(tmp_path / "hp"), tube, dict(
+    case = yadefoam.prepare_case("conduit", str(tmp_path / "hp"), tube, dict(
         RHO_F=rho, NU_F=mu / rho, SIMULATION_TYPE="laminar",
         U_INIT=yadefoam.vector_field(tube.poiseuille(tube.cell_centres(), U)),
         INLET_U=lambda t: yadefoam.vector_field(t.inlet_profile(U)),

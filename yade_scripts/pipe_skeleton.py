@@ -36,7 +36,7 @@ from yade import O  # noqa: E402
 
 tube = Tube(Straight(P["length"]), P["diameter"] / 2, n_core=P["n_core"], n_ring=P["n_ring"],
             cell_length=P["cell_length"], core_fraction=0.6)
-yadefoam.prepare_case("tube", case, tube, dict(
+yadefoam.prepare_case("conduit", case, tube, dict(
     RHO_F=P["rho_f"], NU_F=P["mu_f"] / P["rho_f"], SIMULATION_TYPE="laminar",
     U_INIT=yadefoam.vector_field(tube.poiseuille(tube.cell_centres(), P["U_mean"])), INLET_U=lambda t: yadefoam.vector_field(t.inlet_profile(P["U_mean"])),
     GRAVITY="(0 0 0)", END_TIME=1e9, FLUID_DT=P["fluid_dt"], WRITE_INTERVAL=10 ** 9,

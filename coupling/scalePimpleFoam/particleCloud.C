@@ -15,6 +15,11 @@ particleCloud::particleCloud
     dict_(IOobject("couplingProperties", mesh.time().constant(), mesh, IOobject::MUST_READ, IOobject::NO_WRITE)),
     U_(U), p_(p), alphaf_(alphaf), rho_(rho), nu_(nu),
     alphaMin_(dict_.get<scalar>("alphaMin")),
+    alphap_
+    (
+        IOobject("alphap", mesh.time().timeName(), mesh, IOobject::NO_READ, IOobject::AUTO_WRITE),
+        mesh, dimensionedScalar("0", dimless, 0), zeroGradientFvPatchScalarField::typeName
+    ),
     Kimp_
     (
         IOobject("Kimp", mesh.time().timeName(), mesh, IOobject::NO_READ, IOobject::NO_WRITE),
@@ -35,6 +40,8 @@ particleCloud::particleCloud
     (void)mesh_.tetBasePtIs();
     (void)mesh_.cellTree();
 
+    voidFraction_ = voidFractionModel::New(*this, dict_.subDict("voidFraction"));
+
     const dictionary& fm = dict_.subDict("forceModels");
     for (const entry& e : fm)
     {
@@ -50,31 +57,26 @@ particleCloud::particleCloud
 
 void particleCloud::setParticles(const List<scalar>& data)
 {
-    const label n = data.size()/10;
-    pos_.setSize(n); vel_.setSize(n); omega_.setSize(n); d_.setSize(n); cell_.setSize(n);
+    const label n = data.size()/yadeLink::nPrtData;
+    pos_.setSize(n); vel_.setSize(n); omega_.setSize(n); d_.setSize(n); id_.setSize(n); cell_.setSize(n);
     nLost_ = 0;
     for (label i = 0; i < n; ++i)
     {
-        const scalar* q = &data[10*i];
+        const scalar* q = &data[yadeLink::nPrtData*i];
         pos_[i] = vector(q[0], q[1], q[2]);
         vel_[i] = vector(q[3], q[4], q[5]);
         omega_[i] = vector(q[6], q[7], q[8]);
         d_[i] = 2*q[9];
+        id_[i] = label(q[10] + 0.5);
         cell_[i] = mesh_.findCell(pos_[i]);
         if (cell_[i] < 0) ++nLost_;
     }
 
-    // Particle volume to the cell holding its centre.
-    scalarField alphaP(mesh_.nCells(), 0.0);
-    const scalarField& V = mesh_.V();
-    forAll(cell_, i)
-    {
-        if (cell_[i] >= 0) alphaP[cell_[i]] += volume(i)/V[cell_[i]];
-    }
+    voidFraction_->compute(alphap_);
     nOverPacked_ = 0;
-    forAll(alphaP, c)
+    forAll(alphap_, c)
     {
-        scalar af = 1 - alphaP[c];
+        scalar af = 1 - alphap_[c];
         if (af < alphaMin_) { af = alphaMin_; ++nOverPacked_; }
         alphaf_.primitiveFieldRef()[c] = af;
     }

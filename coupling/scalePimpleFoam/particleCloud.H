@@ -7,6 +7,8 @@
 
 #include "fvCFD.H"
 #include "particleForce.H"
+#include "voidFractionModel.H"
+#include "yadeLink.H"
 
 namespace Foam
 {
@@ -23,10 +25,13 @@ class particleCloud
     const scalar alphaMin_;   // floor of alpha_f
 
     PtrList<particleForce> forces_;
+    autoPtr<voidFractionModel> voidFraction_;
+    volScalarField alphap_;   // particle volume fraction before the floor (written for ParaView)
 
     // particle state of this exchange
     List<vector> pos_, vel_, omega_;
     scalarField d_;
+    labelList id_;     // YADE body ids
     labelList cell_;
     List<vector> F_, T_;
 
@@ -40,7 +45,7 @@ public:
     particleCloud(const fvMesh& mesh, const volVectorField& U, const volScalarField& p,
                   volScalarField& alphaf, const dimensionedScalar& rho, const dimensionedScalar& nu);
 
-    //- Take 10 doubles per particle (pos, vel, angVel, radius), locate them, update alpha_f.
+    //- Take yadeLink::nPrtData doubles per particle, locate the particles, update alpha_p and alpha_f.
     void setParticles(const List<scalar>& data);
 
     //- Evaluate the force models for every located particle and build the fluid sources.
@@ -51,12 +56,14 @@ public:
     const volVectorField& U() const { return U_; }
     const volScalarField& p() const { return p_; }
     const volScalarField& alphaf() const { return alphaf_; }
+    const volScalarField& alphap() const { return alphap_; }
     scalar rho() const { return rho_.value(); }
     scalar nu() const { return nu_.value(); }
     const vector& position(label i) const { return pos_[i]; }
     const vector& velocity(label i) const { return vel_[i]; }
     const vector& omega(label i) const { return omega_[i]; }
     scalar diameter(label i) const { return d_[i]; }
+    label id(label i) const { return id_[i]; }
     scalar volume(label i) const { return constant::mathematical::pi/6*pow3(d_[i]); }
     label cell(label i) const { return cell_[i]; }
     vector Uf(label i) const { return U_[cell_[i]]; }

@@ -93,8 +93,17 @@ bool yadeLink::receiveParticles(List<scalar>& data)
     if (n == -999) return false;
     if (n > 0)
     {
-        data.setSize(10*n);
-        MPI_Recv(data.data(), 10*n, MPI_DOUBLE, 0, DATA, intra_, &st);
+        MPI_Probe(0, DATA, intra_, &st);
+        int len = 0;
+        MPI_Get_count(&st, MPI_DOUBLE, &len);
+        if (len != nPrtData*n)
+        {
+            FatalErrorInFunction << "YADE sent " << len << " values for " << n << " particles, expected "
+                << nPrtData << " each (pos, vel, angVel, radius, id): YADE must be built with "
+                "toolchain/patches/yade/0002-foamcoupling-send-body-ids.patch" << exit(FatalError);
+        }
+        data.setSize(len);
+        MPI_Recv(data.data(), len, MPI_DOUBLE, 0, DATA, intra_, &st);
     }
     return true;
 }

@@ -1,6 +1,6 @@
 /*  The fluid side of YADE's FoamCoupling protocol (YADE spawns us with MPI_Comm_spawn).
-    Per fluid step: counts (tag 1003; all -999 = stop), particle data (1002, 10 doubles:
-    pos, vel, angVel, radius), found flags (1004), shared-particle records (1080, drained),
+    Per fluid step: counts (tag 1003; all -999 = stop), particle data (1002, nPrtData = 11
+    doubles: pos, vel, angVel, radius, body id; the id needs toolchain/patches/yade/0002), found flags (1004), shared-particle records (1080, drained),
     forces and torques (1005, 6 doubles), then our dt (1050) and YADE's dt (broadcast).
     See coupling/PROTOCOL.md.
 */
@@ -25,6 +25,9 @@ class yadeLink
     void startWatchdog();
 
 public:
+    //- Doubles per particle in the tag-1002 message.
+    static const int nPrtData = 11;
+
     enum tags { BBOX = 1001, DATA = 1002, COUNT = 1003, FOUND = 1004, FORCE = 1005, FLUID_DT = 1050, SHARED = 1080 };
 
     //- Connect to the parent (if any) and send this rank's mesh bounding box.
@@ -32,7 +35,7 @@ public:
 
     bool standalone() const { return standalone_; }
 
-    //- Receive this step's particles (10 doubles each) into data.
+    //- Receive this step's particles (nPrtData doubles each) into data.
     //  Returns false when YADE asked us to stop.
     bool receiveParticles(List<scalar>& data);
 

@@ -9,16 +9,54 @@ addToRunTimeSelectionTable(particleForce, MorsiAlexanderDrag, dictionary);
 defineTypeNameAndDebug(SchillerNaumannDrag, 0);
 addToRunTimeSelectionTable(particleForce, SchillerNaumannDrag, dictionary);
 
+dragForce::dragForce(const particleCloud& cloud, const dictionary& coeffs)
+:
+    particleForce(cloud, coeffs)
+{
+    const word v(coeffs.lookupOrDefault<word>("voidage", "none"));
+    if (v == "none") closure_ = voidage::none;
+    else if (v == "DiFelice") closure_ = voidage::DiFelice;
+    else if (v == "Gidaspow") closure_ = voidage::Gidaspow;
+    else
+    {
+        FatalIOErrorInFunction(coeffs) << "drag: unknown voidage closure " << v
+            << "; valid: none DiFelice Gidaspow" << exit(FatalIOError);
+    }
+}
+
+scalar dragForce::beta(scalar ur, scalar d, scalar af) const
+{
+    const scalar nu = cloud_.nu();
+    const scalar mu = cloud_.rho()*nu;
+    const scalar pi = constant::mathematical::pi;
+    const scalar Re = ur*d/nu;
+    switch (closure_)
+    {
+        case voidage::none:
+            return pi/8*mu*d*CdRe(Re);
+        case voidage::DiFelice:
+        {
+            const scalar Res = max(af*Re, SMALL);
+            const scalar chi = 3.7 - 0.65*exp(-0.5*sqr(1.5 - log10(Res)));
+            return pi/8*mu*d*CdRe(Res)*pow(af, 1 - chi);
+        }
+        case voidage::Gidaspow:
+            if (af < 0.8)
+            {
+                return pi/6*pow3(d)*(150*(1 - af)*mu/(af*sqr(d)) + 1.75*cloud_.rho()*ur/d);
+            }
+            return pi/8*mu*d*CdRe(af*Re)*pow(af, -2.65);
+    }
+    return 0;
+}
+
 void dragForce::add(label i, particleForceContribution& c) const
 {
     const vector ur = cloud_.Uf(i) - cloud_.velocity(i);
-    const scalar d = cloud_.diameter(i);
-    const scalar nu = cloud_.nu();
-    const scalar Re = mag(ur)*d/nu;
-    const scalar beta = constant::mathematical::pi/8*cloud_.rho()*nu*d*CdRe(Re);
-    c.force += beta*ur;
-    c.reaction += beta*ur;
-    c.beta += beta;
+    const scalar b = beta(mag(ur), cloud_.diameter(i), cloud_.alphaf()[cloud_.cell(i)]);
+    c.force += b*ur;
+    c.reaction += b*ur;
+    c.beta += b;
 }
 
 // Morsi & Alexander (1972): Cd = a1 + a2/Re + a3/Re^2, so Cd*Re = a1 Re + a2 + a3/Re.

@@ -1,0 +1,35 @@
+/*  Virtual (added) mass: F = C_vm rho_f V_p (DU_f/Dt - du_p/dt), C_vm = coefficient "Cvm" (0.5).
+    DU_f/Dt = dU/dt + (U.grad)U from the fluid's last two solved fields; du_p/dt from the
+    particle's velocity at the previous exchange, found by body id (0002 YADE patch). A particle
+    seen for the first time on this rank gets du_p/dt = 0 for that exchange. The force is explicit
+    (lagged one exchange), which is stable while C_vm rho_f < rho_p. Its reaction goes to the fluid.
+*/
+#ifndef virtualMass_H
+#define virtualMass_H
+
+#include "particleForce.H"
+#include "volFields.H"
+#include "Map.H"
+
+namespace Foam
+{
+
+class virtualMassForce : public particleForce
+{
+    const scalar Cvm_;
+    autoPtr<volVectorField> Uprev_;     // U at the previous exchange
+    scalar tPrev_ = -GREAT;
+    tmp<volVectorField> DUDt_;
+    Map<vector> prevVel_;  // body id -> velocity at the previous exchange
+    List<vector> dupdt_;
+
+public:
+    TypeName("virtualMass");
+    virtualMassForce(const particleCloud& cloud, const dictionary& coeffs);
+    void correct() override;
+    void add(label i, particleForceContribution& c) const override;
+};
+
+} // End namespace Foam
+
+#endif
