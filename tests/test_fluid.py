@@ -8,6 +8,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from conftest import REPO
 
@@ -69,3 +70,74 @@ def test_particles_outside_the_mesh_are_counted_not_fatal(tmp_path):
     assert len(rows) == 20
     assert all(int(r["n_lost"]) == 2 for r in rows[1:]), [r["n_lost"] for r in rows]
     assert all(int(r["n_particles"]) == 5 for r in rows[1:])
+
+
+# --- oracles from the literature (independent of the C++ models) ----------------------------
+MA_TABLE = [(0.1, 0, 24, 0), (1, 3.69, 22.73, 0.0903), (10, 1.222, 29.1667, -3.8889), (100, 0.6167, 46.5, -116.67),
+            (1000, 0.3644, 98.33, -2778), (5000, 0.357, 148.62, -47500), (1e4, 0.46, -490.546, 578700),
+            (np.inf, 0.5191, -1662.5, 5416700)]   # Morsi & Alexander (1972), SPEC.md
+
+
+def cd_morsi_alexander(Re):
+    for upper, a1, a2, a3 in MA_TABLE:
+        if Re < upper:
+            return a1 + a2 / Re + a3 / Re ** 2
+
+
+def ergun_gradient(eps, Us, rho, mu, d):
+    """Ergun (1952): dp/L = 150 mu (1-e)^2 U/(e^3 d^2) + 1.75 rho (1-e) U^2/(e^3 d)."""
+    return 150 * mu * (1 - eps) ** 2 * Us / (eps ** 3 * d ** 2) + 1.75 * rho * (1 - eps) * Us ** 2 / (eps ** 3 * d)
+
+
+def run_fluid_case(case, out, args, timeout=300):
+    from conftest import run_yade
+    rc, log, _ = run_yade(os.path.join(REPO, "tests", "fluid_cases.py"), [case, f"out={out}", *args], timeout)
+    assert rc == 0, log[-4000:]
+    import json
+    with open(os.path.join(out, "result.json")) as fh:
+        return json.load(fh)
+
+
+SETTLING = {  # target Re: (fluid dt, fluid steps) so that the run lasts ~8 relaxation times
+    0.5: (2e-3, 300), 5: (2e-3, 200), 50: (1e-3, 250)}
+
+
+@pytest.mark.parametrize("Re", sorted(SETTLING))
+def test_settling_sphere_reaches_morsi_alexander_terminal_velocity(tmp_path, Re):
+    """(rho_p - rho_f) g V = 0.5 rho_f Cd(Re) (pi d^2/4) v_t^2 with v_t = Re nu / d: the density
+    giving the target Re comes from the published Cd table, not from our solver. Cells are 10 d
+    wide so the particle's own wake barely moves its cell (unresolved coupling)."""
+    rho, mu, d, g = 1000.0, 1e-3, 1e-3, 9.81
+    vt = Re * mu / (rho * d)
+    rho_p = rho + 0.75 * rho * cd_morsi_alexander(Re) * vt ** 2 / (g * d)
+    dt, steps = SETTLING[Re]
+    res = run_fluid_case("settling", str(tmp_path / "s"), [f"rho_p={rho_p!r}", f"fluid_dt={dt}", f"fluid_steps={steps}"])
+    v = -np.array(res["vel"])[:, 0]
+    tail = v[int(0.9 * len(v)):]
+    assert tail.std() < 0.003 * vt, "not settled: v still changes"
+    err = abs(tail.mean() - vt) / vt
+    assert err < 0.03, f"Re {Re}: v = {tail.mean():.5g} m/s, Morsi-Alexander terminal {vt:.5g} m/s ({100 * err:.2f}%)"
+
+
+def test_settling_transient_follows_virtual_mass_ode(tmp_path):
+    """From rest: (m + C_vm rho_f V) dv/dt = (rho_p - rho_f) V g - F_drag(v), C_vm = 0.5. The
+    coupled run follows this ODE; the same ODE without added mass is measurably different."""
+    from scipy.integrate import solve_ivp
+    rho, mu, d, g, rho_p = 1000.0, 1e-3, 1e-3, 9.81, 1200.0
+    V = np.pi / 6 * d ** 3
+    res = run_fluid_case("settling", str(tmp_path / "vm"), [f"rho_p={rho_p}", "fluid_dt=1e-3", "fluid_steps=150"])
+    t = np.array(res["t"])
+    v = -np.array(res["vel"])[:, 0]
+
+    def ode(cvm):
+        def f(_, y):
+            Re = max(y[0] * d * rho / mu, 1e-12)
+            drag = np.pi / 8 * mu * d * cd_morsi_alexander(Re) * Re * y[0]
+            return [((rho_p - rho) * V * g - drag) / ((rho_p + cvm * rho) * V)]
+        return solve_ivp(f, (0, t[-1]), [0.0], t_eval=t, rtol=1e-9, atol=1e-12).y[0]
+
+    vt = v[-1]
+    err_vm = np.abs(v - ode(0.5)).max() / vt
+    err_no = np.abs(v - ode(0.0)).max() / vt
+    assert err_vm < 0.03, f"coupled run deviates {100 * err_vm:.2f}% of v_t from the virtual-mass ODE"
+    assert err_no > 2 * err_vm, f"without added mass the ODE is as close ({100 * err_no:.2f}%): test cannot tell"

@@ -1,0 +1,93 @@
+"""Small coupled scenes for the fluid-solver tests (a Box duct from geometry.box, our solver
+spawned by FoamCoupling), run inside bin/yade:
+    bin/yade -n -x tests/fluid_cases.py <case> out=<dir> key=value ...
+Each case writes <out>/result.json; the fluid case is <out>/case."""
+import os
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from coupling import yadefoam  # noqa: E402
+from geometry.box import Box  # noqa: E402
+from yade_scripts import scene_tools as st  # noqa: E402
+from yade import O  # noqa: E402
+
+case_name = sys.argv[1]
+P = st.parse_args(dict(
+    out="runs/fluid_case", n_procs=1, rho_f=1000.0, mu_f=1e-3, rho_p=2000.0, d_p=1e-3,
+    # geometry: box size and cells (flow/gravity axis is x)
+    lx=60e-3, ly=30e-3, lz=30e-3, nx=6, ny=3, nz=3,
+    fluid_dt=1e-3, fluid_steps=100, dem_sub=10, tol=1e-12,
+    forces="MorsiAlexanderDrag,pressureGradient,virtualMass", voidage="none",
+    void_fraction="diffusionKernel", width=1.0, U_in=0.0, wall="noSlip", gravity=-9.81,
+    # packed bed: FCC lattice constant in particle diameters; kernel: particle positions
+    fcc=1.561, x0=0.5, y0=0.5, z0=0.5, n_clump=0,
+), sys.argv[2:])
+out = os.path.abspath(P["out"])
+case = os.path.join(out, "case")
+box = Box((P["lx"], P["ly"], P["lz"]), (P["nx"], P["ny"], P["nz"]))
+models = {}
+for m in P["forces"].split(","):
+    models[m] = {"voidage": P["voidage"]} if m.endswith("Drag") and m != "rotationalDrag" else {}
+vf = {"model": P["void_fraction"]}
+if P["void_fraction"] == "diffusionKernel":
+    vf["widthFactor"] = P["width"]
+g = (P["gravity"], 0.0, 0.0)
+U_in = (P["U_in"], 0.0, 0.0)
+yadefoam.prepare_case("conduit", case, box, dict(
+    RHO_F=P["rho_f"], NU_F=P["mu_f"] / P["rho_f"], SIMULATION_TYPE="laminar",
+    U_INIT="uniform (%r 0 0)" % P["U_in"], INLET_U="uniform (%r 0 0)" % P["U_in"], WALL_U=P["wall"],
+    GRAVITY="(%r 0 0)" % g[0], END_TIME=1e9, FLUID_DT=P["fluid_dt"], WRITE_INTERVAL=10 ** 9,
+    P_TOL=P["tol"], U_TOL=P["tol"], ALPHA_MIN=0.2, TRACE_PARTICLES=1,
+    VOID_FRACTION=vf, FORCE_MODELS=yadefoam.force_models_block(models)), n_procs=P["n_procs"])
+
+mat = st.adhesive_material(1e7, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0, P["rho_p"])
+O.materials.append(mat)
+r = P["d_p"] / 2
+L = np.array([P["lx"], P["ly"], P["lz"]])
+
+if case_name == "settling":
+    # one sphere released at rest on the column axis, high up; it settles along -x
+    centres = [(0.8 * P["lx"], P["ly"] / 2, P["lz"] / 2)]
+elif case_name == "packed_bed":
+    # FCC lattice (constant a = fcc * d) filling the whole duct: alpha_p = 4 V_p / a^3 in every
+    # cell when the cell size is a multiple of a; offset a/4 keeps centres off the cell faces
+    a = P["fcc"] * P["d_p"]
+    basis = np.array([[0, 0, 0], [0.5, 0.5, 0], [0.5, 0, 0.5], [0, 0.5, 0.5]]) * a
+    n = np.round(L / a).astype(int)
+    grid = np.stack(np.meshgrid(*[np.arange(k) for k in n], indexing="ij"), -1).reshape(-1, 3) * a
+    centres = (grid[:, None, :] + basis[None] + a / 4).reshape(-1, 3)
+elif case_name == "kernel":
+    # particles held still at (x0, y0, z0) (fractions of the box); n_clump > 0 stacks that many
+    # at the same spot to over-pack its cell
+    c = np.array([P["x0"], P["y0"], P["z0"]]) * L
+    centres = [tuple(c)] * max(1, P["n_clump"])
+else:
+    raise SystemExit(f"unknown case '{case_name}'; known: settling, packed_bed, kernel")
+
+ids = st.add_spheres(centres, r, mat)
+if case_name != "settling":
+    for i in ids:
+        O.bodies[i].dynamic = False
+O.dt = P["fluid_dt"] / P["dem_sub"]
+fc = yadefoam.start_fluid(case, ids, P["n_procs"])
+O.engines = st.dem_engines(fc, gravity=g)
+
+hist = {"t": [], "vel": [], "pos": [], "F": []}
+t0 = time.time()
+for k in range(P["fluid_steps"]):
+    O.run(P["dem_sub"], True)
+    hist["t"].append(O.time)
+    b = O.bodies[ids[0]]
+    hist["vel"].append(list(b.state.vel))
+    hist["pos"].append(list(b.state.pos))
+    # hydrodynamic force on all particles (the only force on non-dynamic bodies)
+    hist["F"].append(list(np.sum([np.array(O.forces.f(i)) for i in ids], axis=0)))
+wall = time.time() - t0
+yadefoam.stop_fluid(fc)
+st.write_json(os.path.join(out, "result.json"), dict(
+    params=P, n_particles=len(ids), V_p=float(np.pi / 6 * P["d_p"] ** 3), cell_size=list(box.cell_size),
+    cell_centres=box.cell_centres().tolist(), centres=np.asarray(centres).tolist(), wall_seconds=wall, **hist))
+print(f"{case_name}: {len(ids)} particles, {P['fluid_steps']} fluid steps in {wall:.1f} s")
