@@ -15,14 +15,19 @@ from conftest import REPO
 sys.path.insert(0, REPO)
 from coupling import yadefoam  # noqa: E402
 from geometry.tube import Straight, Tube  # noqa: E402
+from postproc import foam_fields  # noqa: E402
+
+
+def read_dp(case):
+    c = foam_fields.read_csv(os.path.join(case, "postProcessing", "pressureDrop.csv"))
+    return c["time"], c["dp_Pa"]
 
 
 def run_fluid_alone(case, timeout=300):
     p = subprocess.run([os.path.join(REPO, "bin", "scalePimpleFoam"), "-case", case], stdout=subprocess.PIPE,
                        stderr=subprocess.STDOUT, text=True, timeout=timeout)
     assert p.returncode == 0, p.stdout[-3000:]
-    rows = list(csv.DictReader(open(os.path.join(case, "postProcessing", "pressureDrop.csv"))))
-    return np.array([float(r["time"]) for r in rows]), np.array([float(r["dp_Pa"]) for r in rows])
+    return read_dp(case)
 
 
 def test_clean_pipe_pressure_drop_is_hagen_poiseuille(tmp_path):
@@ -141,3 +146,78 @@ def test_settling_transient_follows_virtual_mass_ode(tmp_path):
     err_no = np.abs(v - ode(0.0)).max() / vt
     assert err_vm < 0.03, f"coupled run deviates {100 * err_vm:.2f}% of v_t from the virtual-mass ODE"
     assert err_no > 2 * err_vm, f"without added mass the ODE is as close ({100 * err_no:.2f}%): test cannot tell"
+
+
+@pytest.mark.parametrize("Re_s", [0.5, 5, 20, 50])
+def test_fixed_packed_bed_pressure_drop_is_ergun(tmp_path, Re_s):
+    """A fixed FCC bed (eps = 0.449) filling a slip-walled duct, Gidaspow closure (Ergun below
+    alpha_f = 0.8): the fluid's pressure gradient is within 15% of Ergun's at the superficial
+    velocity, and the fluid force on the particles (drag + pressure gradient) balances dp * A."""
+    rho, mu, d, fcc = 1000.0, 1e-3, 0.5e-3, 1.561
+    a = fcc * d
+    eps = 1 - 4 * np.pi / 6 * d ** 3 / a ** 3          # lattice geometry
+    h = 2 * a                                            # cell = 2 lattice constants: uniform alpha
+    nx, ny = 8, 3
+    Us = Re_s * mu / (rho * d)
+    U_in = Us / eps          # inlet alpha_f is the bed's (zero gradient), so the inlet U is interstitial
+    dt = 0.5 * h / U_in
+    res = run_fluid_case("packed_bed", str(tmp_path / "bed"), [
+        f"d_p={d}", f"fcc={fcc}", f"lx={nx * h!r}", f"ly={ny * h!r}", f"lz={ny * h!r}", f"nx={nx}", f"ny={ny}", f"nz={ny}",
+        f"U_in={U_in!r}", "wall=slip", "gravity=0.0", "forces=MorsiAlexanderDrag,pressureGradient",
+        "voidage=Gidaspow", f"fluid_dt={dt!r}", "fluid_steps=15", "dem_sub=1"])
+    assert res["n_particles"] == 4 * 16 * 6 * 6
+    t, dp = read_dp(str(tmp_path / "bed" / "case"))
+    grad = dp[-1] / (nx * h - h / 2)     # inlet p is the first cell's value, half a cell in
+    assert abs(dp[-1] - dp[-3]) < 1e-4 * dp[-1], "not steady"
+    ergun = ergun_gradient(eps, Us, rho, mu, d)
+    assert abs(grad - ergun) < 0.15 * ergun, f"Re_s {Re_s}: dp/L = {grad:.5g} Pa/m, Ergun {ergun:.5g} Pa/m"
+    # momentum balance of the duct (slip walls carry nothing): particles carry dp * A
+    F, dpA = res["F"][-1][0], dp[-1] * (ny * h) ** 2
+    assert abs(F - dpA) < 0.01 * dpA, f"particle force {F:.5g} N vs dp*A {dpA:.5g} N"
+
+
+def _kernel_run(tmp_path, name, n, pos, extra=(), h=1e-3):
+    out = tmp_path / name
+    L = n * h
+    res = run_fluid_case("kernel", str(out), [
+        f"lx={L!r}", f"ly={L!r}", f"lz={L!r}", f"nx={n}", f"ny={n}", f"nz={n}", "d_p=0.2e-3",
+        f"x0={pos[0]}", f"y0={pos[1]}", f"z0={pos[2]}", "gravity=0.0", "forces=MorsiAlexanderDrag",
+        "fluid_steps=2", "dem_sub=1", *extra])
+    case = out / "case"
+    alpha = foam_fields.read_internal_field(str(case / foam_fields.latest_time(str(case)) / "alphap"))
+    return res, np.asarray(alpha)
+
+
+@pytest.mark.parametrize("h", [1e-3, 0.5e-3])
+def test_void_fraction_kernel_conserves_volume_with_width_from_cell_size(tmp_path, h):
+    """The diffusion kernel (1 - D lap) alpha = alpha_host, D = b^2/2, has per-axis variance 2D =
+    b^2 exactly on a uniform lattice (second derivative of its Fourier symbol 1/(1 + D k^2)), with
+    b = widthFactor * cell size: halving the cells halves the width. Its integral is the particle
+    volume."""
+    n = 16   # the particle sits 7.5 cells from the walls: the kernel's tail is not truncated
+    res, a = _kernel_run(tmp_path, "k", n, [(n // 2 + 0.5) / n] * 3, h=h)
+    V = h ** 3
+    x = np.array(res["cell_centres"])
+    total = (a * V).sum()
+    assert abs(total - res["V_p"]) < 1e-7 * res["V_p"], f"integral {total:.6g} vs particle volume {res['V_p']:.6g}"
+    c = np.array(res["centres"][0])
+    var = ((x - c) ** 2 * (a * V)[:, None]).sum(0) / total
+    assert np.allclose(var, h ** 2, rtol=0.01, atol=0), f"variance per axis {var} vs b^2 = {h ** 2}"
+
+
+def test_void_fraction_kernel_puts_no_volume_outside_the_fluid(tmp_path):
+    res, a = _kernel_run(tmp_path, "corner", 10, [0.05, 0.05, 0.05])
+    total = (a * 1e-9).sum()
+    assert abs(total - res["V_p"]) < 1e-7 * res["V_p"], f"corner particle: {total:.6g} in the fluid of {res['V_p']:.6g}"
+    assert a.min() >= -1e-12
+
+
+def test_over_packed_cells_are_floored_and_reported(tmp_path):
+    """200 spheres of 0.2 mm in one 1 mm cell: alpha_p = 0.84 > 1 - alphaMin (0.8)."""
+    res, a = _kernel_run(tmp_path, "packed", 10, [0.55] * 3, ["n_clump=200", "void_fraction=centreCell"])
+    assert abs(a.max() - 200 * res["V_p"] / 1e-9) < 1e-9
+    rows = foam_fields.read_csv(str(tmp_path / "packed" / "case" / "postProcessing" / "coupling.csv"))
+    assert rows["n_overpacked"][-1] == 1
+    alphaf = foam_fields.read_internal_field(str(tmp_path / "packed" / "case" / foam_fields.latest_time(
+        str(tmp_path / "packed" / "case")) / "alphaf"))
+    assert abs(np.min(alphaf) - 0.2) < 1e-12
