@@ -148,32 +148,50 @@ def test_settling_transient_follows_virtual_mass_ode(tmp_path):
     assert err_no > 2 * err_vm, f"without added mass the ODE is as close ({100 * err_no:.2f}%): test cannot tell"
 
 
+BED = dict(rho=1000.0, mu=1e-3, d=0.5e-3, fcc=1.561, nx=8, ny=3)
+
+
+def run_bed(out, Re_s, voidage="Gidaspow", n_procs=1):
+    """Fixed FCC bed filling a slip-walled duct; returns (eps, U_s, dp series, hydro force on the bed, A, L_eff)."""
+    b = BED
+    a = b["fcc"] * b["d"]
+    eps = 1 - 4 * np.pi / 6 * b["d"] ** 3 / a ** 3      # lattice geometry
+    h = 2 * a                                            # cell = 2 lattice constants: uniform alpha
+    nx, ny = b["nx"], b["ny"]
+    Us = Re_s * b["mu"] / (b["rho"] * b["d"])
+    U_in = Us / eps          # inlet alpha_f is the bed's (zero gradient), so the inlet U is interstitial
+    res = run_fluid_case("packed_bed", out, [
+        f"d_p={b['d']}", f"fcc={b['fcc']}", f"lx={nx * h!r}", f"ly={ny * h!r}", f"lz={ny * h!r}", f"nx={nx}", f"ny={ny}",
+        f"nz={ny}", f"U_in={U_in!r}", "wall=slip", "gravity=0.0", "forces=MorsiAlexanderDrag,pressureGradient",
+        f"voidage={voidage}", f"fluid_dt={0.5 * h / U_in!r}", "fluid_steps=15", "dem_sub=1", f"n_procs={n_procs}"])
+    assert res["n_particles"] == 4 * (2 * nx) * (2 * ny) ** 2
+    _, dp = read_dp(os.path.join(out, "case"))
+    return eps, Us, dp, res["F"][-1][0], (ny * h) ** 2, nx * h - h / 2   # inlet p: first cell, half a cell in
+
+
 @pytest.mark.parametrize("Re_s", [0.5, 5, 20, 50])
 def test_fixed_packed_bed_pressure_drop_is_ergun(tmp_path, Re_s):
     """A fixed FCC bed (eps = 0.449) filling a slip-walled duct, Gidaspow closure (Ergun below
     alpha_f = 0.8): the fluid's pressure gradient is within 15% of Ergun's at the superficial
     velocity, and the fluid force on the particles (drag + pressure gradient) balances dp * A."""
-    rho, mu, d, fcc = 1000.0, 1e-3, 0.5e-3, 1.561
-    a = fcc * d
-    eps = 1 - 4 * np.pi / 6 * d ** 3 / a ** 3          # lattice geometry
-    h = 2 * a                                            # cell = 2 lattice constants: uniform alpha
-    nx, ny = 8, 3
-    Us = Re_s * mu / (rho * d)
-    U_in = Us / eps          # inlet alpha_f is the bed's (zero gradient), so the inlet U is interstitial
-    dt = 0.5 * h / U_in
-    res = run_fluid_case("packed_bed", str(tmp_path / "bed"), [
-        f"d_p={d}", f"fcc={fcc}", f"lx={nx * h!r}", f"ly={ny * h!r}", f"lz={ny * h!r}", f"nx={nx}", f"ny={ny}", f"nz={ny}",
-        f"U_in={U_in!r}", "wall=slip", "gravity=0.0", "forces=MorsiAlexanderDrag,pressureGradient",
-        "voidage=Gidaspow", f"fluid_dt={dt!r}", "fluid_steps=15", "dem_sub=1"])
-    assert res["n_particles"] == 4 * 16 * 6 * 6
-    t, dp = read_dp(str(tmp_path / "bed" / "case"))
-    grad = dp[-1] / (nx * h - h / 2)     # inlet p is the first cell's value, half a cell in
+    eps, Us, dp, F, A, L = run_bed(str(tmp_path / "bed"), Re_s)
     assert abs(dp[-1] - dp[-3]) < 1e-4 * dp[-1], "not steady"
-    ergun = ergun_gradient(eps, Us, rho, mu, d)
+    ergun = ergun_gradient(eps, Us, BED["rho"], BED["mu"], BED["d"])
+    grad = dp[-1] / L
     assert abs(grad - ergun) < 0.15 * ergun, f"Re_s {Re_s}: dp/L = {grad:.5g} Pa/m, Ergun {ergun:.5g} Pa/m"
     # momentum balance of the duct (slip walls carry nothing): particles carry dp * A
-    F, dpA = res["F"][-1][0], dp[-1] * (ny * h) ** 2
-    assert abs(F - dpA) < 0.01 * dpA, f"particle force {F:.5g} N vs dp*A {dpA:.5g} N"
+    assert abs(F - dp[-1] * A) < 0.01 * dp[-1] * A, f"particle force {F:.5g} N vs dp*A {dp[-1] * A:.5g} N"
+
+
+def test_serial_and_two_rank_pressure_drop_agree(tmp_path):
+    """Same bed on 1 and 2 fluid ranks (linear solvers to 1e-12 absolute, foam_cases/conduit/system/
+    fvSolution): particles straddling the processor boundary, the kernel solved across it."""
+    _, _, dp1, F1, _, _ = run_bed(str(tmp_path / "np1"), 5)
+    _, _, dp2, F2, _, _ = run_bed(str(tmp_path / "np2"), 5, n_procs=2)
+    assert len(dp1) == len(dp2)
+    rel = np.abs(dp2 - dp1).max() / abs(dp1[-1])
+    assert rel < 1e-5, f"serial vs 2 ranks: dp differs by {rel:.2e} relative"
+    assert abs(F2 - F1) < 1e-5 * abs(F1), (F1, F2)
 
 
 def _kernel_run(tmp_path, name, n, pos, extra=(), h=1e-3):

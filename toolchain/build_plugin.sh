@@ -4,7 +4,8 @@
 # the cache never load each other's plugin; ccache keeps a one-file change to about a minute.
 . "$(dirname "$0")/common.sh"
 [ -f "$YADE_BUILD/CMakeFiles/pkg_dem.dir/flags.make" ] || die "YADE build tree missing ($YADE_BUILD); run toolchain/build_yade.sh"
-h=$(files_hash "$REPO"/yade_plugin/*.cpp "$REPO"/yade_plugin/*.hpp "$REPO"/yade_plugin/Makefile)
+# YADE patches can change headers the plugin includes (FoamCoupling.hpp): they are part of the key
+h=$(files_hash "$REPO"/yade_plugin/*.cpp "$REPO"/yade_plugin/*.hpp "$REPO"/yade_plugin/Makefile "$REPO"/toolchain/patches/yade/*.patch)
 out=$SCALEDEM_CACHE/plugin-$YADE_KEY-$h
 link=$YADE_LIBDIR/scaledem/libscaledem.so
 if [ ! -f "$out/libscaledem.so" ]; then

@@ -68,8 +68,18 @@ void particleCloud::setParticles(const List<scalar>& data)
         omega_[i] = vector(q[6], q[7], q[8]);
         d_[i] = 2*q[9];
         id_[i] = label(q[10] + 0.5);
-        cell_[i] = mesh_.findCell(pos_[i]);
+        // particles move less than a cell per exchange: try last exchange's cell first
+        const label hint = id_[i] < prevCell_.size() ? prevCell_[id_[i]] : -1;
+        cell_[i] = hint >= 0 ? findNear(pos_[i], hint) : -1;
+        if (cell_[i] < 0) cell_[i] = mesh_.findCell(pos_[i]);
         if (cell_[i] < 0) ++nLost_;
+    }
+    // dense by id (YADE ids are dense): no hashing or allocation per particle
+    prevCell_ = -1;
+    for (label i = 0; i < n; ++i)
+    {
+        if (id_[i] >= prevCell_.size()) prevCell_.setSize(2*id_[i] + 1, -1);
+        prevCell_[id_[i]] = cell_[i];
     }
 
     voidFraction_->compute(alphap_);
@@ -81,6 +91,18 @@ void particleCloud::setParticles(const List<scalar>& data)
         alphaf_.primitiveFieldRef()[c] = af;
     }
     alphaf_.correctBoundaryConditions();
+}
+
+
+label particleCloud::findNear(const point& p, label hint) const
+{
+    // face planes: exact for the convex hex cells of our meshes, and cheaper than tets
+    if (mesh_.pointInCell(p, hint, polyMesh::FACE_PLANES)) return hint;
+    for (const label c : mesh_.cellCells()[hint])
+    {
+        if (mesh_.pointInCell(p, c, polyMesh::FACE_PLANES)) return c;
+    }
+    return -1;
 }
 
 

@@ -35,6 +35,11 @@ class particleCloud
     labelList cell_;
     List<vector> F_, T_;
 
+    labelList prevCell_;    // by body id: cell at the previous exchange, -1 if none (search hint)
+
+    //- Cell of p searched from the hint cell and its neighbours; -1 if not there.
+    label findNear(const point& p, label hint) const;
+
     volScalarField Kimp_;   // sum of beta/V [kg/m3/s]
     volVectorField Sexp_;   // explicit reaction [N/m3]
     label nLost_ = 0, nOverPacked_ = 0;

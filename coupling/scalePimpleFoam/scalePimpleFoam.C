@@ -71,7 +71,7 @@ int runSolver(int argc, char* argv[])
         dpOut() << "time,dp_Pa" << endl;
         cplOut.reset(new OFstream(dir/"coupling.csv"));
         cplOut().precision(15);
-        cplOut() << "time,n_particles,n_lost,n_overpacked,t_wait_s,t_fluid_s,t_exchange_s,"
+        cplOut() << "time,n_particles,n_lost,n_overpacked,t_wait_s,t_fluid_s,t_exchange_s,t_locate_s,t_forces_s,"
             "F_particles_x,F_particles_y,F_particles_z,S_fluid_x,S_fluid_y,S_fluid_z" << endl;
     }
 
@@ -90,8 +90,10 @@ int runSolver(int argc, char* argv[])
         const scalar tWait = clock.timeIncrement();   // DEM time of YADE, seen from here
         runTime++;
         cloud.setParticles(data);
+        const scalar tLocate = clock.timeIncrement();
         link.sendFound(cloud.cells());
         cloud.computeForces();
+        const scalar tForces = clock.timeIncrement();
         link.sendForces(cloud.force(), cloud.torque());
         for (label i = 0; i < min(nTrace, cloud.size()); ++i)
         {
@@ -118,7 +120,7 @@ int runSolver(int argc, char* argv[])
             }
             dtChecked = true;
         }
-        const scalar tExchange = clock.timeIncrement();
+        const scalar tExchange = tLocate + tForces + clock.timeIncrement();
 
         alphafF = fvc::interpolate(alphaf);
         alphaPhi = alphafF*phi;
@@ -147,7 +149,7 @@ int runSolver(int argc, char* argv[])
         {
             dpOut() << runTime.value() << "," << dp << endl;
             cplOut() << runTime.value() << "," << nP << "," << nLost << "," << nOver << ","
-                << tWait << "," << tFluid << "," << tExchange << ","
+                << tWait << "," << tFluid << "," << tExchange << "," << tLocate << "," << tForces << ","
                 << Fp.x() << "," << Fp.y() << "," << Fp.z() << "," << Sf.x() << "," << Sf.y() << "," << Sf.z() << endl;
         }
         runTime.write();

@@ -39,15 +39,20 @@ void virtualMassForce::correct()
 
     const label n = cloud_.size();
     dupdt_.setSize(n);
-    Map<vector> now(2*n + 1);
     for (label i = 0; i < n; ++i)
     {
         const label id = cloud_.id(i);
-        const auto it = prevVel_.cfind(id);
-        dupdt_[i] = (it.found() && dt > 0) ? (cloud_.velocity(i) - *it)/dt : vector::zero;
-        now.set(id, cloud_.velocity(i));
+        if (id >= prevSeen_.size())
+        {
+            prevSeen_.setSize(2*id + 1, -1);
+            prevVel_.setSize(2*id + 1, vector::zero);
+        }
+        const bool known = prevSeen_[id] == exchange_ - 1 && dt > 0;
+        dupdt_[i] = known ? (cloud_.velocity(i) - prevVel_[id])/dt : vector::zero;
+        prevVel_[id] = cloud_.velocity(i);
+        prevSeen_[id] = exchange_;
     }
-    prevVel_.transfer(now);
+    ++exchange_;
     tPrev_ = t;
 }
 

@@ -9,7 +9,6 @@
 
 #include "particleForce.H"
 #include "volFields.H"
-#include "Map.H"
 
 namespace Foam
 {
@@ -20,7 +19,9 @@ class virtualMassForce : public particleForce
     autoPtr<volVectorField> Uprev_;     // U at the previous exchange
     scalar tPrev_ = -GREAT;
     tmp<volVectorField> DUDt_;
-    Map<vector> prevVel_;  // body id -> velocity at the previous exchange
+    List<vector> prevVel_;   // by body id: velocity at the previous exchange
+    labelList prevSeen_;     // by body id: exchange index of prevVel_ (-1: never)
+    label exchange_ = 0;
     List<vector> dupdt_;
 
 public:
