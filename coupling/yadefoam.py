@@ -40,7 +40,15 @@ def force_models_block(models):
 TEMPLATE_DEFAULTS = {
     "VOID_FRACTION": {"model": "diffusionKernel", "widthFactor": 1.0},
     "WALL_U": "noSlip",
+    "K_IN": 1e-8, "EPSILON_IN": 1e-10,   # inlet turbulence; read only with simulationType RAS
 }
+
+
+def inlet_turbulence(U, intensity, length):
+    """k and epsilon of an inlet with turbulence intensity I and mixing length l:
+    k = 1.5 (I U)^2, epsilon = C_mu^0.75 k^1.5 / l (C_mu = 0.09)."""
+    k = 1.5 * (intensity * U) ** 2
+    return dict(K_IN=k, EPSILON_IN=0.09 ** 0.75 * k ** 1.5 / length)
 
 
 def prepare_case(template, case_dir, mesh, values, n_procs=1):

@@ -239,3 +239,82 @@ def test_over_packed_cells_are_floored_and_reported(tmp_path):
     alphaf = foam_fields.read_internal_field(str(tmp_path / "packed" / "case" / foam_fields.latest_time(
         str(tmp_path / "packed" / "case")) / "alphaf"))
     assert abs(np.min(alphaf) - 0.2) < 1e-12
+
+
+def test_realizable_ke_pipe_matches_stock_pimplefoam_and_blasius(tmp_path):
+    """Turbulent straight pipe, Re = 2e4, realizable k-epsilon with wall functions (first cell
+    y+ ~ 60). The developed pressure gradient (second half of a 40 D pipe) of our solver equals
+    stock pimpleFoam's on the same case within 1%, and both are within 20% of Blasius,
+    f = 0.316 Re^-0.25, dp/L = f rho U^2 / (2 D) (measured: 16% low, the wall-function RANS
+    model on this 4 x 4 + 2-ring section, not our solver)."""
+    import shutil
+    rho, nu, U, D, L = 1000.0, 1e-6, 1.0, 20e-3, 0.8
+    tube = Tube(Straight(L), D / 2, n_core=4, n_ring=2, cell_length=10e-3)
+    case = yadefoam.prepare_case("conduit", str(tmp_path / "ke"), tube, dict(
+        RHO_F=rho, NU_F=nu, SIMULATION_TYPE="RAS", U_INIT="uniform (%r 0 0)" % U, INLET_U="uniform (%r 0 0)" % U,
+        GRAVITY="(0 0 0)", END_TIME=2.4, FLUID_DT=4e-3, WRITE_INTERVAL=600, P_TOL=1e-8, U_TOL=1e-8,
+        ALPHA_MIN=0.3, TRACE_PARTICLES=0, FORCE_MODELS="", **yadefoam.inlet_turbulence(U, 0.05, 0.07 * D)))
+    stock = str(tmp_path / "stock")
+    shutil.copytree(case, stock)
+    run_fluid_alone(case, timeout=600)
+    yadefoam.foam_run(["pimpleFoam"], stock)   # Debian OpenFOAM v1912 (/usr/bin)
+    x = tube.cell_centres()[:, 0]
+    m = (x > 0.5 * L) & (x < 0.95 * L)
+
+    def gradient(c):
+        p = rho * foam_fields.read_internal_field(os.path.join(c, foam_fields.latest_time(c), "p"))
+        return -np.polyfit(x[m], p[m], 1)[0]
+
+    ours, ref = gradient(case), gradient(stock)
+    assert abs(ours - ref) < 0.01 * ref, f"ours {ours:.4g} Pa/m, stock pimpleFoam {ref:.4g} Pa/m"
+    blasius = 0.316 * (U * D / nu) ** -0.25 * rho * U ** 2 / (2 * D)
+    assert abs(ours - blasius) < 0.20 * blasius, f"dp/L = {ours:.4g} Pa/m, Blasius {blasius:.4g} Pa/m"
+
+
+def _start_long_settling(out):
+    """A coupled run that would last minutes; returns (process, case dir) once the fluid steps."""
+    import time
+    from conftest import YADE
+    proc = subprocess.Popen([YADE, "-n", "-x", os.path.join(REPO, "tests", "fluid_cases.py"), "settling", f"out={out}",
+                             "fluid_steps=1000000"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    case = os.path.join(out, "case")
+    csv_path = os.path.join(case, "postProcessing", "coupling.csv")
+    t0 = time.time()
+    while time.time() - t0 < 120:
+        if os.path.exists(csv_path) and sum(1 for _ in open(csv_path)) > 5:
+            return proc, case
+        assert proc.poll() is None, proc.stdout.read()[-3000:]
+        time.sleep(0.2)
+    proc.kill()
+    pytest.fail("coupled run did not start stepping within 120 s")
+
+
+def _gone(pid):
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().split(")")[-1].split()[0] == "Z"
+    except FileNotFoundError:
+        return True
+
+
+@pytest.mark.parametrize("victim", ["fluid", "yade"])
+def test_a_crash_on_either_side_ends_the_other_within_seconds(tmp_path, victim):
+    import signal
+    import time
+    proc, case = _start_long_settling(str(tmp_path / victim))
+    fluid_pid = int(open(os.path.join(case, ".fluid.0.pid")).read())
+    yade_pid = int(open(os.path.join(case, ".yade.pid")).read())
+    rows_before = sum(1 for _ in open(os.path.join(case, "postProcessing", "coupling.csv")))
+    os.kill(fluid_pid if victim == "fluid" else yade_pid, signal.SIGKILL)
+    t0 = time.time()
+    other = yade_pid if victim == "fluid" else fluid_pid
+    while not _gone(other) and time.time() - t0 < 15:
+        time.sleep(0.1)
+    elapsed = time.time() - t0
+    if proc.poll() is None:
+        proc.wait(timeout=15)
+    assert _gone(other), f"{'YADE' if victim == 'fluid' else 'the fluid solver'} still running 15 s after the crash"
+    assert elapsed < 5, f"the other side took {elapsed:.1f} s to exit"
+    assert proc.returncode != 0
+    # what was written before the crash is still there
+    assert sum(1 for _ in open(os.path.join(case, "postProcessing", "coupling.csv"))) >= rows_before
