@@ -2,7 +2,7 @@
 (x = 0), outlet (x = lx) and wall (the four sides), uniform cells."""
 import numpy as np
 
-from geometry.polymesh import quad_areas, write_hex_mesh
+from geometry.polymesh import write_conduit_mesh
 
 
 class Box:
@@ -33,19 +33,10 @@ class Box:
         return self.size / self.cells
 
     def write_polymesh(self, folder):
-        x = self.points[:, 0]
-        lx = self.size[0]
-
-        def classify(ids):
-            if np.all(np.abs(x[ids]) < 1e-12 * lx):
-                return "inlet"
-            if np.all(np.abs(x[ids] - lx) < 1e-12 * lx):
-                return "outlet"
-            return "wall"
-
-        p = write_hex_mesh(folder, self.points, self.hexes, classify, {"inlet": "patch", "outlet": "patch", "wall": "wall"})
-        self.inlet_face_centres = p["inlet"][1].mean(1)
-        self.inlet_face_areas = quad_areas(p["inlet"][1])
+        x, tol = self.points[:, 0], 1e-12 * self.size[0]
+        self.inlet_face_centres, self.inlet_face_areas = write_conduit_mesh(
+            folder, self.points, self.hexes, lambda ids: np.all(np.abs(x[ids]) < tol),
+            lambda ids: np.all(np.abs(x[ids] - self.size[0]) < tol))
 
     def cell_centres(self):
         return self.points[self.hexes].mean(axis=1)

@@ -92,3 +92,13 @@ def quad_areas(quads):
     """Areas of (F,4,3) planar-ish quads."""
     q = np.asarray(quads)
     return 0.5 * np.linalg.norm(np.cross(q[:, 2] - q[:, 0], q[:, 3] - q[:, 1]), axis=1)
+
+
+def write_conduit_mesh(folder, points, hexes, on_inlet, on_outlet):
+    """A conduit's mesh with patches inlet, outlet (predicates on a boundary face's point ids)
+    and wall (the rest). Returns the inlet faces' centres and areas, in patch order."""
+    def classify(ids):
+        return "inlet" if on_inlet(ids) else "outlet" if on_outlet(ids) else "wall"
+
+    p = write_hex_mesh(folder, points, hexes, classify, {"inlet": "patch", "outlet": "patch", "wall": "wall"})
+    return p["inlet"][1].mean(1), quad_areas(p["inlet"][1])

@@ -8,7 +8,7 @@ so fluid walls and DEM walls coincide exactly.
 """
 import numpy as np
 
-from geometry.polymesh import quad_areas, write_hex_mesh
+from geometry.polymesh import write_conduit_mesh
 
 
 class Straight:
@@ -138,17 +138,8 @@ class Tube:
         """Writes the mesh as an OpenFOAM polyMesh (patches inlet, outlet, wall)."""
         P = len(self._xs)
         last = self.n_axial * P
-
-        def classify(ids):
-            if np.all(ids < P):
-                return "inlet"
-            if np.all(ids >= last):
-                return "outlet"
-            return "wall"
-
-        p = write_hex_mesh(folder, self.points, self.hexes, classify, {"inlet": "patch", "outlet": "patch", "wall": "wall"})
-        self.inlet_face_centres = p["inlet"][1].mean(1)
-        self.inlet_face_areas = quad_areas(p["inlet"][1])
+        self.inlet_face_centres, self.inlet_face_areas = write_conduit_mesh(
+            folder, self.points, self.hexes, lambda ids: np.all(ids < P), lambda ids: np.all(ids >= last))
 
     # --- DEM walls ---------------------------------------------------------------------------
     def wall_triangles(self):
