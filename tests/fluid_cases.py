@@ -21,7 +21,7 @@ P = st.parse_args(dict(
     lx=60e-3, ly=30e-3, lz=30e-3, nx=6, ny=3, nz=3,
     fluid_dt=1e-3, fluid_steps=100, dem_sub=10, tol=1e-12,
     forces="MorsiAlexanderDrag,pressureGradient,virtualMass", voidage="none",
-    void_fraction="diffusionKernel", width=1.0, U_in=0.0, wall="noSlip", gravity=-9.81,
+    void_fraction="diffusionKernel", width=1.0, U_in=0.0, shear=0.0, wall="noSlip", gravity=-9.81,
     # packed bed: FCC lattice constant in particle diameters; kernel: particle positions
     fcc=1.561, x0=0.5, y0=0.5, z0=0.5, n_clump=0,
 ), sys.argv[2:])
@@ -35,10 +35,18 @@ vf = {"model": P["void_fraction"]}
 if P["void_fraction"] == "diffusionKernel":
     vf["widthFactor"] = P["width"]
 g = (P["gravity"], 0.0, 0.0)
-U_in = (P["U_in"], 0.0, 0.0)
+
+
+def flow(x):
+    """Inflow and initial field: u_x = U_in + shear (y - ly/2) (uniform when shear = 0)."""
+    u = np.zeros((len(x), 3))
+    u[:, 0] = P["U_in"] + P["shear"] * (x[:, 1] - P["ly"] / 2)
+    return yadefoam.vector_field(u)
+
+
 yadefoam.prepare_case("conduit", case, box, dict(
     RHO_F=P["rho_f"], NU_F=P["mu_f"] / P["rho_f"], SIMULATION_TYPE="laminar",
-    U_INIT="uniform (%r 0 0)" % P["U_in"], INLET_U="uniform (%r 0 0)" % P["U_in"], WALL_U=P["wall"],
+    U_INIT=flow(box.cell_centres()), INLET_U=lambda m: flow(m.inlet_face_centres), WALL_U=P["wall"],
     GRAVITY="(%r 0 0)" % g[0], END_TIME=1e9, FLUID_DT=P["fluid_dt"], WRITE_INTERVAL=10 ** 9,
     P_TOL=P["tol"], U_TOL=P["tol"], ALPHA_MIN=0.2, TRACE_PARTICLES=1,
     VOID_FRACTION=vf, FORCE_MODELS=yadefoam.force_models_block(models)), n_procs=P["n_procs"])
@@ -59,13 +67,13 @@ elif case_name == "packed_bed":
     n = np.round(L / a).astype(int)
     grid = np.stack(np.meshgrid(*[np.arange(k) for k in n], indexing="ij"), -1).reshape(-1, 3) * a
     centres = (grid[:, None, :] + basis[None] + a / 4).reshape(-1, 3)
-elif case_name == "kernel":
+elif case_name == "fixed":
     # particles held still at (x0, y0, z0) (fractions of the box); n_clump > 0 stacks that many
     # at the same spot to over-pack its cell
     c = np.array([P["x0"], P["y0"], P["z0"]]) * L
     centres = [tuple(c)] * max(1, P["n_clump"])
 else:
-    raise SystemExit(f"unknown case '{case_name}'; known: settling, packed_bed, kernel")
+    raise SystemExit(f"unknown case '{case_name}'; known: settling, packed_bed, fixed")
 
 ids = st.add_spheres(centres, r, mat)
 if case_name != "settling":

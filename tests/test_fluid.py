@@ -197,7 +197,7 @@ def test_serial_and_two_rank_pressure_drop_agree(tmp_path):
 def _kernel_run(tmp_path, name, n, pos, extra=(), h=1e-3):
     out = tmp_path / name
     L = n * h
-    res = run_fluid_case("kernel", str(out), [
+    res = run_fluid_case("fixed", str(out), [
         f"lx={L!r}", f"ly={L!r}", f"lz={L!r}", f"nx={n}", f"ny={n}", f"nz={n}", "d_p=0.2e-3",
         f"x0={pos[0]}", f"y0={pos[1]}", f"z0={pos[2]}", "gravity=0.0", "forces=MorsiAlexanderDrag",
         "fluid_steps=2", "dem_sub=1", *extra])
@@ -318,3 +318,29 @@ def test_a_crash_on_either_side_ends_the_other_within_seconds(tmp_path, victim):
     assert proc.returncode != 0
     # what was written before the crash is still there
     assert sum(1 for _ in open(os.path.join(case, "postProcessing", "coupling.csv"))) >= rows_before
+
+
+def saffman_mei(d, rho, mu, ur, shear):
+    """Saffman (1965) lift 1.615 d^2 sqrt(mu rho) u_r sqrt(G), Mei (1992) correction."""
+    nu = mu / rho
+    Rep, Rew = ur * d / nu, shear * d ** 2 / nu
+    b = 0.5 * Rew / Rep
+    f = (1 - 0.3314 * b ** 0.5) * np.exp(-0.1 * Rep) + 0.3314 * b ** 0.5 if Rep <= 40 else 0.0524 * (b * Rep) ** 0.5
+    return 1.615 * d ** 2 * (mu * rho) ** 0.5 * ur * shear ** 0.5 * f
+
+
+@pytest.mark.parametrize("U0", [0.01, 0.05])
+def test_saffman_mei_lift_on_a_sphere_held_in_shear_flow(tmp_path, U0):
+    """A sphere held still at a cell centre in u_x = U0 + G (y - ly/2), G = 5/s (Re_p = 10.5 and
+    52.5: both branches of Mei's factor): lift along +y (towards the faster fluid, the lagging
+    particle's side) with the magnitude of Saffman-Mei within 3%."""
+    d, rho, mu, G = 1e-3, 1000.0, 1e-3, 5.0
+    res = run_fluid_case("fixed", str(tmp_path / "lift"), [
+        "lx=20e-3", "ly=10e-3", "lz=10e-3", "nx=20", "ny=10", "nz=10", f"d_p={d}", "x0=0.525", "y0=0.55", "z0=0.55",
+        f"U_in={U0}", f"shear={G}", "wall=slip", "gravity=0.0", "forces=SaffmanMeiLift", "fluid_steps=3", "dem_sub=1",
+        "fluid_dt=1e-3"])
+    F = np.array(res["F"][0])   # first exchange: the undisturbed shear flow (its reaction then perturbs the cell)
+    ur = U0 + G * (0.55 - 0.5) * 10e-3
+    expect = saffman_mei(d, rho, mu, ur, G)
+    assert F[1] > 0 and abs(F[0]) < 1e-3 * F[1] and abs(F[2]) < 1e-3 * F[1], F
+    assert abs(F[1] - expect) < 0.03 * expect, f"lift {F[1]:.4g} N, Saffman-Mei {expect:.4g} N"
