@@ -5,8 +5,14 @@ PY    := /usr/bin/python3
 CLEAN_ENV := env PATH=/usr/sbin:/usr/bin:/sbin:/bin
 # pytest options, e.g. make test PYTEST_ARGS="-k skeleton"
 PYTEST_ARGS ?=
+# make dtb CASE=I|II SCALE=default|large RESUME=0|1 [T_END=seconds]
+CASE   ?= I
+SCALE  ?= default
+RESUME ?= 0
+T_END  ?= 0
+DTB_OUT = runs/dtb_case_$(CASE)_$(SCALE)
 
-.PHONY: setup plugin solver test dtb ssv bench-setup clean-runs
+.PHONY: setup plugin solver test dtb dtb-report ssv bench-setup clean-runs
 
 setup:
 	@bash toolchain/setup.sh
@@ -20,8 +26,15 @@ solver:
 test: setup
 	cd tests && $(CLEAN_ENV) $(PY) -m pytest -v -p no:cacheprovider $(PYTEST_ARGS)
 
+# The run, then the report (the report alone: make dtb-report).
 dtb: setup
-	@echo "make dtb: the DTB study arrives with issue 5; the toolchain is ready (bin/yade)." >&2; exit 2
+	@test -f yade_scripts/scenes/dtb_case_$(CASE).toml || { echo "make dtb: CASE must be I or II (no yade_scripts/scenes/dtb_case_$(CASE).toml)" >&2; exit 2; }
+	bin/yade -n -x yade_scripts/dtb.py scene=yade_scripts/scenes/dtb_case_$(CASE).toml scale=$(SCALE) \
+	  out=$(DTB_OUT) resume=$(RESUME) t_end=$(T_END)
+	$(CLEAN_ENV) $(PY) postproc/dtb_report.py $(DTB_OUT)
+
+dtb-report:
+	$(CLEAN_ENV) $(PY) postproc/dtb_report.py $(DTB_OUT)
 
 ssv: setup
 	@echo "make ssv: the SSV study is not implemented yet." >&2; exit 2

@@ -40,6 +40,7 @@ def force_models_block(models):
 TEMPLATE_DEFAULTS = {
     "VOID_FRACTION": {"model": "diffusionKernel", "widthFactor": 1.0},
     "WALL_U": "noSlip",
+    "DISPLACEMENT": "true",
     "K_IN": 1e-8, "EPSILON_IN": 1e-10,   # inlet turbulence; read only with simulationType RAS
 }
 

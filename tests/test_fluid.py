@@ -159,11 +159,11 @@ def run_bed(out, Re_s, voidage="Gidaspow", n_procs=1):
     h = 2 * a                                            # cell = 2 lattice constants: uniform alpha
     nx, ny = b["nx"], b["ny"]
     Us = Re_s * b["mu"] / (b["rho"] * b["d"])
-    U_in = Us / eps          # inlet alpha_f is the bed's (zero gradient), so the inlet U is interstitial
+    U_in = Us                # clear fluid enters (alpha_f = 1 on the inlet): the inlet U is superficial
     res = run_fluid_case("packed_bed", out, [
         f"d_p={b['d']}", f"fcc={b['fcc']}", f"lx={nx * h!r}", f"ly={ny * h!r}", f"lz={ny * h!r}", f"nx={nx}", f"ny={ny}",
         f"nz={ny}", f"U_in={U_in!r}", "wall=slip", "gravity=0.0", "forces=MorsiAlexanderDrag,pressureGradient",
-        f"voidage={voidage}", f"fluid_dt={0.5 * h / U_in!r}", "fluid_steps=15", "dem_sub=1", f"n_procs={n_procs}"])
+        f"voidage={voidage}", f"fluid_dt={0.5 * h * eps / U_in!r}", "fluid_steps=15", "dem_sub=1", f"n_procs={n_procs}"])
     assert res["n_particles"] == 4 * (2 * nx) * (2 * ny) ** 2
     _, dp = read_dp(os.path.join(out, "case"))
     return eps, Us, dp, res["F"][-1][0], (ny * h) ** 2, nx * h - h / 2   # inlet p: first cell, half a cell in

@@ -51,7 +51,9 @@ def test_scene_files_of_the_two_cases_load():
     (("e_pp = 0.3", "e_pp = 1.5"), r"\[contact\] e_pp must be in \(0, 1\]"),
     (('solid_rate_reading = "per_m3_solution"', 'solid_rate_reading = "per_day"'), r"solid_rate_reading must be one of"),
     (("E = 1e8", 'E = "stiff"'), r"\[contact\] E must be a number"),
-    (("pitch = 2e-3", "pitch = 2e-3\npitchh = 1"), r"unknown key\(s\) \['pitchh'\]"),
+    (("pitch = 2e-3", "pitch = 2e-3\npitchh = 1"), r"\[geometry\] unknown key 'pitchh'"),
+    (("soften = 100.0", "soften = 0.5"), r"\[scales.default\] soften must be >= 1"),
+    (("voidage = \"Gidaspow\"", "voidage = \"Ergun\""), r"\[forces\] voidage must be one of"),
 ])
 def test_bad_scene_file_values_are_named(tmp_path, edit, message):
     text = open(os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml")).read()
@@ -64,3 +66,35 @@ def test_bad_scene_file_values_are_named(tmp_path, edit, message):
 def test_missing_scene_file_is_named(tmp_path):
     with pytest.raises(scene_file.SceneFileError, match="does not exist"):
         scene_file.load(str(tmp_path / "nope.toml"))
+
+
+def test_clean_coil_pressure_drop_matches_curved_pipe_correlation(tmp_path):
+    """The case-I coil (study mesh: 3 x 3 core + 2 rings, 0.1 mm cells), laminar, developed
+    inflow: the developed pressure gradient over Poiseuille's equals White's (1929) curved-pipe
+    factor at the case's Dean number (about 130) within 5%."""
+    import subprocess
+    from coupling import yadefoam
+    from geometry import coil
+    from postproc import foam_fields
+    S = scene_file.load(os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml"))
+    L = 20e-3
+    tube = coil.coil(S, length=L)
+    rho, mu, U, D = S["fluid"]["rho"], S["fluid"]["mu"], coil.mean_velocity(S), S["geometry"]["inner_diameter"]
+    dt, T = 2e-5, 10e-3      # 10 ms: the secondary flow is developed from the Poiseuille start
+    case = yadefoam.prepare_case("conduit", str(tmp_path / "coil"), tube, dict(
+        RHO_F=rho, NU_F=mu / rho, SIMULATION_TYPE="laminar",
+        U_INIT=yadefoam.vector_field(tube.poiseuille(tube.cell_centres(), U)),
+        INLET_U=lambda t: yadefoam.vector_field(t.inlet_profile(U)), GRAVITY="(0 0 0)", END_TIME=T, FLUID_DT=dt,
+        WRITE_INTERVAL=int(round(T / dt)), P_TOL=1e-8, U_TOL=1e-8, ALPHA_MIN=0.3, TRACE_PARTICLES=0, FORCE_MODELS=""))
+    p = subprocess.run([os.path.join(REPO, "bin", "scalePimpleFoam"), "-case", case], stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True, timeout=600)
+    assert p.returncode == 0, p.stdout[-3000:]
+    pk = rho * foam_fields.read_internal_field(os.path.join(case, foam_fields.latest_time(case), "p"))
+    s = np.repeat(0.5 * (tube.s_layers[1:] + tube.s_layers[:-1]), tube.n_cells // tube.n_axial)
+    m = (s > 0.5 * L) & (s < 0.95 * L)
+    grad = -np.polyfit(s[m], pk[m], 1)[0]
+    De = coil.dean_number(S)
+    assert 120 < De < 140
+    ratio = grad / (32 * mu * U / D ** 2)
+    white = coil.white_factor(De)
+    assert abs(ratio - white) < 0.05 * white, f"f_curved/f_straight = {ratio:.3f}, White {white:.3f} at De {De:.0f}"

@@ -39,6 +39,30 @@ Real MassLedger::presentMass(const Scene* scene) const
 	return m;
 }
 
+void MassLedger::restore(const boost::python::dict& st, const std::vector<int>& trackedIds)
+{
+	namespace py = boost::python;
+	injectedCount = py::extract<long>(st["injectedCount"]);
+	injectedMass  = py::extract<Real>(st["injectedMass"]);
+	removedCount  = py::extract<long>(st["removedCount"]);
+	removedMass   = py::extract<Real>(st["removedMass"]);
+	lostReasons.clear();
+	lostCounts.clear();
+	lostMasses.clear();
+	const py::list reasons(st["lostReasons"]), counts(st["lostCounts"]), masses(st["lostMasses"]);
+	for (long k = 0; k < py::len(reasons); ++k) {
+		lostReasons.push_back(py::extract<std::string>(reasons[k]));
+		lostCounts.push_back(py::extract<int>(counts[k]));
+		lostMasses.push_back(py::extract<Real>(masses[k]));
+	}
+	tracked.assign(tracked.size(), 0);
+	for (int id : trackedIds) {
+		if (id < 0) throw std::invalid_argument("MassLedger.restore: negative body id");
+		if ((int)tracked.size() <= id) tracked.resize(id + 1, 0);
+		tracked[id] = 1;
+	}
+}
+
 long MassLedger::presentCountPy() const { return presentCount(Omega::instance().getScene().get()); }
 Real MassLedger::presentMassPy() const { return presentMass(Omega::instance().getScene().get()); }
 

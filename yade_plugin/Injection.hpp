@@ -30,10 +30,15 @@ public:
 		/*ctor*/,
 		.def("presentCount", &MassLedger::presentCountPy, "Tracked particles present in the scene now.")
 		.def("presentMass", &MassLedger::presentMassPy, "Mass of the tracked particles present now [kg].")
+		.def("restore", &MassLedger::restore, (boost::python::arg("state"), boost::python::arg("trackedIds")),
+		     "Resume from a checkpoint: state is a dict with the attributes above (injectedCount, injectedMass, "
+		     "removedCount, removedMass, lostReasons, lostCounts, lostMasses); trackedIds are the bodies re-created "
+		     "for the particles that were present.")
 	);
 	// clang-format on
 	long presentCountPy() const;
 	Real presentMassPy() const;
+	void restore(const boost::python::dict& state, const std::vector<int>& trackedIds);
 };
 REGISTER_SERIALIZABLE(MassLedger);
 

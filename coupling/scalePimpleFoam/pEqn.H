@@ -16,7 +16,7 @@
     {
         fvScalarMatrix pEqn
         (
-            fvm::laplacian(Dp, p) == fvc::ddt(alphaf) + fvc::div(alphafF*phiHbyA)
+            fvm::laplacian(Dp, p) == ddtAlphaWeight*fvc::ddt(alphaf) + fvc::div(alphafF*phiHbyA)
         );
         pEqn.setReference(pRefCell, pRefValue);
         pEqn.solve(mesh.solver(p.select(pimple.finalInnerIter())));

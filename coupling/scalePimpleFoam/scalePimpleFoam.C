@@ -50,29 +50,39 @@ int runSolver(int argc, char* argv[])
     (
         IOobject("couplingProperties", runTime.constant(), mesh, IOobject::MUST_READ, IOobject::NO_WRITE)
     );
+    // d(alpha_f)/dt in continuity: the fluid displaced by particles. A crystal injected inside
+    // the mesh, or moving its volume to the next cell, then pushes the whole incompressible column
+    // within one step (pressure spikes of rho L V_p/(A dt^2)); "false" keeps div(alpha_f U) = 0.
+    const scalar ddtAlphaWeight = coupling.lookupOrDefault<bool>("displacementContinuity", true) ? 1.0 : 0.0;
     const wordList dpPatches(coupling.lookupOrDefault<wordList>("pressureDropPatches", wordList({"inlet", "outlet"})));
 
     const label nTrace = coupling.lookupOrDefault<label>("traceParticles", 0);
+    // a restart (from a later time folder) appends to the outputs instead of overwriting them
+    const bool restart = runTime.value() > 0;
+    auto openCsv = [restart](const fileName& f, const string& header, autoPtr<OFstream>& os)
+    {
+        const bool append = restart && isFile(f);
+        os.reset(new OFstream(f, IOstream::ASCII, IOstream::currentVersion, IOstream::UNCOMPRESSED, append));
+        if (!append) os() << header.c_str() << endl;
+    };
     autoPtr<OFstream> dpOut, cplOut, traceOut;
     if (nTrace > 0)
     {
         const fileName dir = runTime.globalPath()/"postProcessing";
         mkDir(dir);
-        traceOut.reset(new OFstream(dir/("particles." + Foam::name(Pstream::myProcNo()) + ".csv")));
+        openCsv(dir/("particles." + Foam::name(Pstream::myProcNo()) + ".csv"),
+                "time,index,x,y,z,up_x,up_y,up_z,uf_x,uf_y,uf_z,F_x,F_y,F_z", traceOut);
         traceOut().precision(12);
-        traceOut() << "time,index,x,y,z,up_x,up_y,up_z,uf_x,uf_y,uf_z,F_x,F_y,F_z" << endl;
     }
     if (Pstream::master())
     {
         const fileName dir = runTime.globalPath()/"postProcessing";
         mkDir(dir);
-        dpOut.reset(new OFstream(dir/"pressureDrop.csv"));
+        openCsv(dir/"pressureDrop.csv", "time,dp_Pa", dpOut);
         dpOut().precision(12);
-        dpOut() << "time,dp_Pa" << endl;
-        cplOut.reset(new OFstream(dir/"coupling.csv"));
+        openCsv(dir/"coupling.csv", "time,n_particles,n_lost,n_overpacked,t_wait_s,t_fluid_s,t_exchange_s,t_locate_s,t_forces_s,"
+            "F_particles_x,F_particles_y,F_particles_z,S_fluid_x,S_fluid_y,S_fluid_z", cplOut);
         cplOut().precision(15);
-        cplOut() << "time,n_particles,n_lost,n_overpacked,t_wait_s,t_fluid_s,t_exchange_s,t_locate_s,t_forces_s,"
-            "F_particles_x,F_particles_y,F_particles_z,S_fluid_x,S_fluid_y,S_fluid_z" << endl;
     }
 
     Info<< "\nStarting time loop\n" << endl;

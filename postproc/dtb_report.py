@@ -1,0 +1,162 @@
+"""DTB report: fit of the pressure drop to f(t) = A t^(B t), extrapolation to the lab time,
+plots (pressure, adhered mass, hotspots along the coil) and report.md, from a run folder.
+    /usr/bin/python3 postproc/dtb_report.py runs/dtb_case_I_default"""
+import csv
+import json
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from postproc.fit import fit_power_time, power_time  # noqa: E402
+from postproc.foam_fields import read_csv  # noqa: E402
+from yade_scripts import scene_file  # noqa: E402
+
+
+def load_run(folder):
+    if not os.path.exists(os.path.join(folder, "series.csv")):
+        raise SystemExit(f"dtb_report: {folder}/series.csv not found (run make dtb first)")
+    run = json.load(open(os.path.join(folder, "run.json"))) if os.path.exists(os.path.join(folder, "run.json")) else None
+    if run is None:
+        raise SystemExit(f"dtb_report: {folder}/run.json not found: the run did not finish (make dtb RESUME=1 continues it)")
+    return run, read_csv(os.path.join(folder, "series.csv")), read_csv(os.path.join(folder, "regions.csv"))
+
+
+def clean_dp(S, run):
+    """Laminar curved-pipe pressure drop of the simulated coil: Poiseuille x White (1929)."""
+    from geometry import coil
+    D, mu = S["geometry"]["inner_diameter"], S["fluid"]["mu"]
+    return 32 * mu * run["mean_velocity"] / D ** 2 * run["scale"]["length"] * coil.white_factor(run["dean_number"])
+
+
+def analyse(folder):
+    run, series, regions = load_run(folder)
+    S = scene_file.load(run["scene"])
+    seed = S["seed_fit"]
+    # the solver's dp at every fluid step (series.csv samples it at output_dt)
+    pd = read_csv(os.path.join(folder, "case", "postProcessing", "pressureDrop.csv"))
+    t, dp = pd["time"], pd["dp_Pa"]
+    fit = fit_power_time(t, dp)
+    k = run["scale"]["injection"]
+    # lab-time reading: deposition is rate-limited, so k times the crystal rate runs k times faster
+    fit_lab = fit_power_time(t * k, dp)
+    T = seed["t_extrapolate"]
+    res = dict(
+        title=run["title"], folder=folder, scale=run["scale_name"], t_end=float(t[-1]), fit=fit, fit_lab_time=fit_lab,
+        clean_dp_Pa=float(dp[0]), final_dp_Pa=float(dp[-1]), rise_percent=float(100 * (dp[-1] / dp[0] - 1)),
+        extrapolated_relative_rise=float(power_time(T, 1.0, fit_lab["B"])),
+        seed_relative_rise=float(power_time(T, 1.0, seed["B"])), t_extrapolate=T, seed=seed,
+        adhered_mass_kg=float(series["adhered_mass_kg"][-1]), injected_mass_kg=float(series["injected_mass_kg"][-1]),
+        ledger_error_kg=float(abs(series["injected_mass_kg"][-1] - series["present_mass_kg"][-1]
+                                  - series["removed_mass_kg"][-1] - series["lost_mass_kg"][-1])),
+        accelerations=run["accelerations"], dem_dt=run["dem_dt"], dem_dt_crit=run["dem_dt_crit"],
+        dean_number=run["dean_number"], wall_seconds=float(series["wall_s"][-1]))
+    mass_fit = np.polyfit(series["t"], series["adhered_mass_kg"], 1)
+    res["adhered_mass_rate_kg_s"] = float(mass_fit[0])
+    names = [n for n in regions if n not in ("t", "unassigned")]
+    res["regions_final_kg"] = {n: float(regions[n][-1]) for n in names}
+    return res, t, dp, series, regions, names
+
+
+def plots(res, t, dp, series, regions, names, folder):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    f, k, seed = res["fit"], res["accelerations"]["injection rate multiplied by"], res["seed"]
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+    ax[0].plot(t, dp, ".", ms=2, label="simulated")
+    ax[0].plot(t, power_time(t, f["A"], f["B"]), "-", label=f"fit A={f['A']:.4g}, B={f['B']:.3g}, R²={f['R2']:.2f}")
+    ax[0].set(xlabel="simulated time [s]", ylabel="pressure drop [Pa]", title=res["title"])
+    ax[0].legend(fontsize=8)
+    tl = np.linspace(1e-3, res["t_extrapolate"], 400)
+    fl = res["fit_lab_time"]
+    ax[1].plot(tl, power_time(tl, 1.0, fl["B"]), label=f"ours, lab time = {k:g} x simulated (B={fl['B']:.3g})")
+    ax[1].plot(tl, power_time(tl, 1.0, seed["B"]), "--", label=f"seed fit (B={seed['B']:.3g})")
+    ax[1].set(xlabel="lab time [s]", ylabel="dp / dp(clean)", title=f"extrapolation to {res['t_extrapolate']:g} s")
+    ax[1].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "pressure.png"), dpi=120)
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    ts = series["t"]
+    ax.plot(ts, 1e9 * series["adhered_mass_kg"], label="adhered")
+    ax.plot(ts, 1e9 * series["injected_mass_kg"], "--", label="injected")
+    fit_m = np.polyfit(ts, series["adhered_mass_kg"], 1)
+    ax.plot(ts, 1e9 * np.polyval(fit_m, ts), ":", label=f"linear fit {1e9 * fit_m[0]:.3g} ug/s")
+    ax.set(xlabel="simulated time [s]", ylabel="mass [ug]", title="adhered crystal mass")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "adhered_mass.png"), dpi=120)
+    seg = sorted({n.split("_")[0] for n in names})
+    inner = [regions.get(f"{s}_inner", np.zeros(1))[-1] * 1e9 for s in seg]
+    outer = [regions.get(f"{s}_outer", np.zeros(1))[-1] * 1e9 for s in seg]
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    x = np.arange(len(seg))
+    ax.bar(x - 0.2, inner, 0.4, label="inner side (towards the coil axis)")
+    ax.bar(x + 0.2, outer, 0.4, label="outer side")
+    ax.set(xticks=x, xticklabels=seg, xlabel="arc-length segment (inlet first)", ylabel="adhered mass [ug]",
+           title="fouling hotspots along the coil")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "hotspots.png"), dpi=120)
+
+
+def report(res, folder):
+    f, fl, seed = res["fit"], res["fit_lab_time"], res["seed"]
+    acc = "\n".join(f"| {k} | {v} |" for k, v in res["accelerations"].items())
+    reg = res["regions_final_kg"]
+    inner = sum(v for n, v in reg.items() if n.endswith("inner"))
+    outer = sum(v for n, v in reg.items() if n.endswith("outer"))
+    text = f"""# {res['title']}: Dynamic Tube Blocking run ({res['scale']} scale)
+
+Run folder `{folder}`; simulated {res['t_end']:.4g} s in {res['wall_seconds']:.0f} s of wall time.
+Dean number {res['dean_number']:.0f}; DEM step {res['dem_dt']:.3g} s (critical {res['dem_dt_crit']:.3g} s).
+
+## Accelerations used (each changes the physics by the factor given)
+
+| acceleration | factor |
+|---|---|
+{acc}
+
+## Pressure drop
+
+| | value |
+|---|---|
+| clean coil dp (first fluid step) | {res['clean_dp_Pa']:.4g} Pa (Poiseuille x White 1929: {res['clean_dp_correlation_Pa']:.4g} Pa) |
+| final dp | {res['final_dp_Pa']:.4g} Pa ({res['rise_percent']:+.2f}%) |
+| fit f(t) = A t^(B t), simulated time | A = {f['A']:.5g} Pa, B = {f['B']:.4g} 1/s, R² = {f['R2']:.3f} |
+| fit in lab time (t x injection factor) | A = {fl['A']:.5g} Pa, B = {fl['B']:.4g}, R² = {fl['R2']:.3f} |
+| seed fit | A = {seed['A']:g} Pa, B = {seed['B']:g} (R² 0.97, on {seed['t_fit']:g} s) |
+| extrapolated dp/dp_clean at {res['t_extrapolate']:g} s | ours {res['extrapolated_relative_rise']:.4g}, seed {res['seed_relative_rise']:.4g} |
+
+The seed fits the full coil over {seed['t_fit']:g} s of simulated time; this run covers a
+{res['accelerations']['coil length simulated / full length']:.3g} fraction of the coil for
+{res['t_end']:.3g} s, so its extrapolation is an order-of-magnitude check of the method, not
+a reproduction of the seed's number. Plots: `pressure.png` (data, fit, extrapolation beside the
+seed's curve), `adhered_mass.png`, `hotspots.png`.
+
+## Deposits
+
+| | value |
+|---|---|
+| injected mass | {1e9 * res['injected_mass_kg']:.4g} ug |
+| adhered mass at the end | {1e9 * res['adhered_mass_kg']:.4g} ug |
+| adhered mass rate (linear fit) | {1e9 * res['adhered_mass_rate_kg_s']:.4g} ug/s |
+| inner / outer side of the coil | {1e9 * inner:.4g} / {1e9 * outer:.4g} ug |
+| ledger: injected - present - removed - lost | {res['ledger_error_kg']:.3g} kg |
+"""
+    with open(os.path.join(folder, "report.md"), "w") as fh:
+        fh.write(text)
+    with open(os.path.join(folder, "report.json"), "w") as fh:
+        json.dump(res, fh, indent=1)
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        raise SystemExit(__doc__)
+    folder = os.path.abspath(sys.argv[1])
+    res, t, dp, series, regions, names = analyse(folder)
+    plots(res, t, dp, series, regions, names, folder)
+    report(res, folder)
+    print(f"dtb_report: {folder}/report.md (dp {res['clean_dp_Pa']:.4g} -> {res['final_dp_Pa']:.4g} Pa, "
+          f"fit B = {res['fit']['B']:.4g}, R2 = {res['fit']['R2']:.3f})")

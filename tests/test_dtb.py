@@ -1,0 +1,58 @@
+"""Issue 5: the DTB study machinery (a short coupled run of the real scene, resume, report)."""
+import csv
+import os
+import subprocess
+import sys
+
+import numpy as np
+
+from conftest import REPO, run_yade
+
+sys.path.insert(0, REPO)
+from postproc.foam_fields import read_csv  # noqa: E402
+
+SCENE = os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml")
+
+
+def _run(out, t_end, resume=False):
+    rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"),
+                          [f"scene={SCENE}", "scale=default", f"out={out}", f"t_end={t_end}", f"resume={int(resume)}"], 900)
+    assert rc == 0, log[-4000:]
+    return read_csv(os.path.join(out, "series.csv"))
+
+
+def test_dtb_smoke_run_balances_its_ledger_and_resumes(tmp_path):
+    out = str(tmp_path / "dtb")
+    s1 = _run(out, 4e-4)
+    assert len(s1["t"]) == 2 and s1["injected_mass_kg"][-1] > 0
+    # every crystal injected is present, removed at the outlet or lost (with a reason)
+    bal = s1["injected_mass_kg"] - s1["present_mass_kg"] - s1["removed_mass_kg"] - s1["lost_mass_kg"]
+    assert np.abs(bal).max() < 1e-12 * s1["injected_mass_kg"][-1] + 1e-30, bal
+    assert os.listdir(os.path.join(out, "vtk")), "no particle VTK written"
+    # resume to twice the time: rows continue, none lost or repeated, the ledger still balances
+    s2 = _run(out, 8e-4, resume=True)
+    assert np.allclose(s2["t"], [2e-4, 4e-4, 6e-4, 8e-4]), s2["t"]
+    assert np.allclose(s2["injected_mass_kg"][:2], s1["injected_mass_kg"])
+    bal = s2["injected_mass_kg"] - s2["present_mass_kg"] - s2["removed_mass_kg"] - s2["lost_mass_kg"]
+    assert np.abs(bal).max() < 1e-12 * s2["injected_mass_kg"][-1], bal
+    dp = read_csv(os.path.join(out, "case", "postProcessing", "pressureDrop.csv"))
+    assert np.all(np.diff(dp["time"]) > 0), "pressureDrop.csv has repeated or reversed times after the resume"
+    # the report runs on what was written
+    p = subprocess.run(["/usr/bin/python3", os.path.join(REPO, "postproc", "dtb_report.py"), out],
+                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=300)
+    assert p.returncode == 0, p.stdout[-3000:]
+    for f in ("report.md", "pressure.png", "adhered_mass.png", "hotspots.png"):
+        assert os.path.getsize(os.path.join(out, f)) > 0, f
+
+
+def test_dtb_refuses_a_bad_scene_with_its_name(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(open(SCENE).read().replace("d = 25e-6", "d = -25e-6", 1))
+    rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"), [f"scene={bad}", f"out={tmp_path / 'o'}"], 120)
+    assert rc != 0 and "[crystals] d must be > 0" in log, log[-2000:]
+
+
+def test_dtb_resume_without_a_checkpoint_says_so(tmp_path):
+    rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"),
+                          [f"scene={SCENE}", f"out={tmp_path / 'none'}", "resume=1"], 120)
+    assert rc != 0 and "no checkpoint" in log, log[-2000:]
