@@ -89,6 +89,40 @@ def prepare_case(template, case_dir, mesh, values, n_procs=1):
     return case_dir
 
 
+def set_control(case_dir, **entries):
+    """Sets entries of system/controlDict (endTime, writeInterval, ...)."""
+    path = os.path.join(case_dir, "system", "controlDict")
+    text = open(path).read()
+    for k, v in entries.items():
+        text, n = re.subn(rf"^{k}\s+[^;]*;", f"{k} {_foam_value(v)};", text, flags=re.M)
+        if n != 1:
+            raise KeyError(f"controlDict of {case_dir} has no single entry {k}")
+    open(path, "w").write(text)
+
+
+def develop_clean_flow(case_dir):
+    """Runs our solver alone (no particles) to the case's endTime and makes its last state the
+    initial one (0/U, 0/p, 0/phi); its outputs are removed, so the study starts at t = 0."""
+    exe = solver_path() if os.environ.get("SCALEDEM_SOLVER") else os.path.join(REPO, "bin", "scalePimpleFoam")
+    log = os.path.join(case_dir, "log.precursor")
+    with open(log, "w") as fh:
+        rc = subprocess.call([exe, "-case", case_dir], stdout=fh, stderr=subprocess.STDOUT)
+    if rc != 0:
+        raise RuntimeError(f"precursor flow run failed (exit {rc}); log: {log}")
+    times = [d for d in os.listdir(case_dir) if re.fullmatch(r"[0-9.eE+-]+", d) and d != "0"]
+    if not times:
+        raise RuntimeError(f"precursor flow run wrote no time folder; log: {log}")
+    last = os.path.join(case_dir, max(times, key=float))
+    for field in ("U", "p", "phi"):
+        src = os.path.join(last, field)
+        if os.path.exists(src):
+            text = open(src).read().replace(f'location    "{os.path.basename(last)}";', 'location    "0";')
+            open(os.path.join(case_dir, "0", field), "w").write(text)
+    for t in times:
+        shutil.rmtree(os.path.join(case_dir, t))
+    shutil.rmtree(os.path.join(case_dir, "postProcessing"), ignore_errors=True)
+
+
 def foam_run(cmd, case_dir):
     """Runs a Debian OpenFOAM utility in case_dir; a failure raises with its log."""
     log = os.path.join(case_dir, "log." + cmd[0])

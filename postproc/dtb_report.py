@@ -42,16 +42,24 @@ def analyse(folder):
     # lab-time reading: deposition is rate-limited, so k times the crystal rate runs k times faster
     fit_lab = fit_power_time(t * k, dp)
     T = seed["t_extrapolate"]
+    # A t^(B t) turns at t = 1/e (ln t < 0 below 1 s): a span much shorter than a second does not
+    # identify B for lab times, so no extrapolation is claimed from it
+    span_lab = float(t[-1] * k)
+    extrapolable = span_lab >= 1.0
+    g = S["geometry"]
+    full_clean = clean_dp(S, run) * g["length"] / run["scale"]["length"]
     res = dict(
         title=run["title"], folder=folder, scale=run["scale_name"], t_end=float(t[-1]), fit=fit, fit_lab_time=fit_lab,
         clean_dp_Pa=float(dp[0]), final_dp_Pa=float(dp[-1]), rise_percent=float(100 * (dp[-1] / dp[0] - 1)),
-        extrapolated_relative_rise=float(power_time(T, 1.0, fit_lab["B"])),
+        lab_time_span_s=span_lab, extrapolable=extrapolable,
+        extrapolated_relative_rise=float(power_time(T, 1.0, fit_lab["B"])) if extrapolable else None,
+        full_coil_clean_dp_correlation_Pa=float(full_clean), full_coil_length_m=g["length"],
         seed_relative_rise=float(power_time(T, 1.0, seed["B"])), t_extrapolate=T, seed=seed,
         adhered_mass_kg=float(series["adhered_mass_kg"][-1]), injected_mass_kg=float(series["injected_mass_kg"][-1]),
         ledger_error_kg=float(abs(series["injected_mass_kg"][-1] - series["present_mass_kg"][-1]
                                   - series["removed_mass_kg"][-1] - series["lost_mass_kg"][-1])),
         accelerations=run["accelerations"], dem_dt=run["dem_dt"], dem_dt_crit=run["dem_dt_crit"],
-        dean_number=run["dean_number"], wall_seconds=float(series["wall_s"][-1]))
+        dean_number=run["dean_number"], wall_seconds=float(series["wall_s"][-1]), clean_dp_correlation_Pa=clean_dp(S, run))
     mass_fit = np.polyfit(series["t"], series["adhered_mass_kg"], 1)
     res["adhered_mass_rate_kg_s"] = float(mass_fit[0])
     names = [n for n in regions if n not in ("t", "unassigned")]
@@ -71,7 +79,10 @@ def plots(res, t, dp, series, regions, names, folder):
     ax[0].legend(fontsize=8)
     tl = np.linspace(1e-3, res["t_extrapolate"], 400)
     fl = res["fit_lab_time"]
-    ax[1].plot(tl, power_time(tl, 1.0, fl["B"]), label=f"ours, lab time = {k:g} x simulated (B={fl['B']:.3g})")
+    if res["extrapolable"]:
+        ax[1].plot(tl, power_time(tl, 1.0, fl["B"]), label=f"ours, lab time = {k:g} x simulated (B={fl['B']:.3g})")
+    else:
+        ax[1].plot(k * t, dp / res["clean_dp_Pa"], ".", ms=2, label=f"ours (lab time = {k:g} x simulated; too short to extrapolate)")
     ax[1].plot(tl, power_time(tl, 1.0, seed["B"]), "--", label=f"seed fit (B={seed['B']:.3g})")
     ax[1].set(xlabel="lab time [s]", ylabel="dp / dp(clean)", title=f"extrapolation to {res['t_extrapolate']:g} s")
     ax[1].legend(fontsize=8)
@@ -103,6 +114,10 @@ def plots(res, t, dp, series, regions, names, folder):
 
 def report(res, folder):
     f, fl, seed = res["fit"], res["fit_lab_time"], res["seed"]
+    S_len = res["full_coil_length_m"]
+    ext = (f"{res['extrapolated_relative_rise']:.4g}" if res["extrapolable"] else
+           f"not extrapolated: the run spans {res['lab_time_span_s']:.3g} s of lab time, and A t^(B t) "
+           "only identifies B over seconds (use a larger scale)")
     acc = "\n".join(f"| {k} | {v} |" for k, v in res["accelerations"].items())
     reg = res["regions_final_kg"]
     inner = sum(v for n, v in reg.items() if n.endswith("inner"))
@@ -122,17 +137,18 @@ Dean number {res['dean_number']:.0f}; DEM step {res['dem_dt']:.3g} s (critical {
 
 | | value |
 |---|---|
-| clean coil dp (first fluid step) | {res['clean_dp_Pa']:.4g} Pa (Poiseuille x White 1929: {res['clean_dp_correlation_Pa']:.4g} Pa) |
+| clean coil dp (first fluid step, after the particle-free precursor) | {res['clean_dp_Pa']:.4g} Pa (developed curved-pipe flow, Poiseuille x White 1929: {res['clean_dp_correlation_Pa']:.4g} Pa; a short coil is mostly entrance length) |
 | final dp | {res['final_dp_Pa']:.4g} Pa ({res['rise_percent']:+.2f}%) |
 | fit f(t) = A t^(B t), simulated time | A = {f['A']:.5g} Pa, B = {f['B']:.4g} 1/s, R² = {f['R2']:.3f} |
 | fit in lab time (t x injection factor) | A = {fl['A']:.5g} Pa, B = {fl['B']:.4g}, R² = {fl['R2']:.3f} |
 | seed fit | A = {seed['A']:g} Pa, B = {seed['B']:g} (R² 0.97, on {seed['t_fit']:g} s) |
-| extrapolated dp/dp_clean at {res['t_extrapolate']:g} s | ours {res['extrapolated_relative_rise']:.4g}, seed {res['seed_relative_rise']:.4g} |
+| extrapolated dp/dp_clean at {res['t_extrapolate']:g} s | ours {ext}, seed {res['seed_relative_rise']:.4g} |
+| clean dp of the full {S_len:g} m coil (Poiseuille x White) | {res['full_coil_clean_dp_correlation_Pa']:.5g} Pa, seed A = {seed['A']:g} Pa ({100 * (res['full_coil_clean_dp_correlation_Pa'] / seed['A'] - 1):+.1f}%) |
 
 The seed fits the full coil over {seed['t_fit']:g} s of simulated time; this run covers a
 {res['accelerations']['coil length simulated / full length']:.3g} fraction of the coil for
-{res['t_end']:.3g} s, so its extrapolation is an order-of-magnitude check of the method, not
-a reproduction of the seed's number. Plots: `pressure.png` (data, fit, extrapolation beside the
+{res['t_end']:.3g} s (lab-time reading {res['lab_time_span_s']:.3g} s), so its numbers check the
+method (clean dp, deposit build-up, ledger, fit machinery), not the seed's 350 s value. Plots: `pressure.png` (data, fit, extrapolation beside the
 seed's curve), `adhered_mass.png`, `hotspots.png`.
 
 ## Deposits

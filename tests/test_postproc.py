@@ -52,7 +52,7 @@ def test_scene_files_of_the_two_cases_load():
     (('solid_rate_reading = "per_m3_solution"', 'solid_rate_reading = "per_day"'), r"solid_rate_reading must be one of"),
     (("E = 1e8", 'E = "stiff"'), r"\[contact\] E must be a number"),
     (("pitch = 2e-3", "pitch = 2e-3\npitchh = 1"), r"\[geometry\] unknown key 'pitchh'"),
-    (("soften = 100.0", "soften = 0.5"), r"\[scales.default\] soften must be >= 1"),
+    (("soften = 10.0", "soften = 0.5"), r"\[scales.default\] soften must be >= 1"),
     (("voidage = \"Gidaspow\"", "voidage = \"Ergun\""), r"\[forces\] voidage must be one of"),
 ])
 def test_bad_scene_file_values_are_named(tmp_path, edit, message):

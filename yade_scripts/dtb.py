@@ -46,8 +46,19 @@ R_tube, d = g["inner_diameter"] / 2, c["d"]
 gravity = (0.0, 0.0, -9.81)
 fluid_dt = R["fluid_dt"]
 write_every = max(1, int(round(R["checkpoint_dt"] / fluid_dt)))   # fluid fields at every checkpoint
+PRECURSOR = 10e-3   # s of particle-free flow before the crystals (tests/test_postproc: developed by then)
 
 # --- materials and the DEM step (softer contacts are one of the named accelerations) ----------
+# Constant adhesion pulls a crystal over the whole wall range: it arrives at
+# v = sqrt(2 F_adh delta_pw / m) and stops within delta = sqrt(2 F_adh delta_pw / K1), K1 = E r.
+# Beyond half a radius a softened contact lets crystals tunnel through the wall.
+m_p = c["rho"] * math.pi / 6 * d ** 3
+F_adh = c["f_adh"] * 9.81 * m_p
+overlap = math.sqrt(2 * F_adh * k["range_pw"] / (k["E"] / R["soften"] * d / 2))
+if overlap > 0.25 * d:
+    raise SystemExit(f"dtb: [scales.{P['scale']}] soften = {R['soften']:g} is too soft: a crystal pulled over the wall "
+                     f"range hits the wall with an overlap of {overlap / (d / 2):.2f} radii (limit 0.5); use soften <= "
+                     f"{R['soften'] * (0.25 * d / overlap) ** 2:.3g}")
 mat = st.adhesive_material(k["E"] / R["soften"], k["e_pp"], k["mu_s"], k["mu_d"], c["f_adh"], k["range_pp"],
                            k["range_pw"], c["rho"])
 O.materials.append(mat)
@@ -98,13 +109,18 @@ else:
     for n in ("series", "regions"):
         if os.path.exists(out.csv_path(n)):
             os.remove(out.csv_path(n))
-    yadefoam.prepare_case("conduit", case, tube, dict(
+    values = dict(
         RHO_F=f["rho"], NU_F=f["mu"] / f["rho"], SIMULATION_TYPE="laminar",
         U_INIT=yadefoam.vector_field(tube.poiseuille(tube.cell_centres(), U)),
         INLET_U=lambda t: yadefoam.vector_field(t.inlet_profile(U)), GRAVITY="(%r %r %r)" % gravity,
-        END_TIME=1e9, FLUID_DT=fluid_dt, WRITE_INTERVAL=write_every, P_TOL=1e-8, U_TOL=1e-8, ALPHA_MIN=0.3,
-        TRACE_PARTICLES=0, DISPLACEMENT="false", FORCE_MODELS=yadefoam.force_models_block(scene_file.force_models(S))),
-        n_procs=P["n_procs"])
+        END_TIME=PRECURSOR, FLUID_DT=fluid_dt, WRITE_INTERVAL=int(round(PRECURSOR / fluid_dt)), P_TOL=1e-8, U_TOL=1e-8,
+        ALPHA_MIN=0.3, TRACE_PARTICLES=0, DISPLACEMENT="false",
+        FORCE_MODELS=yadefoam.force_models_block(scene_file.force_models(S)))
+    # precursor: the clean coil's Dean flow takes ~10 ms to develop from the Poiseuille start;
+    # run it alone first, so the pressure rise of the study is fouling, not flow development
+    yadefoam.prepare_case("conduit", case, tube, values)
+    yadefoam.develop_clean_flow(case)
+    yadefoam.set_control(case, endTime=1e9, writeInterval=write_every)
     centres, radii = np.zeros((0, 3)), np.zeros(0)
 
 # particles of a checkpoint come back; one parked sphere far away keeps FoamCoupling's id list
@@ -193,7 +209,8 @@ st.write_json(os.path.join(out_dir, "run.json"), dict(
     scene=os.path.abspath(P["scene"]), scale_name=P["scale"], scale=R, params=P, title=S["title"],
     accelerations={"softer contacts (E divided by)": R["soften"], "injection rate multiplied by": R["injection"],
                    "coil length simulated / full length": R["length"] / g["length"],
-                   "frozen deposits": bool(R["freeze"])},
+                   "frozen deposits": bool(R["freeze"]),
+                   "fluid displaced by crystals in continuity (displacementContinuity)": "off (spikes otherwise)"},
     dem_dt=O.dt, dem_dt_crit=dt_crit, dem_steps_per_fluid_step=sub, fluid_dt=fluid_dt, mass_rate_kg_s=rate,
     mean_velocity=U, dean_number=coil.dean_number(S), cells=tube.n_cells, regions=regions,
     resumed_from=t0, wall_seconds_this_run=wall, ledger=ledger_state(), present_mass_kg=ledger.presentMass()))
