@@ -52,7 +52,7 @@ def analyse(folder):
         title=run["title"], folder=folder, scale=run["scale_name"], t_end=float(t[-1]), fit=fit, fit_lab_time=fit_lab,
         clean_dp_Pa=float(dp[0]), final_dp_Pa=float(dp[-1]), rise_percent=float(100 * (dp[-1] / dp[0] - 1)),
         lab_time_span_s=span_lab, extrapolable=extrapolable,
-        extrapolated_relative_rise=float(power_time(T, 1.0, fit_lab["B"])) if extrapolable else None,
+        extrapolated_relative_rise=float(power_time(T, 1.0, fit_lab["B"])),
         full_coil_clean_dp_correlation_Pa=float(full_clean), full_coil_length_m=g["length"],
         seed_relative_rise=float(power_time(T, 1.0, seed["B"])), t_extrapolate=T, seed=seed,
         adhered_mass_kg=float(series["adhered_mass_kg"][-1]), injected_mass_kg=float(series["injected_mass_kg"][-1]),
@@ -116,8 +116,9 @@ def report(res, folder):
     f, fl, seed = res["fit"], res["fit_lab_time"], res["seed"]
     S_len = res["full_coil_length_m"]
     ext = (f"{res['extrapolated_relative_rise']:.4g}" if res["extrapolable"] else
-           f"not extrapolated: the run spans {res['lab_time_span_s']:.3g} s of lab time, and A t^(B t) "
-           "only identifies B over seconds (use a larger scale)")
+           f"{res['extrapolated_relative_rise']:.3g} formally, not meaningful: the run spans "
+           f"{res['lab_time_span_s']:.3g} s of lab time, below the t = 1/e turn of t^(B t), so B is not "
+           "the seed's growth exponent (use a larger scale)")
     acc = "\n".join(f"| {k} | {v} |" for k, v in res["accelerations"].items())
     reg = res["regions_final_kg"]
     inner = sum(v for n, v in reg.items() if n.endswith("inner"))

@@ -3,6 +3,7 @@ of a scene file, laminar coupled flow, deposits per wall region, pressure drop o
 
     bin/yade -n -x yade_scripts/dtb.py scene=yade_scripts/scenes/dtb_case_I.toml scale=default out=runs/dtb_I
     ... resume=1        continues from the last checkpoint (outputs written so far are kept)
+    ... t_end=, soften=, injection=   override the scale's values (bench/dtb_accelerations.py)
 
 Writes in <out>: series.csv (t, dp, adhered mass/count, ledger, frozen, wall time), regions.csv
 (adhered mass per region), vtk/particles_*.vtu, case/ (the fluid case: pressureDrop.csv,
@@ -24,14 +25,15 @@ from yade_scripts import scene_tools as st  # noqa: E402
 from yade_scripts.study import Progress, StudyOutputs  # noqa: E402
 
 P = st.parse_args(dict(scene="yade_scripts/scenes/dtb_case_I.toml", scale="default", out="", resume=False,
-                       t_end=0.0, n_procs=1, seed=1, safety=0.3))
+                       t_end=0.0, soften=0.0, injection=0.0, n_procs=1, seed=1, safety=0.3))
 try:
     S = scene_file.load(P["scene"])
     R = dict(scene_file.scale(S, P["scale"]))
 except scene_file.SceneFileError as e:
     raise SystemExit(f"dtb: {e}")
-if P["t_end"] > 0:
-    R["t_end"] = P["t_end"]
+for key in ("t_end", "soften", "injection"):   # command-line overrides of the scale (0: keep)
+    if P[key] > 0:
+        R[key] = P[key]
 name = os.path.splitext(os.path.basename(P["scene"]))[0]
 out_dir = os.path.abspath(P["out"] or os.path.join("runs", f"{name}_{P['scale']}"))
 out = StudyOutputs(out_dir, P["resume"])
