@@ -103,16 +103,17 @@ def set_control(case_dir, **entries):
 def develop_clean_flow(case_dir):
     """Runs our solver alone (no particles) to the case's endTime and makes its last state the
     initial one (0/U, 0/p, 0/phi); its outputs are removed, so the study starts at t = 0."""
-    exe = solver_path() if os.environ.get("SCALEDEM_SOLVER") else os.path.join(REPO, "bin", "scalePimpleFoam")
+    exe = solver_path()
     log = os.path.join(case_dir, "log.precursor")
     with open(log, "w") as fh:
         rc = subprocess.call([exe, "-case", case_dir], stdout=fh, stderr=subprocess.STDOUT)
     if rc != 0:
         raise RuntimeError(f"precursor flow run failed (exit {rc}); log: {log}")
-    times = [d for d in os.listdir(case_dir) if re.fullmatch(r"[0-9.eE+-]+", d) and d != "0"]
-    if not times:
+    from postproc.foam_fields import latest_time
+    last = os.path.join(case_dir, latest_time(case_dir))
+    if os.path.basename(last) == "0":
         raise RuntimeError(f"precursor flow run wrote no time folder; log: {log}")
-    last = os.path.join(case_dir, max(times, key=float))
+    times = [d for d in os.listdir(case_dir) if re.fullmatch(r"[0-9.eE+-]+", d) and d != "0"]
     for field in ("U", "p", "phi"):
         src = os.path.join(last, field)
         if os.path.exists(src):

@@ -62,6 +62,7 @@ def analyse(folder):
         dean_number=run["dean_number"], wall_seconds=float(series["wall_s"][-1]), clean_dp_correlation_Pa=clean_dp(S, run))
     mass_fit = np.polyfit(series["t"], series["adhered_mass_kg"], 1)
     res["adhered_mass_rate_kg_s"] = float(mass_fit[0])
+    res["adhered_mass_fit"] = [float(x) for x in mass_fit]
     names = [n for n in regions if n not in ("t", "unassigned")]
     res["regions_final_kg"] = {n: float(regions[n][-1]) for n in names}
     return res, t, dp, series, regions, names
@@ -92,7 +93,7 @@ def plots(res, t, dp, series, regions, names, folder):
     ts = series["t"]
     ax.plot(ts, 1e9 * series["adhered_mass_kg"], label="adhered")
     ax.plot(ts, 1e9 * series["injected_mass_kg"], "--", label="injected")
-    fit_m = np.polyfit(ts, series["adhered_mass_kg"], 1)
+    fit_m = res["adhered_mass_fit"]
     ax.plot(ts, 1e9 * np.polyval(fit_m, ts), ":", label=f"linear fit {1e9 * fit_m[0]:.3g} ug/s")
     ax.set(xlabel="simulated time [s]", ylabel="mass [ug]", title="adhered crystal mass")
     ax.legend(fontsize=8)

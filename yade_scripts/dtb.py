@@ -32,8 +32,15 @@ try:
 except scene_file.SceneFileError as e:
     raise SystemExit(f"dtb: {e}")
 for key in ("t_end", "soften", "injection"):   # command-line overrides of the scale (0: keep)
+    if P[key] < 0 or (key == "soften" and 0 < P[key] < 1):
+        raise SystemExit(f"dtb: {key} = {P[key]} is invalid ({'>= 1' if key == 'soften' else '> 0'}, or 0 for the scale's value)")
     if P[key] > 0:
         R[key] = P[key]
+if not 0 < P["safety"] <= 1:
+    raise SystemExit(f"dtb: safety = {P['safety']} must be in (0, 1] (fraction of the critical DEM step)")
+if P["n_procs"] != 1:
+    raise SystemExit(f"dtb: n_procs = {P['n_procs']}: the study runs its fluid on one rank (the precursor, "
+                     "checkpoints and resume use the serial case layout)")
 name = os.path.splitext(os.path.basename(P["scene"]))[0]
 out_dir = os.path.abspath(P["out"] or os.path.join("runs", f"{name}_{P['scale']}"))
 out = StudyOutputs(out_dir, P["resume"])
@@ -47,8 +54,11 @@ U = coil.mean_velocity(S)
 R_tube, d = g["inner_diameter"] / 2, c["d"]
 gravity = (0.0, 0.0, -9.81)
 fluid_dt = R["fluid_dt"]
-write_every = max(1, int(round(R["checkpoint_dt"] / fluid_dt)))   # fluid fields at every checkpoint
+steps = {"output": R["output_dt"], "vtk": R["vtk_dt"], "checkpoint": R["checkpoint_dt"]}
+n_of = {key: max(1, int(round(v / fluid_dt))) for key, v in steps.items()}   # in fluid steps
+write_every = n_of["checkpoint"]   # the fluid writes its fields at every checkpoint
 PRECURSOR = 10e-3   # s of particle-free flow before the crystals (tests/test_postproc: developed by then)
+FLUID_STATE = ("U", "p", "phi", "alphaf")   # what a fluid time folder needs for a restart
 
 # --- materials and the DEM step (softer contacts are one of the named accelerations) ----------
 # Constant adhesion pulls a crystal over the whole wall range: it arrives at
@@ -100,7 +110,7 @@ if P["resume"]:
             shutil.rmtree(os.path.join(case, tdir))   # fluid states later than the checkpoint
         elif abs(tv - t0) <= 1e-9 * max(t0, 1e-30):
             tname = tdir
-    if tname is None or not os.path.exists(os.path.join(case, tname, "U")):
+    if tname is None or not all(os.path.exists(os.path.join(case, tname, fld)) for fld in FLUID_STATE):
         raise SystemExit(f"dtb: RESUME: the fluid case has no complete time folder at the checkpoint t = {t0}")
     out.truncate_after(t0, ["series", "regions"])
     out.truncate_after(t0, [os.path.join(case, "postProcessing", n) for n in ("pressureDrop.csv", "coupling.csv")], "time")
@@ -142,7 +152,7 @@ rate = scene_file.solid_mass_rate(S) * R["injection"]
 fc = yadefoam.start_fluid(case, [park] + restored, P["n_procs"])
 injector = CrystalInjector(massRate=rate, diameter=d, centre=tuple(pos0[0]), normal=tuple(tan0[0]),
                            outerRadius=0.8 * R_tube, depth=2 * d, velocity=tuple(U * tan0[0]), material=mat,
-                           ledger=ledger, coupling=fc, seed=P["seed"] + int(t0 / fluid_dt), label="injector")
+                           ledger=ledger, coupling=fc, seed=P["seed"] + int(round(t0 / fluid_dt)), label="injector")
 lo, hi = tube.points.min(0) - 2 * R_tube, tube.points.max(0) + 2 * R_tube
 remover = OutletRemover(point=tuple(pos0[1]), normal=tuple(tan0[1]), outletRadius=2 * R_tube, domainMin=tuple(lo),
                         domainMax=tuple(hi), ledger=ledger, coupling=fc, label="remover")
@@ -173,30 +183,47 @@ def last_dp():
         return float("nan")
 
 
-steps = {"output": R["output_dt"], "vtk": R["vtk_dt"], "checkpoint": R["checkpoint_dt"]}
-n_of = {key: max(1, int(round(v / fluid_dt))) for key, v in steps.items()}   # in fluid steps
 n_total = int(round(R["t_end"] / fluid_dt))
 n_done = int(round(t0 / fluid_dt))
 progress = Progress(t0, R["t_end"])
 wall0 = time.time()
+def fluid_written(t, timeout=60.0):
+    """Waits for the fluid's time folder at t (the solver writes it while YADE goes on)."""
+    t1 = time.time() + timeout
+    while time.time() < t1:
+        for tdir in os.listdir(case):
+            try:
+                tv = float(tdir)
+            except ValueError:
+                continue
+            if abs(tv - t) <= 1e-9 * t and all(os.path.exists(os.path.join(case, tdir, x)) for x in FLUID_STATE):
+                time.sleep(0.2)   # the last field may still be being written
+                return
+        time.sleep(0.1)
+    raise SystemExit(f"dtb: the fluid did not write its state at t = {t} within {timeout} s (see {case}/log.scalePimpleFoam)")
+
+
 while n_done < n_total:
-    n_next = min(n_total, (n_done // n_of["output"] + 1) * n_of["output"])
+    n_next = min([n_total] + [(n_done // n + 1) * n for n in n_of.values()])   # next output of any kind
     O.run((n_next - n_done) * sub, True)
     n_done = n_next
     t = n_done * fluid_dt
     tracker.update()
-    lost = sum(ledger.lostMasses)
-    out.row("series", dict(t=t, dp_Pa=last_dp(), adhered_mass_kg=tracker.adheredMass, adhered_count=tracker.adheredCount,
-                           injected_mass_kg=ledger.injectedMass, present_mass_kg=ledger.presentMass(),
-                           removed_mass_kg=ledger.removedMass, lost_mass_kg=lost, n_frozen=tracker.nFrozen,
-                           n_particles=ledger.presentCount(), wall_s=time.time() - wall0))
-    out.row("regions", dict(t=t, **{rn: m for rn, m in zip(tracker.regionNames, tracker.regionMass)}))
+    if n_done % n_of["output"] == 0 or n_done == n_total:
+        out.row("series", dict(t=t, dp_Pa=last_dp(), adhered_mass_kg=tracker.adheredMass,
+                               adhered_count=tracker.adheredCount, injected_mass_kg=ledger.injectedMass,
+                               present_mass_kg=ledger.presentMass(), removed_mass_kg=ledger.removedMass,
+                               lost_mass_kg=sum(ledger.lostMasses), n_frozen=tracker.nFrozen,
+                               n_particles=ledger.presentCount(), wall_s=time.time() - wall0))
+        out.row("regions", dict(t=t, **{rn: m for rn, m in zip(tracker.regionNames, tracker.regionMass)}))
     if n_done % n_of["vtk"] == 0 or n_done == n_total:
         bs = crystals()
         out.vtk(n_done, [b.state.pos for b in bs], dict(
             radius=[b.shape.radius for b in bs], velocity=[tuple(b.state.vel) for b in bs],
             region=[tracker.bodyRegion(b.id) for b in bs]))
     if n_done % n_of["checkpoint"] == 0 or n_done == n_total:
+        if n_done % n_of["checkpoint"] == 0:
+            fluid_written(t)   # a checkpoint never gets ahead of the fluid state it resumes with
         bs = crystals()
         out.save_checkpoint(t, dict(pos=np.array([b.state.pos for b in bs]).reshape(-1, 3),
                                     vel=np.array([b.state.vel for b in bs]).reshape(-1, 3),

@@ -54,8 +54,9 @@ class StudyOutputs:
                 rows = list(csv.reader(fh))
             if not rows:
                 continue
-            k = rows[0].index(time_key)
-            keep = [rows[0]] + [r for r in rows[1:] if r and float(r[k]) <= t * (1 + 1e-12) + 1e-15]
+            k, n = rows[0].index(time_key), len(rows[0])
+            # rows after t go; so does a row cut short by the interruption
+            keep = [rows[0]] + [r for r in rows[1:] if len(r) == n and float(r[k]) <= t * (1 + 1e-12) + 1e-15]
             tmp = path + ".tmp"
             with open(tmp, "w") as fh:
                 fh.writelines(",".join(r) + "\n" for r in keep)

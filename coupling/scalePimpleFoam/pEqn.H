@@ -14,10 +14,8 @@
 
     while (pimple.correctNonOrthogonal())
     {
-        fvScalarMatrix pEqn
-        (
-            fvm::laplacian(Dp, p) == ddtAlphaWeight*fvc::ddt(alphaf) + fvc::div(alphafF*phiHbyA)
-        );
+        fvScalarMatrix pEqn(fvm::laplacian(Dp, p) == fvc::div(alphafF*phiHbyA));
+        if (ddtAlphaWeight > 0) pEqn -= fvc::ddt(alphaf);
         pEqn.setReference(pRefCell, pRefValue);
         pEqn.solve(mesh.solver(p.select(pimple.finalInnerIter())));
 

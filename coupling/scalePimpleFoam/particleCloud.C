@@ -74,8 +74,10 @@ void particleCloud::setParticles(const List<scalar>& data)
         if (cell_[i] < 0) cell_[i] = mesh_.findCell(pos_[i]);
         if (cell_[i] < 0) ++nLost_;
     }
-    // dense by id (YADE ids are dense): no hashing or allocation per particle
-    prevCell_ = -1;
+    // dense by id (YADE ids are dense): no hashing or allocation per particle; only the entries
+    // of the last exchange are reset, so the cost follows the particles present
+    for (const label id : prevIds_) prevCell_[id] = -1;
+    prevIds_ = id_;
     for (label i = 0; i < n; ++i)
     {
         if (id_[i] >= prevCell_.size()) prevCell_.setSize(2*id_[i] + 1, -1);
@@ -96,11 +98,13 @@ void particleCloud::setParticles(const List<scalar>& data)
 
 label particleCloud::findNear(const point& p, label hint) const
 {
-    // face planes: exact for the convex hex cells of our meshes, and cheaper than tets
-    if (mesh_.pointInCell(p, hint, polyMesh::FACE_PLANES)) return hint;
+    // serial: face planes (exact for planar hex faces, cheaper than tets). Decomposed: the same
+    // tet test as findCell, so exactly one rank owns a particle near a warped processor face
+    const polyMesh::cellDecomposition mode = Pstream::parRun() ? polyMesh::CELL_TETS : polyMesh::FACE_PLANES;
+    if (mesh_.pointInCell(p, hint, mode)) return hint;
     for (const label c : mesh_.cellCells()[hint])
     {
-        if (mesh_.pointInCell(p, c, polyMesh::FACE_PLANES)) return c;
+        if (mesh_.pointInCell(p, c, mode)) return c;
     }
     return -1;
 }

@@ -36,6 +36,7 @@ class particleCloud
     List<vector> F_, T_;
 
     labelList prevCell_;    // by body id: cell at the previous exchange, -1 if none (search hint)
+    labelList prevIds_;     // ids set in prevCell_ at the previous exchange
 
     //- Cell of p searched from the hint cell and its neighbours; -1 if not there.
     label findNear(const point& p, label hint) const;

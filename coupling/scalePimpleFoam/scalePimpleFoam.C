@@ -102,6 +102,7 @@ int runSolver(int argc, char* argv[])
         cloud.setParticles(data);
         const scalar tLocate = clock.timeIncrement();
         link.sendFound(cloud.cells());
+        const scalar tFound = clock.timeIncrement();   // includes waiting for YADE's replies
         cloud.computeForces();
         const scalar tForces = clock.timeIncrement();
         link.sendForces(cloud.force(), cloud.torque());
@@ -130,7 +131,7 @@ int runSolver(int argc, char* argv[])
             }
             dtChecked = true;
         }
-        const scalar tExchange = tLocate + tForces + clock.timeIncrement();
+        const scalar tExchange = tLocate + tFound + tForces + clock.timeIncrement();
 
         alphafF = fvc::interpolate(alphaf);
         alphaPhi = alphafF*phi;

@@ -47,7 +47,7 @@ void virtualMassForce::correct()
             prevSeen_.setSize(2*id + 1, -1);
             prevVel_.setSize(2*id + 1, vector::zero);
         }
-        const bool known = prevSeen_[id] == exchange_ - 1 && dt > 0;
+        const bool known = exchange_ > 0 && prevSeen_[id] == exchange_ - 1 && dt > 0;
         dupdt_[i] = known ? (cloud_.velocity(i) - prevVel_[id])/dt : vector::zero;
         prevVel_[id] = cloud_.velocity(i);
         prevSeen_[id] = exchange_;
