@@ -17,7 +17,8 @@ def coil(S, length=None):
 
 def mean_velocity(S):
     """U = Q / (pi D^2 / 4)."""
-    return S["fluid"]["flow_rate_ml_min"] * 1e-6 / 60 / (math.pi / 4 * S["geometry"]["inner_diameter"] ** 2)
+    from yade_scripts.scene_file import flow_rate
+    return flow_rate(S) / (math.pi / 4 * S["geometry"]["inner_diameter"] ** 2)
 
 
 def wall_regions(tube, segments):

@@ -93,10 +93,15 @@ def load(path):
     return validate(data, path)
 
 
+def flow_rate(S):
+    """Q [m3/s] from the scene's mL/min."""
+    return S["fluid"]["flow_rate_ml_min"] * 1e-6 / 60
+
+
 def solid_mass_rate(S):
     """Crystal mass rate [kg/s] under the scene's solid_rate_reading (SPEC.md §3)."""
-    c, f, g = S["crystals"], S["fluid"], S["geometry"]
-    Q = f["flow_rate_ml_min"] * 1e-6 / 60
+    c, g = S["crystals"], S["geometry"]
+    Q = flow_rate(S)
     if c["solid_rate_reading"] == "per_m3_solution":
         return c["solid_rate"] * Q                      # kg per m3 of solution passing
     tube_volume = math.pi / 4 * g["inner_diameter"] ** 2 * g["length"]
