@@ -5,11 +5,13 @@ PY    := /usr/bin/python3
 CLEAN_ENV := env PATH=/usr/sbin:/usr/bin:/sbin:/bin
 # pytest options, e.g. make test PYTEST_ARGS="-k skeleton"
 PYTEST_ARGS ?=
-# make dtb CASE=I|II SCALE=default|large RESUME=0|1 [T_END=seconds]
+# make dtb CASE=I|II SCALE=default|large RESUME=0|1 [T_END=seconds] [NP=fluid ranks] [J=YADE threads]
 CASE   ?= I
 SCALE  ?= default
 RESUME ?= 0
 T_END  ?= 0
+NP     ?= 1
+J      ?= 1
 DTB_OUT = runs/dtb_case_$(CASE)_$(SCALE)
 
 .PHONY: setup plugin solver test dtb dtb-report ssv bench-setup clean-runs
@@ -29,8 +31,8 @@ test: setup
 # The run, then the report (the report alone: make dtb-report).
 dtb: setup
 	@test -f yade_scripts/scenes/dtb_case_$(CASE).toml || { echo "make dtb: CASE must be I or II (no yade_scripts/scenes/dtb_case_$(CASE).toml)" >&2; exit 2; }
-	bin/yade -n -x yade_scripts/dtb.py scene=yade_scripts/scenes/dtb_case_$(CASE).toml scale=$(SCALE) \
-	  out=$(DTB_OUT) resume=$(RESUME) t_end=$(T_END)
+	bin/yade -j$(J) -n -x yade_scripts/dtb.py scene=yade_scripts/scenes/dtb_case_$(CASE).toml scale=$(SCALE) \
+	  out=$(DTB_OUT) resume=$(RESUME) t_end=$(T_END) n_procs=$(NP)
 	$(CLEAN_ENV) $(PY) postproc/dtb_report.py $(DTB_OUT)
 
 dtb-report:

@@ -11,6 +11,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from yade_scripts import scene_tools as st  # noqa: E402
+from yade_scripts.scene_file import STANDARD_GRAVITY  # noqa: E402
 from yade import O, utils  # noqa: E402
 import yade  # noqa: E402
 
@@ -50,7 +51,7 @@ O.engines = [
     yade.ForceResetter(),
     yade.InsertionSortCollider([yade.Bo1_Sphere_Aabb(aabbEnlargeFactor=factor), yade.Bo1_Box_Aabb()]),
     yade.InteractionLoop([yade.Ig2_Sphere_Sphere_ScGeom(interactionDetectionFactor=factor), yade.Ig2_Box_Sphere_ScGeom()], [ip2], [law]),
-    yade.NewtonIntegrator(damping=P["damping"], gravity=(0, 0, -9.81)),  # the same settling for both laws
+    yade.NewtonIntegrator(damping=P["damping"], gravity=(0, 0, -STANDARD_GRAVITY)),  # the same settling for both laws
 ]
 mass = 4 / 3 * math.pi * r ** 3 * P["rho"]
 O.dt = 0.1 * math.pi * math.sqrt(mass / 2 / (P["E"] * r)) * 0.3  # same step for both laws

@@ -20,13 +20,11 @@ P = st.parse_args(dict(out="coupled.json", n=10000, d_p=1e-4, sub=50, exchanges=
                        fluid_dt=1e-4, U=0.05, void_fraction="diffusionKernel", seed=1))
 case = os.path.abspath(P["out"]) + ".case"
 box = Box((40e-3, 10e-3, 10e-3), (40, 10, 10))
-yadefoam.prepare_case("conduit", case, box, dict(
-    RHO_F=1000.0, NU_F=1e-6, SIMULATION_TYPE="laminar", U_INIT="uniform (%r 0 0)" % P["U"],
-    INLET_U="uniform (%r 0 0)" % P["U"], WALL_U="slip", GRAVITY="(0 0 0)", END_TIME=1e9,
-    FLUID_DT=P["fluid_dt"], WRITE_INTERVAL=10 ** 9, P_TOL=1e-8, U_TOL=1e-8, ALPHA_MIN=0.2, TRACE_PARTICLES=0,
-    VOID_FRACTION={"model": P["void_fraction"], **({"widthFactor": 1.0} if P["void_fraction"] == "diffusionKernel" else {})},
-    FORCE_MODELS=yadefoam.force_models_block({"MorsiAlexanderDrag": {}, "pressureGradient": {}, "virtualMass": {},
-                                              "SaffmanMeiLift": {}})))
+yadefoam.prepare_case("conduit", case, box, yadefoam.case_values(
+    rho=1000.0, mu=1e-3, initial_U=(P["U"], 0, 0), inlet_U=(P["U"], 0, 0), wall_U="slip", end_time=1e9,
+    fluid_dt=P["fluid_dt"], alpha_min=0.2,
+    void_fraction={"model": P["void_fraction"], **({"widthFactor": 1.0} if P["void_fraction"] == "diffusionKernel" else {})},
+    force_models={"MorsiAlexanderDrag": {}, "pressureGradient": {}, "virtualMass": {}, "SaffmanMeiLift": {}}))
 # jittered lattice, no overlaps, away from the walls
 lo, hi = np.array([1e-3, 0.5e-3, 0.5e-3]), np.array([39e-3, 9.5e-3, 9.5e-3])
 s = (np.prod(hi - lo) / P["n"]) ** (1 / 3)

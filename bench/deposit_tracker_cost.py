@@ -9,6 +9,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from yade_scripts import scene_tools as st  # noqa: E402
+from yade_scripts.scene_file import STANDARD_GRAVITY  # noqa: E402
 from yade import O, utils  # noqa: E402
 import yade  # noqa: E402
 
@@ -22,7 +23,7 @@ side = a * m
 walls = st.add_walls(st.box_triangles((0, 0, 0), (side, side, 4 * r), faces=("z0",)), mat)
 ids = [O.bodies.append(utils.sphere(((i % m + 0.5) * a, (i // m + 0.5) * a, 0.999 * r), r, material=mat)) for i in range(n)]
 trk = yade.DepositTracker()
-O.engines = st.dem_engines(gravity=(0, 0, -9.81), range_factor=1.25, wall_range=2 * r)
+O.engines = st.dem_engines(gravity=(0, 0, -STANDARD_GRAVITY), range_factor=1.25, wall_range=2 * r)
 trk.setRegion("floor", list(walls))
 O.dt = 1e-8
 O.run(2, True)

@@ -36,12 +36,10 @@ def run(exe, case):
 
 
 with tempfile.TemporaryDirectory() as d:
-    case = yadefoam.prepare_case("conduit", os.path.join(d, "c"), tube, dict(
-        RHO_F=rho, NU_F=mu / rho, SIMULATION_TYPE="laminar",
-        U_INIT=yadefoam.vector_field(tube.poiseuille(tube.cell_centres(), U)),
-        INLET_U=lambda t: yadefoam.vector_field(t.inlet_profile(U)), GRAVITY="(0 0 0)",
-        END_TIME=P["steps"] * P["dt"], FLUID_DT=P["dt"], WRITE_INTERVAL=10 ** 6, P_TOL=1e-8, U_TOL=1e-8,
-        ALPHA_MIN=0.3, TRACE_PARTICLES=0, FORCE_MODELS=yadefoam.force_models_block({"MorsiAlexanderDrag": {}})))
+    case = yadefoam.prepare_case("conduit", os.path.join(d, "c"), tube, yadefoam.case_values(
+        rho=rho, mu=mu, initial_U=tube.poiseuille(tube.cell_centres(), U), inlet_U=lambda t: t.inlet_profile(U),
+        end_time=P["steps"] * P["dt"], fluid_dt=P["dt"], write_interval=10 ** 6,
+        force_models={"MorsiAlexanderDrag": {}}))
     ours_exe = os.path.join(REPO, "bin", "scalePimpleFoam")
     ours, stock, ratio = [], [], []
     for _ in range(P["reps"]):

@@ -11,6 +11,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from yade_scripts.scene_file import STANDARD_GRAVITY  # noqa: E402
 from yade_scripts.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(n=1000, steps=500, r=1e-3, E=1e7, rho=2500.0, out=""))
@@ -42,7 +43,7 @@ fix m5 all property/global characteristicVelocity scalar 1.0
 pair_style gran model hooke tangential history
 pair_coeff * *
 timestep {dt}
-fix gravi all gravity 9.81 vector 0.0 0.0 -1.0
+fix gravi all gravity {STANDARD_GRAVITY} vector 0.0 0.0 -1.0
 fix wz all wall/gran model hooke tangential history primitive type 1 zplane 0.0
 fix wx1 all wall/gran model hooke tangential history primitive type 1 xplane 0.0
 fix wx2 all wall/gran model hooke tangential history primitive type 1 xplane {side}

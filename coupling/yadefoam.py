@@ -10,6 +10,8 @@ import shutil
 import subprocess
 import sys
 
+import numpy as np
+
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CASES = os.path.join(REPO, "foam_cases")
 
@@ -36,13 +38,12 @@ def force_models_block(models):
     return "\n".join(f"    {name} {_foam_value(coeffs or {})}" for name, coeffs in models.items())
 
 
-# Template values a scene may leave out (written into the case, so a run shows what it used).
-TEMPLATE_DEFAULTS = {
-    "VOID_FRACTION": {"model": "diffusionKernel", "widthFactor": 1.0},
-    "WALL_U": "noSlip",
-    "DISPLACEMENT": "true",
-    "K_IN": 1e-8, "EPSILON_IN": 1e-10,   # inlet turbulence; read only with simulationType RAS
-}
+def _velocity(v):
+    """A velocity for a template: a 3-vector (uniform) or an (N,3) array (nonuniform)."""
+    a = np.asarray(v, float)
+    if a.shape == (3,):
+        return "uniform (%r %r %r)" % tuple(float(x) for x in a)
+    return vector_field(a)
 
 
 def inlet_turbulence(U, intensity, length):
@@ -52,16 +53,58 @@ def inlet_turbulence(U, intensity, length):
     return dict(K_IN=k, EPSILON_IN=0.09 ** 0.75 * k ** 1.5 / length)
 
 
+FLOW_MODELS = ("laminar", "realizableKE")
+
+
+def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0, 0.0, 0.0), flow="laminar",
+                U_ref=None, turbulence_intensity=None, turbulence_length=None, force_models=None,
+                void_fraction=None, alpha_min=0.3, tol=1e-8, write_interval=10 ** 9, trace_particles=0,
+                displacement=True, wall_U="noSlip"):
+    """The one builder of the values of the conduit template (foam_cases/conduit), for scenes,
+    tests and benches alike.
+    initial_U: a vector or (cells,3) array at the cell centres; inlet_U: a vector, or a callable
+    mesh -> (faces,3) array at the inlet face centres (called once the mesh is written).
+    flow: 'laminar' or 'realizableKE' (then U_ref, turbulence_intensity and turbulence_length
+    give the inlet k and epsilon). force_models: {name: coeffs} of the solver's forceModels.
+    void_fraction: {'model': ..., coeffs}, default diffusionKernel with widthFactor 1.
+    tol: absolute tolerance of the p and U linear solvers."""
+    if flow not in FLOW_MODELS:
+        raise ValueError(f"flow model {flow!r} is not one of {', '.join(FLOW_MODELS)}")
+    values = dict(
+        RHO_F=float(rho), NU_F=float(mu) / float(rho), FLUID_DT=float(fluid_dt), END_TIME=float(end_time),
+        WRITE_INTERVAL=int(write_interval), GRAVITY="(%r %r %r)" % tuple(float(g) for g in gravity),
+        U_INIT=_velocity(initial_U),
+        INLET_U=(lambda m: _velocity(inlet_U(m))) if callable(inlet_U) else _velocity(inlet_U),
+        P_TOL=float(tol), U_TOL=float(tol), ALPHA_MIN=float(alpha_min), TRACE_PARTICLES=int(trace_particles),
+        DISPLACEMENT="true" if displacement else "false", WALL_U=wall_U,
+        VOID_FRACTION=dict(void_fraction or {"model": "diffusionKernel", "widthFactor": 1.0}),
+        FORCE_MODELS=force_models_block(force_models or {}),
+        SIMULATION_TYPE="laminar" if flow == "laminar" else "RAS",
+        K_IN=1e-8, EPSILON_IN=1e-10)   # inlet turbulence; read only with simulationType RAS
+    if flow == "realizableKE":
+        missing = [k for k, v in (("U_ref", U_ref), ("turbulence_intensity", turbulence_intensity),
+                                  ("turbulence_length", turbulence_length)) if not (v is not None and v > 0)]
+        if missing:
+            raise ValueError(f"flow realizableKE needs {', '.join(missing)} > 0")
+        values.update(inlet_turbulence(U_ref, turbulence_intensity, turbulence_length))
+    return values
+
+
 def prepare_case(template, case_dir, mesh, values, n_procs=1):
-    """Copies foam_cases/<template> to case_dir, substitutes every @NAME@ from values or
-    TEMPLATE_DEFAULTS (a missing one is an error that names it), writes the mesh (any geometry
-    with write_polymesh: geometry.tube.Tube, geometry.box.Box) and decomposes it."""
+    """Copies foam_cases/<template> to case_dir, substitutes every @NAME@ from values
+    (case_values(); a missing one is an error that names it), writes the mesh (any geometry
+    with write_polymesh) and, for n_procs > 1, decomposes it."""
     src = os.path.join(CASES, template)
     if not os.path.isdir(src):
         raise FileNotFoundError(f"case template foam_cases/{template} does not exist")
     if n_procs < 1:
         raise ValueError(f"n_procs must be >= 1, got {n_procs}")
-    values = dict(TEMPLATE_DEFAULTS, **values, N_PROCS=n_procs)
+    values = dict(values)
+    values.setdefault("N_PROCS", n_procs)
+    # OpenFOAM's 'simple' decomposition, cut along the mesh's longest extent
+    n = [1, 1, 1]
+    n[int(np.argmax(np.ptp(np.asarray(mesh.points), axis=0)))] = values["N_PROCS"]
+    values.setdefault("DECOMPOSE_N", tuple(n))
     if os.path.exists(case_dir):
         shutil.rmtree(case_dir)
     shutil.copytree(src, case_dir)
@@ -85,8 +128,44 @@ def prepare_case(template, case_dir, mesh, values, n_procs=1):
             if new != text:
                 open(path, "w").write(new)
     if n_procs > 1:
-        foam_run(["decomposePar", "-force"], case_dir)
+        decompose(case_dir)
     return case_dir
+
+
+def decompose(case_dir):
+    """Splits the case (its 0/ folder) over the ranks of system/decomposeParDict."""
+    foam_run(["decomposePar", "-force"], case_dir)
+
+
+TIME_NAME = re.compile(r"[0-9.eE+-]+")
+
+
+def time_folders(case_dir):
+    """{name: time} of the time folders of a case (the serial layout, or processor0 of a
+    decomposed one): the one place that scans them."""
+    base = rank_folders(case_dir)[0]
+    out = {}
+    for d in os.listdir(base):
+        if TIME_NAME.fullmatch(d) and os.path.isdir(os.path.join(base, d)):
+            try:
+                out[d] = float(d)
+            except ValueError:
+                pass
+    return out
+
+
+def rank_folders(case_dir):
+    """The folders that hold time folders: processor0..N-1 of a decomposed case, else the case."""
+    procs = sorted((d for d in os.listdir(case_dir) if re.fullmatch(r"processor\d+", d)), key=lambda d: int(d[9:]))
+    return [os.path.join(case_dir, d) for d in procs] or [case_dir]
+
+
+def latest_time(case_dir):
+    """Name of the newest time folder; an error if there is none."""
+    times = time_folders(case_dir)
+    if not times:
+        raise FileNotFoundError(f"no time folders in {case_dir}")
+    return max(times, key=times.get)
 
 
 def set_control(case_dir, **entries):
@@ -100,21 +179,25 @@ def set_control(case_dir, **entries):
     open(path, "w").write(text)
 
 
+# What a time folder holds of the flow state (the turbulence fields only with RAS).
+FLOW_STATE = ("U", "p", "phi", "k", "epsilon", "nut")
+
+
 def develop_clean_flow(case_dir):
-    """Runs our solver alone (no particles) to the case's endTime and makes its last state the
-    initial one (0/U, 0/p, 0/phi); its outputs are removed, so the study starts at t = 0."""
+    """Runs our solver alone (no particles, serial, on the undecomposed case) to the case's
+    endTime and makes its last state the initial one (0/U, p, phi and the turbulence fields);
+    its outputs are removed, so the study starts at t = 0. Decompose after it."""
     exe = solver_path()
     log = os.path.join(case_dir, "log.precursor")
     with open(log, "w") as fh:
         rc = subprocess.call([exe, "-case", case_dir], stdout=fh, stderr=subprocess.STDOUT)
     if rc != 0:
         raise RuntimeError(f"precursor flow run failed (exit {rc}); log: {log}")
-    from postproc.foam_fields import latest_time
     last = os.path.join(case_dir, latest_time(case_dir))
     if os.path.basename(last) == "0":
         raise RuntimeError(f"precursor flow run wrote no time folder; log: {log}")
-    times = [d for d in os.listdir(case_dir) if re.fullmatch(r"[0-9.eE+-]+", d) and d != "0"]
-    for field in ("U", "p", "phi"):
+    times = [d for d in time_folders(case_dir) if d != "0"]
+    for field in FLOW_STATE:
         src = os.path.join(last, field)
         if os.path.exists(src):
             text = open(src).read().replace(f'location    "{os.path.basename(last)}";', 'location    "0";')

@@ -1,41 +1,21 @@
-"""The DTB capillary: a helical tube built from a scene file (yade_scripts/scenes/dtb_*.toml),
-with its wall regions (arc-length segment x inner/outer side of the coil)."""
+"""The DTB capillary: a helical tube (scene section [geometry.coil]) with its wall regions
+(arc-length segment x inner/outer side of the coil) and the laminar curved-pipe correlation."""
 import math
 
-import numpy as np
-
-from geometry.tube import Helix, Tube
+from geometry.tube import Helix, SweptConduit
 
 
-def coil(S, length=None):
-    """The coil of scene S; length overrides the scene's (a run at a smaller scale)."""
-    g = S["geometry"]
+def coil(g, flow_rate, length=None):
+    """The coil of section g ([geometry.coil]) carrying flow_rate [m3/s]; length overrides the
+    section's (a run at a smaller scale)."""
     L = length if length is not None else g["length"]
-    return Tube(Helix(g["coil_diameter"], g["pitch"], L), g["inner_diameter"] / 2, n_core=int(g["n_core"]),
-                n_ring=int(g["n_ring"]), cell_length=g["cell_length"])
+    return SweptConduit(Helix(g["coil_diameter"], g["pitch"], L), g["inner_diameter"], flow_rate, g["n_core"],
+                        g["n_ring"], g["cell_length"], g["segments"], sides=True)
 
 
-def mean_velocity(S):
-    """U = Q / (pi D^2 / 4)."""
-    from yade_scripts.scene_file import flow_rate
-    return flow_rate(S) / (math.pi / 4 * S["geometry"]["inner_diameter"] ** 2)
-
-
-def wall_regions(tube, segments):
-    """(triangles (T,3,3), region name per triangle, region names in order): segment k of
-    `segments` equal arc-length pieces, 'inner' (towards the coil axis) or 'outer'."""
-    tris, s, side = tube.wall_triangles()
-    k = np.minimum((s / tube.centreline.length * segments).astype(int), segments - 1)
-    names = [f"s{kk:02d}_{'inner' if sd > 0 else 'outer'}" for kk, sd in zip(k, side)]
-    order = [f"s{kk:02d}_{sd}" for kk in range(segments) for sd in ("inner", "outer")]
-    return tris, names, order
-
-
-def dean_number(S):
+def dean_number(rho, mu, U, D, D_coil):
     """De = Re sqrt(D / D_coil)."""
-    f, g = S["fluid"], S["geometry"]
-    Re = f["rho"] * mean_velocity(S) * g["inner_diameter"] / f["mu"]
-    return Re * math.sqrt(g["inner_diameter"] / g["coil_diameter"])
+    return rho * U * D / mu * math.sqrt(D / D_coil)
 
 
 def white_factor(De):

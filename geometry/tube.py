@@ -8,6 +8,7 @@ so fluid walls and DEM walls coincide exactly.
 """
 import numpy as np
 
+from geometry.interface import Frame, StudyGeometry
 from geometry.polymesh import write_conduit_mesh
 
 
@@ -173,3 +174,42 @@ class Tube:
     def inlet_profile(self, mean_velocity):
         """Poiseuille velocity at the inlet face centres (call after write_polymesh)."""
         return self.poiseuille(self.inlet_face_centres, mean_velocity)
+
+
+class SweptConduit(Tube, StudyGeometry):
+    """A swept tube as a study geometry (geometry/interface.py) carrying flow rate Q, with
+    developed laminar (Poiseuille) initial and inlet velocity and wall regions of `segments`
+    equal arc-length pieces; with sides, each piece is split into 'inner' (the n1 side: towards
+    a helix's axis) and 'outer'."""
+
+    def __init__(self, centreline, diameter, flow_rate, n_core, n_ring, cell_length, segments, sides=False):
+        if not flow_rate >= 0:
+            raise ValueError(f"flow_rate must be >= 0, got {flow_rate}")
+        if not (segments >= 1 and float(segments).is_integer()):
+            raise ValueError(f"segments must be an integer >= 1, got {segments}")
+        super().__init__(centreline, diameter / 2, n_core=int(n_core), n_ring=int(n_ring), cell_length=cell_length)
+        self.diameter, self.segments, self.sides = float(diameter), int(segments), bool(sides)
+        self.flow_area = np.pi / 4 * diameter ** 2   # the O-grid section has the disk's area (equal_area)
+        self.volume = self.flow_area * centreline.length
+        self.mean_velocity = flow_rate / (np.pi / 4 * diameter ** 2)
+        pos, t, _, _ = centreline.frame(np.array([0.0, centreline.length]))
+        self.inlet = Frame(pos[0], t[0], self.radius)
+        self.outlet = Frame(pos[1], t[1], self.radius)
+
+    def initial_velocity(self, x):
+        return self.poiseuille(x, self.mean_velocity)
+
+    def inlet_velocity(self):
+        return self.inlet_profile(self.mean_velocity)
+
+    def bounds(self):
+        return self.points.min(0), self.points.max(0)
+
+    def wall_regions(self):
+        tris, s, side = self.wall_triangles()
+        k = np.minimum((s / self.centreline.length * self.segments).astype(int), self.segments - 1)
+        if not self.sides:
+            return tris, [f"s{kk:02d}" for kk in k], [f"s{kk:02d}" for kk in range(self.segments)]
+        names = [f"s{kk:02d}_{'inner' if sd > 0 else 'outer'}" for kk, sd in zip(k, side)]
+        order = [f"s{kk:02d}_{sd}" for kk in range(self.segments) for sd in ("inner", "outer")]
+        return tris, names, order

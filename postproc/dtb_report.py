@@ -1,7 +1,6 @@
 """DTB report: fit of the pressure drop to f(t) = A t^(B t), extrapolation to the lab time,
 plots (pressure, adhered mass, hotspots along the coil) and report.md, from a run folder.
     /usr/bin/python3 postproc/dtb_report.py runs/dtb_case_I_default"""
-import csv
 import json
 import os
 import sys
@@ -11,7 +10,6 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from postproc.fit import fit_power_time, power_time  # noqa: E402
 from postproc.foam_fields import read_csv  # noqa: E402
-from yade_scripts import scene_file  # noqa: E402
 
 
 def load_run(folder):
@@ -26,13 +24,13 @@ def load_run(folder):
 def clean_dp(S, run):
     """Laminar curved-pipe pressure drop of the simulated coil: Poiseuille x White (1929)."""
     from geometry import coil
-    D, mu = S["geometry"]["inner_diameter"], S["fluid"]["mu"]
+    D, mu = S["geometry"]["coil"]["inner_diameter"], S["fluid"]["mu"]
     return 32 * mu * run["mean_velocity"] / D ** 2 * run["scale"]["length"] * coil.white_factor(run["dean_number"])
 
 
 def analyse(folder):
     run, series, regions = load_run(folder)
-    S = scene_file.load(run["scene"])
+    S = run["scene_data"]   # the validated scene the run used (the file may have changed since)
     seed = S["seed_fit"]
     # the solver's dp at every fluid step (series.csv samples it at output_dt)
     pd = read_csv(os.path.join(folder, "case", "postProcessing", "pressureDrop.csv"))
@@ -46,7 +44,7 @@ def analyse(folder):
     # identify B for lab times, so no extrapolation is claimed from it
     span_lab = float(t[-1] * k)
     extrapolable = span_lab >= 1.0
-    g = S["geometry"]
+    g = S["geometry"]["coil"]
     full_clean = clean_dp(S, run) * g["length"] / run["scale"]["length"]
     res = dict(
         title=run["title"], folder=folder, scale=run["scale_name"], t_end=float(t[-1]), fit=fit, fit_lab_time=fit_lab,
@@ -148,7 +146,7 @@ Dean number {res['dean_number']:.0f}; DEM step {res['dem_dt']:.3g} s (critical {
 | clean dp of the full {S_len:g} m coil (Poiseuille x White) | {res['full_coil_clean_dp_correlation_Pa']:.5g} Pa, seed A = {seed['A']:g} Pa ({100 * (res['full_coil_clean_dp_correlation_Pa'] / seed['A'] - 1):+.1f}%) |
 
 The seed fits the full coil over {seed['t_fit']:g} s of simulated time; this run covers a
-{res['accelerations']['coil length simulated / full length']:.3g} fraction of the coil for
+{res['accelerations']['length simulated / full length']:.3g} fraction of the coil for
 {res['t_end']:.3g} s (lab-time reading {res['lab_time_span_s']:.3g} s), so its numbers check the
 method (clean dp, deposit build-up, ledger, fit machinery), not the seed's 350 s value. Plots: `pressure.png` (data, fit, extrapolation beside the
 seed's curve), `adhered_mass.png`, `hotspots.png`.

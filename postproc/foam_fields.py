@@ -1,17 +1,9 @@
-"""Read what our solver writes: ASCII volFields (internalField) and the postProcessing CSVs."""
+"""Read what our solver writes: ASCII volFields (internalField) and the postProcessing CSVs.
+The time folders of a case: coupling.yadefoam.time_folders / latest_time."""
 import csv
-import os
 import re
 
 import numpy as np
-
-
-def latest_time(case):
-    """Name of the newest time folder of a case (serial layout)."""
-    times = [d for d in os.listdir(case) if re.fullmatch(r"[0-9.eE+-]+", d) and os.path.isdir(os.path.join(case, d))]
-    if not times:
-        raise FileNotFoundError(f"no time folders in {case}")
-    return max(times, key=float)
 
 
 def read_internal_field(path):

@@ -8,6 +8,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from yade_scripts import scene_tools as st  # noqa: E402
+from yade_scripts.scene_file import STANDARD_GRAVITY as G  # noqa: E402
 from yade import O, utils  # noqa: E402
 import yade  # noqa: E402
 
@@ -75,7 +76,7 @@ def pull_off():
     f = O.bodies.append(utils.facet([(-10 * r, -10 * r, 0), (10 * r, -10 * r, 0), (0, 10 * r, 0)], material=mat, fixed=True))
     s = O.bodies.append(utils.sphere((0, 0, r), r, material=mat))
     m = O.bodies[s].state.mass
-    F_adh = P["f_adh"] * 9.81 * m
+    F_adh = P["f_adh"] * G * m
     O.forces.setPermF(s, (0, 0, P["pull"] * F_adh))
     O.engines = st.dem_engines(range_factor=1.0, wall_range=P["range_pw"])
     tc = contact_time(m, P["E"] * r, P["e"])
@@ -115,7 +116,7 @@ def incline():
     s = O.bodies.append(utils.sphere((0, 0, r), r, material=mat))
     O.bodies[s].state.blockedDOFs = "XYZ"  # a sliding block: rotation would let a sphere roll
     m = O.bodies[s].state.mass
-    g = 9.81
+    g = G
     gvec = (g * math.sin(th), 0, -g * math.cos(th))  # the facet stays flat, gravity is tilted
     O.engines = st.dem_engines(range_factor=1.0, wall_range=P["range_pw"])
     tc = contact_time(m, P["E"] * r, P["e"])
@@ -187,7 +188,7 @@ def robustness():
         c = tuple(random.uniform(2 * r, side - 2 * r) for _ in range(2)) + (random.uniform(2 * r, 2 * side - 2 * r),)
         O.bodies.append(utils.sphere(c, r, material=mat))
     ts = yade.AdhesiveTimeStep(automatic=True, safetyFactor=0.1)
-    O.engines = [ts] + st.dem_engines(gravity=(0, 0, -9.81), range_factor=1 + P["range_pp"] / (2 * r), wall_range=P["range_pw"])
+    O.engines = [ts] + st.dem_engines(gravity=(0, 0, -G), range_factor=1 + P["range_pp"] / (2 * r), wall_range=P["range_pw"])
     O.dt = 1e-12
     O.run(P["steps"], True)
     pos = [b.state.pos for b in O.bodies if isinstance(b.shape, yade.Sphere)]

@@ -12,6 +12,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from coupling import yadefoam  # noqa: E402
 from geometry.box import Box  # noqa: E402
 from yade_scripts import scene_tools as st  # noqa: E402
+from yade_scripts.scene_file import STANDARD_GRAVITY  # noqa: E402
 from yade import O  # noqa: E402
 
 case_name = sys.argv[1]
@@ -21,7 +22,7 @@ P = st.parse_args(dict(
     lx=60e-3, ly=30e-3, lz=30e-3, nx=6, ny=3, nz=3,
     fluid_dt=1e-3, fluid_steps=100, dem_sub=10, tol=1e-12,
     forces="MorsiAlexanderDrag,pressureGradient,virtualMass", voidage="none",
-    void_fraction="diffusionKernel", width=1.0, U_in=0.0, shear=0.0, wall="noSlip", gravity=-9.81,
+    void_fraction="diffusionKernel", width=1.0, U_in=0.0, shear=0.0, wall="noSlip", gravity=-STANDARD_GRAVITY,
     # packed bed: FCC lattice constant in particle diameters; kernel: particle positions
     fcc=1.561, x0=0.5, y0=0.5, z0=0.5, n_clump=0,
 ), sys.argv[2:])
@@ -41,15 +42,13 @@ def flow(x):
     """Inflow and initial field: u_x = U_in + shear (y - ly/2) (uniform when shear = 0)."""
     u = np.zeros((len(x), 3))
     u[:, 0] = P["U_in"] + P["shear"] * (x[:, 1] - P["ly"] / 2)
-    return yadefoam.vector_field(u)
+    return u
 
 
-yadefoam.prepare_case("conduit", case, box, dict(
-    RHO_F=P["rho_f"], NU_F=P["mu_f"] / P["rho_f"], SIMULATION_TYPE="laminar",
-    U_INIT=flow(box.cell_centres()), INLET_U=lambda m: flow(m.inlet_face_centres), WALL_U=P["wall"],
-    GRAVITY="(%r 0 0)" % g[0], END_TIME=1e9, FLUID_DT=P["fluid_dt"], WRITE_INTERVAL=10 ** 9,
-    P_TOL=P["tol"], U_TOL=P["tol"], ALPHA_MIN=0.2, TRACE_PARTICLES=1,
-    VOID_FRACTION=vf, FORCE_MODELS=yadefoam.force_models_block(models)), n_procs=P["n_procs"])
+yadefoam.prepare_case("conduit", case, box, yadefoam.case_values(
+    rho=P["rho_f"], mu=P["mu_f"], initial_U=flow(box.cell_centres()), inlet_U=lambda m: flow(m.inlet_face_centres),
+    wall_U=P["wall"], gravity=g, end_time=1e9, fluid_dt=P["fluid_dt"], tol=P["tol"], alpha_min=0.2,
+    trace_particles=1, void_fraction=vf, force_models=models), n_procs=P["n_procs"])
 
 mat = st.adhesive_material(1e7, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0, P["rho_p"])
 O.materials.append(mat)

@@ -1,5 +1,4 @@
 """Issue 5: the DTB study machinery (a short coupled run of the real scene, resume, report)."""
-import csv
 import os
 import subprocess
 import sys

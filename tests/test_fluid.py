@@ -16,6 +16,7 @@ sys.path.insert(0, REPO)
 from coupling import yadefoam  # noqa: E402
 from geometry.tube import Straight, Tube  # noqa: E402
 from postproc import foam_fields  # noqa: E402
+from yade_scripts.scene_file import STANDARD_GRAVITY as G  # noqa: E402
 
 
 def read_dp(case):
@@ -34,13 +35,9 @@ def test_clean_pipe_pressure_drop_is_hagen_poiseuille(tmp_path):
     rho, mu, U, D, L = 934.8, 2.13e-4, 0.3, 0.5e-3, 6e-3   # DTB case I fluid, Re = 615
     dx = 0.1e-3
     tube = Tube(Straight(L), D / 2, n_core=8, n_ring=6, cell_length=dx)
-    case = yadefoam.prepare_case("conduit", str(tmp_path / "hp"), tube, dict(
-        RHO_F=rho, NU_F=mu / rho, SIMULATION_TYPE="laminar",
-        U_INIT=yadefoam.vector_field(tube.poiseuille(tube.cell_centres(), U)),
-        INLET_U=lambda t: yadefoam.vector_field(t.inlet_profile(U)),
-        GRAVITY="(0 0 0)", END_TIME=4e-3, FLUID_DT=1e-4, WRITE_INTERVAL=1000,
-        P_TOL=1e-10, U_TOL=1e-10, ALPHA_MIN=0.3, TRACE_PARTICLES=0,
-        FORCE_MODELS=yadefoam.force_models_block({"MorsiAlexanderDrag": {}})))
+    case = yadefoam.prepare_case("conduit", str(tmp_path / "hp"), tube, yadefoam.case_values(
+        rho=rho, mu=mu, initial_U=tube.poiseuille(tube.cell_centres(), U), inlet_U=lambda t: t.inlet_profile(U),
+        end_time=4e-3, fluid_dt=1e-4, write_interval=1000, tol=1e-10, force_models={"MorsiAlexanderDrag": {}}))
     t, dp = run_fluid_alone(case)
     # Q: the flow rate the mesh really carries (the profile sampled at the inlet faces); the
     # inlet p is its first cells' value (zeroGradient), half a cell downstream of the face
@@ -112,7 +109,7 @@ def test_settling_sphere_reaches_morsi_alexander_terminal_velocity(tmp_path, Re)
     """(rho_p - rho_f) g V = 0.5 rho_f Cd(Re) (pi d^2/4) v_t^2 with v_t = Re nu / d: the density
     giving the target Re comes from the published Cd table, not from our solver. Cells are 10 d
     wide so the particle's own wake barely moves its cell (unresolved coupling)."""
-    rho, mu, d, g = 1000.0, 1e-3, 1e-3, 9.81
+    rho, mu, d, g = 1000.0, 1e-3, 1e-3, G
     vt = Re * mu / (rho * d)
     rho_p = rho + 0.75 * rho * cd_morsi_alexander(Re) * vt ** 2 / (g * d)
     dt, steps = SETTLING[Re]
@@ -128,7 +125,7 @@ def test_settling_transient_follows_virtual_mass_ode(tmp_path):
     """From rest: (m + C_vm rho_f V) dv/dt = (rho_p - rho_f) V g - F_drag(v), C_vm = 0.5. The
     coupled run follows this ODE; the same ODE without added mass is measurably different."""
     from scipy.integrate import solve_ivp
-    rho, mu, d, g, rho_p = 1000.0, 1e-3, 1e-3, 9.81, 1200.0
+    rho, mu, d, g, rho_p = 1000.0, 1e-3, 1e-3, G, 1200.0
     V = np.pi / 6 * d ** 3
     res = run_fluid_case("settling", str(tmp_path / "vm"), [f"rho_p={rho_p}", "fluid_dt=1e-3", "fluid_steps=150"])
     t = np.array(res["t"])
@@ -202,7 +199,7 @@ def _kernel_run(tmp_path, name, n, pos, extra=(), h=1e-3):
         f"x0={pos[0]}", f"y0={pos[1]}", f"z0={pos[2]}", "gravity=0.0", "forces=MorsiAlexanderDrag",
         "fluid_steps=2", "dem_sub=1", *extra])
     case = out / "case"
-    alpha = foam_fields.read_internal_field(str(case / foam_fields.latest_time(str(case)) / "alphap"))
+    alpha = foam_fields.read_internal_field(str(case / yadefoam.latest_time(str(case)) / "alphap"))
     return res, np.asarray(alpha)
 
 
@@ -236,7 +233,7 @@ def test_over_packed_cells_are_floored_and_reported(tmp_path):
     assert abs(a.max() - 200 * res["V_p"] / 1e-9) < 1e-9
     rows = foam_fields.read_csv(str(tmp_path / "packed" / "case" / "postProcessing" / "coupling.csv"))
     assert rows["n_overpacked"][-1] == 1
-    alphaf = foam_fields.read_internal_field(str(tmp_path / "packed" / "case" / foam_fields.latest_time(
+    alphaf = foam_fields.read_internal_field(str(tmp_path / "packed" / "case" / yadefoam.latest_time(
         str(tmp_path / "packed" / "case")) / "alphaf"))
     assert abs(np.min(alphaf) - 0.2) < 1e-12
 
@@ -250,10 +247,9 @@ def test_realizable_ke_pipe_matches_stock_pimplefoam_and_blasius(tmp_path):
     import shutil
     rho, nu, U, D, L = 1000.0, 1e-6, 1.0, 20e-3, 0.8
     tube = Tube(Straight(L), D / 2, n_core=4, n_ring=2, cell_length=10e-3)
-    case = yadefoam.prepare_case("conduit", str(tmp_path / "ke"), tube, dict(
-        RHO_F=rho, NU_F=nu, SIMULATION_TYPE="RAS", U_INIT="uniform (%r 0 0)" % U, INLET_U="uniform (%r 0 0)" % U,
-        GRAVITY="(0 0 0)", END_TIME=2.4, FLUID_DT=4e-3, WRITE_INTERVAL=600, P_TOL=1e-8, U_TOL=1e-8,
-        ALPHA_MIN=0.3, TRACE_PARTICLES=0, FORCE_MODELS="", **yadefoam.inlet_turbulence(U, 0.05, 0.07 * D)))
+    case = yadefoam.prepare_case("conduit", str(tmp_path / "ke"), tube, yadefoam.case_values(
+        rho=rho, mu=nu * rho, initial_U=(U, 0, 0), inlet_U=(U, 0, 0), end_time=2.4, fluid_dt=4e-3, write_interval=600,
+        flow="realizableKE", U_ref=U, turbulence_intensity=0.05, turbulence_length=0.07 * D))
     stock = str(tmp_path / "stock")
     shutil.copytree(case, stock)
     run_fluid_alone(case, timeout=600)
@@ -262,7 +258,7 @@ def test_realizable_ke_pipe_matches_stock_pimplefoam_and_blasius(tmp_path):
     m = (x > 0.5 * L) & (x < 0.95 * L)
 
     def gradient(c):
-        p = rho * foam_fields.read_internal_field(os.path.join(c, foam_fields.latest_time(c), "p"))
+        p = rho * foam_fields.read_internal_field(os.path.join(c, yadefoam.latest_time(c), "p"))
         return -np.polyfit(x[m], p[m], 1)[0]
 
     ours, ref = gradient(case), gradient(stock)

@@ -37,12 +37,23 @@ def _write(tmp_path, text):
     return str(p)
 
 
-def test_scene_files_of_the_two_cases_load():
-    for case in ("I", "II"):
-        S = scene_file.load(os.path.join(REPO, "yade_scripts", "scenes", f"dtb_case_{case}.toml"))
+def test_scene_files_load():
+    for name in ("dtb_case_I", "dtb_case_II", "pipe"):
+        S = scene_file.load(os.path.join(REPO, "yade_scripts", "scenes", f"{name}.toml"))
         # SPEC.md §3: 18.7 kg/m3 x 10 mL/min = 3.1e-6 kg/s (case I)
-        rate = scene_file.solid_mass_rate(S)
+        rate = scene_file.solid_mass_rate(S, volume=1.0)
         assert abs(rate - S["crystals"]["solid_rate"] * 10e-6 / 60) < 1e-15
+    # SPEC.md §3: F_adh = 2.24e-5 N (case I), 3.61e-5 N (case II)
+    for name, F in (("dtb_case_I", 2.24e-5), ("dtb_case_II", 3.61e-5)):
+        S = scene_file.load(os.path.join(REPO, "yade_scripts", "scenes", f"{name}.toml"))
+        assert abs(scene_file.adhesion_force(S) - F) < 0.005 * F
+
+
+def test_flow_rate_units():
+    """The valve's 14.4 m3/day is 1.667e-4 m3/s (SPEC.md §3b); the DTB's 10 mL/min 1.667e-7."""
+    assert abs(scene_file.FLOW_UNITS["m3/day"](14.4) - 1.6667e-4) < 1e-8
+    assert abs(scene_file.FLOW_UNITS["mL/min"](10.0) - 1.6667e-7) < 1e-11
+    assert abs(scene_file.FLOW_UNITS["m3/h"](3.6) - 1e-3) < 1e-15
 
 
 @pytest.mark.parametrize("edit,message", [
@@ -51,7 +62,14 @@ def test_scene_files_of_the_two_cases_load():
     (("e_pp = 0.3", "e_pp = 1.5"), r"\[contact\] e_pp must be in \(0, 1\]"),
     (('solid_rate_reading = "per_m3_solution"', 'solid_rate_reading = "per_day"'), r"solid_rate_reading must be one of"),
     (("E = 1e8", 'E = "stiff"'), r"\[contact\] E must be a number"),
-    (("pitch = 2e-3", "pitch = 2e-3\npitchh = 1"), r"\[geometry\] unknown key 'pitchh'"),
+    (("pitch = 2e-3", "pitch = 2e-3\npitchh = 1"), r"\[geometry.coil\] unknown key 'pitchh'"),
+    (("[geometry.coil]", "[geometry.helix]"), r"exactly one \[geometry.<kind>\] section"),
+    (('model = "laminar"', 'model = "kOmega"'), r"\[flow\] model must be one of laminar, realizableKE"),
+    (('model = "laminar"', 'model = "realizableKE"'), r"\[flow\] turbulence_intensity is missing \(needed by model realizableKE\)"),
+    (('flow_rate_unit = "mL/min"', 'flow_rate_unit = "L/s"'), r"\[fluid\] flow_rate_unit must be one of"),
+    (("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, -9.81]"), r"'gravity' must be three numbers"),
+    (("alpha_min = 0.3", "alpha_min = 1.3"), r"\[numerics\] alpha_min must be in \(0, 1\)"),
+    (("[numerics]", "[numerix]"), r"unknown section or key \['numerix'\]"),
     (("soften = 10.0", "soften = 0.5"), r"\[scales.default\] soften must be >= 1"),
     (("voidage = \"Gidaspow\"", "voidage = \"Ergun\""), r"\[forces\] voidage must be one of"),
 ])
@@ -78,22 +96,21 @@ def test_clean_coil_pressure_drop_matches_curved_pipe_correlation(tmp_path):
     from postproc import foam_fields
     S = scene_file.load(os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml"))
     L = 20e-3
-    tube = coil.coil(S, length=L)
-    rho, mu, U, D = S["fluid"]["rho"], S["fluid"]["mu"], coil.mean_velocity(S), S["geometry"]["inner_diameter"]
+    g = S["geometry"]["coil"]
+    tube = coil.coil(g, scene_file.flow_rate(S), length=L)
+    rho, mu, U, D = S["fluid"]["rho"], S["fluid"]["mu"], tube.mean_velocity, g["inner_diameter"]
     dt, T = 2e-5, 10e-3      # 10 ms: the secondary flow is developed from the Poiseuille start
-    case = yadefoam.prepare_case("conduit", str(tmp_path / "coil"), tube, dict(
-        RHO_F=rho, NU_F=mu / rho, SIMULATION_TYPE="laminar",
-        U_INIT=yadefoam.vector_field(tube.poiseuille(tube.cell_centres(), U)),
-        INLET_U=lambda t: yadefoam.vector_field(t.inlet_profile(U)), GRAVITY="(0 0 0)", END_TIME=T, FLUID_DT=dt,
-        WRITE_INTERVAL=int(round(T / dt)), P_TOL=1e-8, U_TOL=1e-8, ALPHA_MIN=0.3, TRACE_PARTICLES=0, FORCE_MODELS=""))
+    case = yadefoam.prepare_case("conduit", str(tmp_path / "coil"), tube, yadefoam.case_values(
+        rho=rho, mu=mu, initial_U=tube.initial_velocity(tube.cell_centres()), inlet_U=lambda t: t.inlet_velocity(),
+        end_time=T, fluid_dt=dt, write_interval=int(round(T / dt))))
     p = subprocess.run([os.path.join(REPO, "bin", "scalePimpleFoam"), "-case", case], stdout=subprocess.PIPE,
                        stderr=subprocess.STDOUT, text=True, timeout=600)
     assert p.returncode == 0, p.stdout[-3000:]
-    pk = rho * foam_fields.read_internal_field(os.path.join(case, foam_fields.latest_time(case), "p"))
+    pk = rho * foam_fields.read_internal_field(os.path.join(case, yadefoam.latest_time(case), "p"))
     s = np.repeat(0.5 * (tube.s_layers[1:] + tube.s_layers[:-1]), tube.n_cells // tube.n_axial)
     m = (s > 0.5 * L) & (s < 0.95 * L)
     grad = -np.polyfit(s[m], pk[m], 1)[0]
-    De = coil.dean_number(S)
+    De = coil.dean_number(rho, mu, U, D, g["coil_diameter"])
     assert 120 < De < 140
     ratio = grad / (32 * mu * U / D ** 2)
     white = coil.white_factor(De)

@@ -37,7 +37,8 @@ void Ip2_AdhesiveFrictMat_AdhesiveFrictMat_AdhesivePhys::go(
 	auto p = shared_ptr<AdhesivePhys>(new AdhesivePhys());
 	const Real k1 = a->young * r1, k2 = b->young * r2;
 	p->kn          = 2 * k1 * k2 / (k1 + k2);
-	const Real e   = math::min(a->restitution, b->restitution);
+	// a particle-wall pair has the wall material's restitution
+	const Real e = (s1 && s2) ? math::min(a->restitution, b->restitution) : (s1 ? b->restitution : a->restitution);
 	if (!(e > 0 && e <= 1)) throw std::invalid_argument("AdhesiveFrictMat.restitution must be in (0,1], got " + fmt(e));
 	p->kUnload = p->kn / (e * e);
 	p->ks      = p->kn * math::min(a->poisson, b->poisson);
@@ -46,7 +47,7 @@ void Ip2_AdhesiveFrictMat_AdhesiveFrictMat_AdhesivePhys::go(
 	p->tangensOfFrictionAngle = p->muS;
 	p->withWall               = !(s1 && s2);
 	Real mMin                 = p->withWall ? (s1 ? b1->state->mass : b2->state->mass) : math::min(b1->state->mass, b2->state->mass);
-	p->adhForce               = math::min(a->fAdh, b->fAdh) * gravity * mMin;
+	p->adhForce               = (a->fAdh < b->fAdh ? a : b)->adhesion(mMin);
 	p->adhRange               = p->withWall ? math::min(a->adhRangePW, b->adhRangePW) : math::min(a->adhRangePP, b->adhRangePP);
 	I->phys                   = p;
 }
@@ -140,10 +141,13 @@ Real AdhesiveTimeStep::criticalStep() const
 {
 	Real kMax = 0, mMin = std::numeric_limits<Real>::max(), eMin = 1;
 	for (const auto& b : *scene->bodies) {
-		const Sphere* s = b ? sphereOf(b.get()) : nullptr;
-		if (!s) continue;
-		const auto* m = dynamic_cast<const AdhesiveFrictMat*>(b->material.get());
+		const auto* m = b ? dynamic_cast<const AdhesiveFrictMat*>(b->material.get()) : nullptr;
 		if (!m) continue;
+		const Sphere* s = sphereOf(b.get());
+		if (!s) { // a wall: its restitution is that of its particle-wall pairs
+			eMin = math::min(eMin, m->restitution);
+			continue;
+		}
 		kMax = math::max(kMax, m->young * s->radius);
 		mMin = math::min(mMin, b->state->mass);
 		eMin = math::min(eMin, m->restitution);

@@ -12,16 +12,24 @@
 
 namespace yade {
 
+// g in F_adh = f_adh*g*min(m_i,m_j): the seed gives f_adh as adhesion over weight, so this is
+// the standard g as a unit, whatever the scene's gravity (the one definition in the plugin;
+// Python's is yade_scripts/scene_file.STANDARD_GRAVITY).
+constexpr Real standardGravity = 9.81;
+
 class AdhesiveFrictMat : public FrictMat {
 public:
 	virtual ~AdhesiveFrictMat() = default;
+	//- F_adh of a particle of this material and mass against an infinitely heavy partner [N].
+	Real adhesion(Real mass) const { return fAdh * standardGravity * mass; }
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS_CTOR(AdhesiveFrictMat, FrictMat,
 		"Material of the constant-adhesion model (scale crystals and the walls they foul). "
 		":yref:`ElastMat::young` is Young's modulus E [Pa]; :yref:`ElastMat::poisson` is the ratio ks/kn of "
 		"tangential to loading stiffness. :yref:`FrictMat::frictionAngle` is ignored: friction comes from "
-		"staticFriction and dynamicFriction. Walls (facets) carry this material too; their mass counts as infinite.",
-		((Real, restitution, 0.3, , "Normal restitution coefficient e in (0,1]; unloading stiffness K2 = K1/e^2."))
+		"staticFriction and dynamicFriction. Walls (facets) carry this material too; their mass counts as infinite, "
+		"and a wall material's restitution is the one of its particle-wall pairs.",
+		((Real, restitution, 0.3, , "Normal restitution coefficient e in (0,1]; unloading stiffness K2 = K1/e^2. For a particle-wall pair the wall material's e is used."))
 		((Real, staticFriction, 0.7, , "Static Coulomb coefficient mu_s: the limit a sticking contact must exceed to start sliding."))
 		((Real, dynamicFriction, 0.7, , "Dynamic Coulomb coefficient mu_d: the limit while sliding."))
 		((Real, fAdh, 0, , "Adhesive force over particle weight f_adh [-]: F_adh = f_adh*g*min(m_i,m_j)."))
@@ -64,10 +72,10 @@ public:
 	YADE_CLASS_BASE_DOC_ATTRS(Ip2_AdhesiveFrictMat_AdhesiveFrictMat_AdhesivePhys, IPhysFunctor,
 		"Builds :yref:`AdhesivePhys`. Loading stiffness K1 = 2 k1 k2/(k1+k2) with k_i = E_i r_i (r_i the sphere "
 		"radius; a wall takes the sphere's radius), i.e. K1 = E r for two equal spheres, as YADE's "
-		":yref:`Ip2_FrictMat_FrictMat_FrictPhys`. K2 = K1/e^2 with e the smaller restitution of the pair. "
-		"ks = K1 * min(poisson). F_adh = fAdh*gravity*min(m_i,m_j), a wall counting as infinitely heavy; fAdh and the "
-		"range are the smaller of the two materials' values (adhRangePW for a particle-wall pair).",
-		((Real, gravity, 9.81, , "Gravitational acceleration g in F_adh = f_adh*g*min(m_i,m_j) [m/s2]."))
+		":yref:`Ip2_FrictMat_FrictMat_FrictPhys`. K2 = K1/e^2 with e the smaller restitution of two particles, the "
+		"wall material's restitution for a particle-wall pair. ks = K1 * min(poisson). F_adh = fAdh*g*min(m_i,m_j) "
+		"(g = standardGravity, the unit of f_adh), a wall counting as infinitely heavy; fAdh and the range are the smaller of "
+		"the two materials' values (adhRangePW for a particle-wall pair).",
 	);
 	// clang-format on
 };
@@ -114,8 +122,9 @@ public:
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS_INIT_CTOR_PY(AdhesiveTimeStep, GlobalEngine,
 		"Critical time step of the constant-adhesion model and its check. dtCrit = 2/omega_max with "
-		"omega_max^2 = 4 max(E r)/(e_min^2 m_min) over the spheres carrying :yref:`AdhesiveFrictMat`: a bound on the "
-		"unloading (stiffest) branch K2 = K1/e^2 of any pair (K1 <= 2 E r, m_eff >= m_min/2). With `automatic` the "
+		"omega_max^2 = 4 max(E r)/(e_min^2 m_min) over the spheres carrying :yref:`AdhesiveFrictMat`, e_min over the "
+		"materials of the spheres and of the walls: a bound on the unloading (stiffest) branch K2 = K1/e^2 of any pair, "
+		"particle-particle or particle-wall (K1 <= 2 E r, m_eff >= m_min/2). With `automatic` the "
 		"engine sets O.dt = safetyFactor*dtCrit; otherwise a given O.dt above dtCrit is an error naming both.",
 		((bool, automatic, true, , "Set O.dt to safetyFactor*dtCrit; if false, only check the O.dt given."))
 		((Real, safetyFactor, 0.1, , "Fraction of dtCrit used when automatic (0.1 resolves a contact in about 30 steps at e = 0.3)."))

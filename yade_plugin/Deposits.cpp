@@ -106,7 +106,7 @@ void DepositTracker::thawAndFreeze()
 		bool                    go = !b;
 		if (b) {
 			const auto* m   = dynamic_cast<const AdhesiveFrictMat*>(b->material.get());
-			const Real  fad = m ? m->fAdh * 9.81 * b->state->mass : 0;
+			const Real  fad = m ? m->adhesion(b->state->mass) : 0;
 			if ((scene->forces.getForce(id) - frozenForce[k]).norm() > thawFactor * fad) {
 				b->setDynamic(true);
 				restTime[id] = 0;
@@ -121,6 +121,30 @@ void DepositTracker::thawAndFreeze()
 			frozenForce.pop_back();
 		} else
 			++k;
+	}
+	nFrozen = (long)frozen.size();
+}
+
+boost::python::tuple DepositTracker::frozenState() const
+{
+	boost::python::list ids, forces;
+	for (size_t k = 0; k < frozen.size(); ++k) {
+		ids.append(frozen[k]);
+		forces.append(frozenForce[k]);
+	}
+	return boost::python::make_tuple(ids, forces);
+}
+
+void DepositTracker::restoreFrozen(const std::vector<Body::id_t>& ids, const std::vector<Vector3r>& forces)
+{
+	if (ids.size() != forces.size()) throw std::invalid_argument("DepositTracker.restoreFrozen: ids and forces differ in length");
+	for (size_t k = 0; k < ids.size(); ++k) {
+		const Body::id_t id = ids[k];
+		if (id < 0 || id >= (Body::id_t)scene->bodies->size() || !(*scene->bodies)[id])
+			throw std::invalid_argument("DepositTracker.restoreFrozen: no body with id " + std::to_string(id));
+		(*scene->bodies)[id]->setDynamic(false);
+		frozen.push_back(id);
+		frozenForce.push_back(forces[k]);
 	}
 	nFrozen = (long)frozen.size();
 }

@@ -15,6 +15,8 @@ public:
 	void setRegion(const std::string& name, const std::vector<Body::id_t>& wallIds);
 	int  bodyRegion(Body::id_t id) const;
 	std::vector<Body::id_t> adheredIds() const;
+	boost::python::tuple    frozenState() const;
+	void                    restoreFrozen(const std::vector<Body::id_t>& ids, const std::vector<Vector3r>& forces);
 	// state per body id (resized as bodies appear)
 	std::vector<int>  wallRegion; // region index of a wall body, -1 otherwise
 	std::vector<int>  region;     // region of an adhered particle, -1 if suspended
@@ -51,6 +53,8 @@ public:
 		.def("setRegion", &DepositTracker::setRegion, (boost::python::arg("name"), boost::python::arg("wallIds")), "Name the region made of these wall bodies (facets); returns nothing. A name already used adds the walls to it.")
 		.def("bodyRegion", &DepositTracker::bodyRegion, (boost::python::arg("id")), "Region index of an adhered particle at the last update, -1 if suspended.")
 		.def("adheredIds", &DepositTracker::adheredIds, "Ids of the particles adhered at the last update.")
+		.def("frozenState", &DepositTracker::frozenState, "(ids, resultant forces when frozen) of the frozen particles, for a checkpoint.")
+		.def("restoreFrozen", &DepositTracker::restoreFrozen, (boost::python::arg("ids"), boost::python::arg("forces")), "Freezes these particles again with the forces they were frozen with (a checkpoint's frozenState, with the particles' new ids).")
 	);
 	// clang-format on
 	DECLARE_LOGGER;

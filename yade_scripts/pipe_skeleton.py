@@ -36,13 +36,10 @@ from yade import O  # noqa: E402
 
 tube = Tube(Straight(P["length"]), P["diameter"] / 2, n_core=P["n_core"], n_ring=P["n_ring"],
             cell_length=P["cell_length"], core_fraction=0.6)
-yadefoam.prepare_case("conduit", case, tube, dict(
-    RHO_F=P["rho_f"], NU_F=P["mu_f"] / P["rho_f"], SIMULATION_TYPE="laminar",
-    U_INIT=yadefoam.vector_field(tube.poiseuille(tube.cell_centres(), P["U_mean"])), INLET_U=lambda t: yadefoam.vector_field(t.inlet_profile(P["U_mean"])),
-    GRAVITY="(0 0 0)", END_TIME=1e9, FLUID_DT=P["fluid_dt"], WRITE_INTERVAL=10 ** 9,
-    P_TOL=P["tol"], U_TOL=P["tol"], ALPHA_MIN=0.3, TRACE_PARTICLES=1,
-    FORCE_MODELS=yadefoam.force_models_block({m: {} for m in P["force_models"].split(",")}),
-), n_procs=P["n_procs"])
+yadefoam.prepare_case("conduit", case, tube, yadefoam.case_values(
+    rho=P["rho_f"], mu=P["mu_f"], initial_U=tube.poiseuille(tube.cell_centres(), P["U_mean"]),
+    inlet_U=lambda t: t.inlet_profile(P["U_mean"]), end_time=1e9, fluid_dt=P["fluid_dt"], tol=P["tol"],
+    trace_particles=1, force_models={m: {} for m in P["force_models"].split(",")}), n_procs=P["n_procs"])
 
 mat = st.adhesive_material(P["E"], P["e"], P["mu"], P["mu"], P["f_adh"], P["range_pp"], P["range_pw"], P["rho_p"])
 O.materials.append(mat)

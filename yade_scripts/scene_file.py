@@ -1,48 +1,85 @@
 """Scene files (TOML, yade_scripts/scenes/*.toml): the parameters of a study, validated on load.
 A missing, mistyped or out-of-range value is an error naming the file, section and key.
 
+Schema: top-level `scene` (the runner: dtb, pipe, ...), `title`, `gravity` [m/s2, 3 numbers];
+shared sections [fluid], [flow], [crystals], [contact], [forces], [numerics]; exactly one
+[geometry.<kind>] (coil, pipe, ...: the geometry generator's parameters); the scene kind's own
+sections (dtb: [seed_fit]); and run scales [scales.<name>].
+
     from yade_scripts.scene_file import load
     S = load("yade_scripts/scenes/dtb_case_I.toml")
-    S["crystals"]["d"]
+    S["crystals"]["d"], geometry_kind(S), geometry_section(S)
 """
 import math
 import tomllib
 
-# section -> key -> (check, description, type); every key listed here is required
+# a key's (check, description, type)
 POSITIVE = (lambda v: v > 0, "> 0", float)
 NON_NEGATIVE = (lambda v: v >= 0, ">= 0", float)
 FRACTION = (lambda v: 0 < v <= 1, "in (0, 1]", float)
 COUNT = (lambda v: v >= 1 and float(v).is_integer(), "an integer >= 1", float)
-READINGS = ("per_m3_solution", "per_m3_tube_day")
-DRAGS = ("MorsiAlexanderDrag", "SchillerNaumannDrag")
-VOIDAGES = ("none", "DiFelice", "Gidaspow")
 FLAG = (lambda v: isinstance(v, bool), "true or false", bool)
+
+
+def one_of(*names):
+    return (lambda v: v in names, "one of " + ", ".join(names), str)
+
+
+# g in F_adh = f_adh g m (the seed's f_adh is adhesion over weight: standard g as a unit, whatever
+# the scene's gravity); the plugin's is standardGravity in yade_plugin/ConstantAdhesion.hpp.
+# Also the magnitude of the scenes' gravity vectors and of the tests' reference gravity.
+STANDARD_GRAVITY = 9.81
+
+# volume flow rate units -> m3/s (the seed gives mL/min for the DTB and m3/day for the valve)
+FLOW_UNITS = {"mL/min": lambda v: v * 1e-6 / 60, "m3/s": lambda v: v, "m3/h": lambda v: v / 3600.0,
+              "m3/day": lambda v: v / 86400.0}
+READINGS = ("per_m3_solution", "per_m3_tube_day")
+FLOW_MODELS = ("laminar", "realizableKE")
+
+SHARED = {
+    "fluid": {"rho": POSITIVE, "mu": POSITIVE, "flow_rate": NON_NEGATIVE, "flow_rate_unit": one_of(*FLOW_UNITS)},
+    "flow": {"model": one_of(*FLOW_MODELS), "turbulence_intensity": POSITIVE, "turbulence_length": POSITIVE},
+    "crystals": {"rho": POSITIVE, "d": POSITIVE, "f_adh": NON_NEGATIVE, "solid_rate": NON_NEGATIVE,
+                 "solid_rate_reading": one_of(*READINGS)},
+    "contact": {"E": POSITIVE, "e_pp": FRACTION, "e_pw": FRACTION, "mu_s": NON_NEGATIVE, "mu_d": NON_NEGATIVE,
+                "range_pp": NON_NEGATIVE, "range_pw": NON_NEGATIVE},
+    "forces": {"drag": one_of("MorsiAlexanderDrag", "SchillerNaumannDrag"),
+               "voidage": one_of("none", "DiFelice", "Gidaspow"),
+               "pressureGradient": FLAG, "virtualMass": FLAG, "SaffmanMeiLift": FLAG, "rotationalDrag": FLAG},
+    # numerical choices of the study machinery, each explained in the scene files
+    "numerics": {"precursor": NON_NEGATIVE, "safety": FRACTION, "injection_radius": FRACTION,
+                 "outlet_radius": (lambda v: v >= 1, ">= 1", float), "alpha_min": (lambda v: 0 < v < 1, "in (0, 1)", float),
+                 "solver_tol": POSITIVE, "rest_window": COUNT, "freeze_check": COUNT, "verlet_dist": POSITIVE,
+                 "overlap_limit": POSITIVE, "displacement_continuity": FLAG},
+}
+# keys that may be left out (the flow's turbulence only matters for realizableKE)
+OPTIONAL = {"flow": {"turbulence_intensity", "turbulence_length"}}
+GEOMETRIES = {
+    "coil": {"inner_diameter": POSITIVE, "coil_diameter": POSITIVE, "pitch": POSITIVE, "length": POSITIVE,
+             "n_core": COUNT, "n_ring": COUNT, "cell_length": POSITIVE, "segments": COUNT},
+    "pipe": {"diameter": POSITIVE, "length": POSITIVE, "n_core": COUNT, "n_ring": COUNT, "cell_length": POSITIVE,
+             "segments": COUNT},
+}
+SCENES = {  # each scene kind's own sections
+    "dtb": {"seed_fit": {"A": POSITIVE, "B": NON_NEGATIVE, "t_fit": POSITIVE, "t_extrapolate": POSITIVE}},
+    "pipe": {},
+}
 SCALE = {"length": POSITIVE, "t_end": POSITIVE, "soften": (lambda v: v >= 1, ">= 1", float),
          "injection": POSITIVE, "freeze": (lambda v: v in (0, 1), "0 or 1", float), "fluid_dt": POSITIVE,
          "output_dt": POSITIVE, "vtk_dt": POSITIVE, "checkpoint_dt": POSITIVE}
-
-SCHEMAS = {
-    "dtb": {
-        "fluid": {"rho": POSITIVE, "mu": POSITIVE, "flow_rate_ml_min": POSITIVE},
-        "crystals": {"rho": POSITIVE, "d": POSITIVE, "f_adh": NON_NEGATIVE, "solid_rate": NON_NEGATIVE,
-                     "solid_rate_reading": (lambda v: v in READINGS, "one of " + ", ".join(READINGS), str)},
-        "contact": {"E": POSITIVE, "e_pp": FRACTION, "e_pw": FRACTION, "mu_s": NON_NEGATIVE, "mu_d": NON_NEGATIVE,
-                    "range_pp": NON_NEGATIVE, "range_pw": NON_NEGATIVE},
-        "geometry": {"inner_diameter": POSITIVE, "coil_diameter": POSITIVE, "pitch": POSITIVE, "length": POSITIVE,
-                     "n_core": COUNT, "n_ring": COUNT, "cell_length": POSITIVE, "segments": COUNT},
-        "seed_fit": {"A": POSITIVE, "B": NON_NEGATIVE, "t_fit": POSITIVE, "t_extrapolate": POSITIVE},
-        "forces": {"drag": (lambda v: v in DRAGS, "one of " + ", ".join(DRAGS), str),
-                   "voidage": (lambda v: v in VOIDAGES, "one of " + ", ".join(VOIDAGES), str),
-                   "pressureGradient": FLAG, "virtualMass": FLAG, "SaffmanMeiLift": FLAG, "rotationalDrag": FLAG},
-    },
-}
+TOP = {"scene", "title", "gravity", "geometry", "scales"} | set(SHARED)
 
 
 class SceneFileError(ValueError):
     pass
 
 
-def _check_keys(section, keys, where):
+def _check_keys(section, keys, where, optional=()):
+    if not isinstance(section, dict):
+        raise SceneFileError(f"{where} must be a section")
+    for key in keys:
+        if key not in section and key not in optional:
+            raise SceneFileError(f"{where} {key} is missing")
     for key, v in section.items():
         if key not in keys:
             raise SceneFileError(f"{where} unknown key {key!r}; known: {sorted(keys)}")
@@ -57,27 +94,38 @@ def _check_keys(section, keys, where):
 
 def validate(data, path="<scene>"):
     kind = data.get("scene")
-    if kind not in SCHEMAS:
-        raise SceneFileError(f"{path}: 'scene' must be one of {sorted(SCHEMAS)}, got {kind!r}")
-    for section, keys in SCHEMAS[kind].items():
-        if not isinstance(data.get(section), dict):
+    if kind not in SCENES:
+        raise SceneFileError(f"{path}: 'scene' must be one of {sorted(SCENES)}, got {kind!r}")
+    if not isinstance(data.get("title"), str):
+        raise SceneFileError(f"{path}: 'title' (a string) is missing")
+    g = data.get("gravity")
+    if not (isinstance(g, list) and len(g) == 3 and all(isinstance(x, (int, float)) and not isinstance(x, bool)
+                                                      and math.isfinite(x) for x in g)):
+        raise SceneFileError(f"{path}: 'gravity' must be three numbers [m/s2], got {g!r}")
+    unknown = set(data) - TOP - set(SCENES[kind])
+    if unknown:
+        raise SceneFileError(f"{path}: unknown section or key {sorted(unknown)}; known: {sorted(TOP | set(SCENES[kind]))}")
+    for section, keys in {**SHARED, **SCENES[kind]}.items():
+        if section not in data:
             raise SceneFileError(f"{path}: section [{section}] is missing")
-        for key in keys:
-            if key not in data[section]:
-                raise SceneFileError(f"{path}: [{section}] {key} is missing")
-        _check_keys(data[section], keys, f"{path}: [{section}]")
+        _check_keys(data[section], keys, f"{path}: [{section}]", OPTIONAL.get(section, ()))
+    flow = data["flow"]
+    if flow["model"] == "realizableKE":
+        for key in sorted(OPTIONAL["flow"] - set(flow)):
+            raise SceneFileError(f"{path}: [flow] {key} is missing (needed by model realizableKE)")
+    geo = data.get("geometry")
+    if not isinstance(geo, dict) or len(geo) != 1 or next(iter(geo)) not in GEOMETRIES:
+        raise SceneFileError(f"{path}: exactly one [geometry.<kind>] section is needed, kind one of {sorted(GEOMETRIES)}; "
+                             f"got {sorted(geo) if isinstance(geo, dict) else geo!r}")
+    gk = next(iter(geo))
+    _check_keys(geo[gk], GEOMETRIES[gk], f"{path}: [geometry.{gk}]")
     scales = data.get("scales")
     if not isinstance(scales, dict) or not scales:
         raise SceneFileError(f"{path}: no [scales.<name>] section")
     for name, sc in scales.items():
-        if not isinstance(sc, dict):
-            raise SceneFileError(f"{path}: scales.{name} must be a section")
-        for key in SCALE:
-            if key not in sc:
-                raise SceneFileError(f"{path}: [scales.{name}] {key} is missing")
         _check_keys(sc, SCALE, f"{path}: [scales.{name}]")
-    c = data.get("contact", {})
-    if kind == "dtb" and c["mu_d"] > c["mu_s"]:
+    c = data["contact"]
+    if c["mu_d"] > c["mu_s"]:
         raise SceneFileError(f"{path}: [contact] mu_d ({c['mu_d']}) must not exceed mu_s ({c['mu_s']})")
     return data
 
@@ -93,19 +141,42 @@ def load(path):
     return validate(data, path)
 
 
+def geometry_kind(S):
+    return next(iter(S["geometry"]))
+
+
+def geometry_section(S):
+    return S["geometry"][geometry_kind(S)]
+
+
 def flow_rate(S):
-    """Q [m3/s] from the scene's mL/min."""
-    return S["fluid"]["flow_rate_ml_min"] * 1e-6 / 60
+    """Q [m3/s] from the scene's flow rate and unit."""
+    f = S["fluid"]
+    return FLOW_UNITS[f["flow_rate_unit"]](f["flow_rate"])
 
 
-def solid_mass_rate(S):
-    """Crystal mass rate [kg/s] under the scene's solid_rate_reading (SPEC.md §3)."""
-    c, g = S["crystals"], S["geometry"]
-    Q = flow_rate(S)
+def gravity(S):
+    return tuple(float(x) for x in S["gravity"])
+
+
+def crystal_mass(S):
+    c = S["crystals"]
+    return c["rho"] * math.pi / 6 * c["d"] ** 3
+
+
+def adhesion_force(S):
+    """F_adh = f_adh g m_p (seed eq. 11) of a crystal on a wall: the one definition on the
+    Python side (the plugin's is AdhesiveFrictMat.adhesion, with the same g)."""
+    return S["crystals"]["f_adh"] * STANDARD_GRAVITY * crystal_mass(S)
+
+
+def solid_mass_rate(S, volume):
+    """Crystal mass rate [kg/s] under the scene's solid_rate_reading (SPEC.md §3); volume: the
+    simulated tube volume [m3] (used by the per_m3_tube_day reading)."""
+    c = S["crystals"]
     if c["solid_rate_reading"] == "per_m3_solution":
-        return c["solid_rate"] * Q                      # kg per m3 of solution passing
-    tube_volume = math.pi / 4 * g["inner_diameter"] ** 2 * g["length"]
-    return c["solid_rate"] * tube_volume / 86400.0      # kg per m3 of tube per day
+        return c["solid_rate"] * flow_rate(S)          # kg per m3 of solution passing
+    return c["solid_rate"] * volume / 86400.0          # kg per m3 of tube per day
 
 
 def scale(S, name):

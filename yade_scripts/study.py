@@ -1,18 +1,34 @@
-"""Machinery of a long study run (DTB, SSV): time-series CSVs that survive interruption,
-particle VTK files, checkpoints for resuming, and a progress line with simulated time, wall
-time and ETA. A study is a scene file + a geometry + this; it has no run loop of its own.
+"""The study machinery shared by every scene (DTB, pipe, valve): a scene runner configures a
+Study with its scene file and geometry (geometry/interface.py); the Study does the rest.
 
-    out = StudyOutputs(folder, resume)
-    out.row("series", {"t": ..., "dp_Pa": ...})       # appends (header on first use)
-    out.save_checkpoint(t, state_dict); out.load_checkpoint()
+    study = Study("dtb")                     # command line: scene=, scale=, out=, resume=, ...
+    geo = coil(...)                          # the scene's geometry, at study.scale["length"]
+    study.run(geo, info={...})               # extra run.json entries of the scene
+
+What it does: materials and the DEM step (softening, critical step of crystals and walls), the
+fluid case (one builder, coupling.yadefoam.case_values), the particle-free precursor, the fluid
+on n_procs ranks, the parked body that keeps FoamCoupling's id list non-empty, injection,
+removal, deposit regions, the run loop, time-series rows (series.csv, regions.csv), particle VTK,
+checkpoints (crystals, frozen flags, contact state, ledger; the fluid's time folder with its
+turbulence fields) and resume, run.json and the progress line.
+
+Lower level: StudyOutputs (CSV rows that survive interruption, VTK, atomic checkpoints) and
+Progress (bar, simulated time, wall time, ETA).
 """
 import csv
 import json
+import math
 import os
+import shutil
 import sys
 import time
 
 import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from coupling import yadefoam  # noqa: E402
+from yade_scripts import scene_file  # noqa: E402
+from yade_scripts import scene_tools as st  # noqa: E402
 
 
 class StudyOutputs:
@@ -112,3 +128,337 @@ def _hms(s):
         return "--:--"
     s = int(s)
     return f"{s // 3600}:{s // 60 % 60:02d}:{s % 60:02d}" if s >= 3600 else f"{s // 60:02d}:{s % 60:02d}"
+
+
+# command-line keys of every study runner (0 for an override: keep the scale's value)
+ARGS = dict(scene="", scale="default", out="", resume=False, t_end=0.0, soften=0.0, injection=0.0, n_procs=1,
+            seed=1, safety=0.0)
+OVERRIDES = ("t_end", "soften", "injection")   # of the run scale
+
+
+class StudyError(SystemExit):
+    pass
+
+
+class Study:
+    """One study run of scene kind `kind` (the scene file's `scene`); see the module doc."""
+
+    def __init__(self, kind, default_scene, argv=None):
+        self.kind = kind
+        P = st.parse_args(dict(ARGS, scene=default_scene), argv)
+        self.params = P
+        try:
+            self.scene = S = scene_file.load(P["scene"])
+            R = dict(scene_file.scale(S, P["scale"]))
+        except scene_file.SceneFileError as e:
+            raise StudyError(f"{kind}: {e}")
+        if S["scene"] != kind:
+            raise StudyError(f"{kind}: {P['scene']} is a '{S['scene']}' scene, not '{kind}'")
+        for key in OVERRIDES:
+            if P[key] < 0 or (key == "soften" and 0 < P[key] < 1):
+                raise StudyError(f"{kind}: {key} = {P[key]} is invalid ({'>= 1' if key == 'soften' else '> 0'}, "
+                                 "or 0 for the scale's value)")
+            if P[key] > 0:
+                R[key] = P[key]
+        self.scale = R
+        self.numerics = N = dict(S["numerics"])
+        if P["safety"] != 0:
+            if not 0 < P["safety"] <= 1:
+                raise StudyError(f"{kind}: safety = {P['safety']} must be in (0, 1] (fraction of the critical DEM step)")
+            N["safety"] = P["safety"]
+        if P["n_procs"] < 1:
+            raise StudyError(f"{kind}: n_procs = {P['n_procs']} must be >= 1 (fluid ranks)")
+        self.name = os.path.splitext(os.path.basename(P["scene"]))[0]
+        self.out_dir = os.path.abspath(P["out"] or os.path.join("runs", f"{self.name}_{P['scale']}"))
+        self.case = os.path.join(self.out_dir, "case")
+        self.flow_rate = scene_file.flow_rate(S)
+        self.gravity = scene_file.gravity(S)
+        self.fluid_dt = R["fluid_dt"]
+        self.fluid_state = ("U", "p", "phi", "alphaf") + (("k", "epsilon", "nut")
+                                                           if S["flow"]["model"] != "laminar" else ())
+
+    # --- set-up ---------------------------------------------------------------------------------
+    def _materials(self):
+        """Crystal and wall materials (contacts softened by the scale's factor); a softening at
+        which a crystal pulled over the wall range would overlap the wall by more than
+        overlap_limit d is refused (beyond about half a radius crystals tunnel through)."""
+        from yade import O
+        S, R, N = self.scene, self.scale, self.numerics
+        c, k = S["crystals"], S["contact"]
+        d = c["d"]
+        # constant adhesion pulls a crystal over the whole wall range: it arrives at
+        # v = sqrt(2 F_adh delta_pw / m) and stops within sqrt(2 F_adh delta_pw / K1), K1 = E r
+        overlap = math.sqrt(2 * scene_file.adhesion_force(S) * k["range_pw"] / (k["E"] / R["soften"] * d / 2))
+        if overlap > N["overlap_limit"] * d:
+            raise StudyError(f"{self.kind}: [scales.{self.params['scale']}] soften = {R['soften']:g} is too soft: a crystal "
+                             f"pulled over the wall range hits the wall with an overlap of {overlap / d:.2f} d (limit "
+                             f"[numerics] overlap_limit = {N['overlap_limit']:g} d); use soften <= "
+                             f"{R['soften'] * (N['overlap_limit'] * d / overlap) ** 2:.3g}")
+
+        def material(e):
+            return st.adhesive_material(k["E"] / R["soften"], e, k["mu_s"], k["mu_d"], c["f_adh"], k["range_pp"],
+                                        k["range_pw"], c["rho"])
+        self.mat, self.wall_mat = material(k["e_pp"]), material(k["e_pw"])
+        O.materials.append(self.mat)
+        O.materials.append(self.wall_mat)
+
+    def _walls_and_step(self, geo):
+        """Wall facets with their regions, then the DEM step: the critical step of a crystal
+        against crystals and walls, the fluid step an exact multiple of it."""
+        from yade import O, AdhesiveTimeStep, DepositTracker
+        d = self.scene["crystals"]["d"]
+        probe = st.add_spheres([(0, 0, 10.0)], d / 2, self.mat)
+        tris, region_of, self.regions = geo.wall_regions()
+        self.wall_ids = st.add_walls(tris, self.wall_mat)
+        self.dt_crit = AdhesiveTimeStep(automatic=False).critical()
+        for i in probe:
+            O.bodies.erase(i)
+        self.sub = max(1, math.ceil(self.fluid_dt / (self.numerics["safety"] * self.dt_crit)))
+        O.dt = self.fluid_dt / self.sub
+        self.tracker = DepositTracker(freeze=bool(self.scale["freeze"]), iterPeriod=self.numerics["freeze_check"] * self.sub,
+                                      restDuration=self.numerics["rest_window"] * self.fluid_dt, label="deposits")
+        for r in self.regions:
+            ids = [wid for wid, rn in zip(self.wall_ids, region_of) if rn == r]
+            if ids:
+                self.tracker.setRegion(r, ids)
+
+    def _case_values(self, geo, end_time, write_interval):
+        S, N, fl = self.scene, self.numerics, self.scene["flow"]
+        return yadefoam.case_values(
+            rho=S["fluid"]["rho"], mu=S["fluid"]["mu"], fluid_dt=self.fluid_dt, end_time=end_time,
+            write_interval=write_interval, initial_U=geo.initial_velocity(geo.cell_centres()),
+            inlet_U=lambda m: m.inlet_velocity(), gravity=self.gravity, flow=fl["model"], U_ref=geo.mean_velocity,
+            turbulence_intensity=fl.get("turbulence_intensity"), turbulence_length=fl.get("turbulence_length"),
+            force_models=scene_file.force_models(S), alpha_min=N["alpha_min"], tol=N["solver_tol"],
+            displacement=N["displacement_continuity"])
+
+    def _new_case(self, geo):
+        """The fluid case: the precursor (particle-free flow from the initial velocity, so the
+        pressure rise of the study is fouling, not flow development), then the decomposition."""
+        NP, pre = self.params["n_procs"], self.numerics["precursor"]
+        n_pre = int(round(pre / self.fluid_dt))
+        values = dict(self._case_values(geo, pre, max(1, n_pre)), N_PROCS=NP)
+        yadefoam.prepare_case("conduit", self.case, geo, values)
+        if n_pre > 0:
+            yadefoam.develop_clean_flow(self.case)
+        yadefoam.set_control(self.case, endTime=1e9, writeInterval=self.n_of["checkpoint"])
+        if NP > 1:
+            yadefoam.decompose(self.case)
+
+    def _resume_case(self, meta):
+        """Back to the checkpoint's fluid state: later time folders go, the one at t must be whole."""
+        t0 = meta["t"]
+        if meta.get("n_procs", 1) != self.params["n_procs"]:
+            raise StudyError(f"{self.kind}: RESUME with n_procs = {self.params['n_procs']}, but the run in {self.out_dir} "
+                             f"was started with n_procs = {meta.get('n_procs', 1)}: resume with that value")
+        for folder in yadefoam.rank_folders(self.case):
+            whole = False
+            for name, tv in yadefoam.time_folders(folder).items():
+                if tv > t0 * (1 + 1e-9):
+                    shutil.rmtree(os.path.join(folder, name))   # fluid states later than the checkpoint
+                elif abs(tv - t0) <= 1e-9 * max(t0, 1e-30):
+                    whole = all(os.path.exists(os.path.join(folder, name, f)) for f in self.fluid_state)
+            if not whole:
+                raise StudyError(f"{self.kind}: RESUME: {folder} has no complete time folder at the checkpoint "
+                                 f"t = {t0} (needs {', '.join(self.fluid_state)})")
+        self.out.truncate_after(t0, ["series", "regions"])
+        self.out.truncate_after(t0, [os.path.join(self.case, "postProcessing", n)
+                                     for n in ("pressureDrop.csv", "coupling.csv")], "time")
+
+    def _fluid_written(self, t, timeout=60.0):
+        """Waits for the fluid's state at t on every rank (the solver writes it while YADE goes on)."""
+        t1 = time.time() + timeout
+        folders = yadefoam.rank_folders(self.case)
+        while time.time() < t1:
+            ready = 0
+            for folder in folders:
+                for name, tv in yadefoam.time_folders(folder).items():
+                    if abs(tv - t) <= 1e-9 * t and all(os.path.exists(os.path.join(folder, name, x))
+                                                       for x in self.fluid_state):
+                        ready += 1
+                        break
+            if ready == len(folders):
+                time.sleep(0.2)   # the last field may still be being written
+                return
+            time.sleep(0.1)
+        raise StudyError(f"{self.kind}: the fluid did not write its state at t = {t} within {timeout} s "
+                         f"(see {self.case}/log.scalePimpleFoam)")
+
+    # --- crystals and their state ----------------------------------------------------------------
+    def crystals(self):
+        from yade import O
+        return [b for b in O.bodies if b and b.id != self.park and b.shape.__class__.__name__ == "Sphere"]
+
+    def _state(self):
+        """Checkpoint arrays: crystals (position, velocity, spin, radius, frozen flag) and the
+        contacts among them and with walls (pair, shear force, largest overlap, sliding)."""
+        from yade import O
+        bs = self.crystals()
+        index = {b.id: i for i, b in enumerate(bs)}
+        walls = set(self.wall_ids)
+        pairs, shear, extra = [], [], []
+        for I in O.interactions:
+            if not I.isReal:
+                continue
+            a = [index.get(j, -1 - j if j in walls else None) for j in (I.id1, I.id2)]
+            if None in a:
+                continue
+            pairs.append(a)
+            shear.append(tuple(I.phys.shearForce))
+            extra.append((I.phys.maxOverlap, float(I.phys.sliding)))
+        frozen_ids, frozen_force = self.tracker.frozenState()
+        return dict(
+            pos=np.array([b.state.pos for b in bs]).reshape(-1, 3), vel=np.array([b.state.vel for b in bs]).reshape(-1, 3),
+            angVel=np.array([b.state.angVel for b in bs]).reshape(-1, 3), radius=np.array([b.shape.radius for b in bs]),
+            frozen=np.array([index[i] for i in frozen_ids if i in index], int),
+            frozen_force=np.array([f for i, f in zip(frozen_ids, frozen_force) if i in index]).reshape(-1, 3),
+            contact_pairs=np.array(pairs, int).reshape(-1, 2), contact_shear=np.array(shear).reshape(-1, 3),
+            contact_state=np.array(extra).reshape(-1, 2))
+
+    def _restore_contacts(self, arr, ids):
+        """Contacts of a checkpoint back, with their shear force and loading history."""
+        from yade import utils
+        for (a, b), fs, (u_max, sliding) in zip(arr["contact_pairs"], arr["contact_shear"], arr["contact_state"]):
+            i1, i2 = [int(ids[k]) if k >= 0 else int(-1 - k) for k in (a, b)]
+            I = utils.createInteraction(i1, i2)
+            I.phys.shearForce = tuple(fs)
+            I.phys.maxOverlap = float(u_max)
+            I.phys.sliding = bool(sliding)
+
+    def ledger_state(self):
+        L = self.ledger
+        return dict(injectedCount=L.injectedCount, injectedMass=L.injectedMass, removedCount=L.removedCount,
+                    removedMass=L.removedMass, lostReasons=list(L.lostReasons), lostCounts=list(L.lostCounts),
+                    lostMasses=list(L.lostMasses))
+
+    def last_dp(self):
+        path = os.path.join(self.case, "postProcessing", "pressureDrop.csv")
+        with open(path, "rb") as fh:
+            fh.seek(0, 2)
+            fh.seek(max(0, fh.tell() - 400))
+            line = fh.read().decode().strip().splitlines()[-1]
+        try:
+            return float(line.split(",")[1])
+        except (IndexError, ValueError):
+            return float("nan")
+
+    # --- the run --------------------------------------------------------------------------------
+    def run(self, geo, info=None):
+        """Sets up and runs the study on geometry geo; writes run.json with info added."""
+        from yade import O, AdhesiveTimeStep, CrystalInjector, MassLedger, OutletRemover, utils
+        S, R, N, P = self.scene, self.scale, self.numerics, self.params
+        c, k = S["crystals"], S["contact"]
+        d, dt = c["d"], self.fluid_dt
+        self.out = out = StudyOutputs(self.out_dir, P["resume"])
+        self.n_of = {key: max(1, int(round(R[key + "_dt"] / dt))) for key in ("output", "vtk", "checkpoint")}
+        self._materials()
+        self._walls_and_step(geo)
+        self.ledger = MassLedger()
+        t0, arr = 0.0, None
+        if P["resume"]:
+            try:
+                meta, arr = out.load_checkpoint()
+            except FileNotFoundError as e:
+                raise StudyError(f"{self.kind}: {e}")
+            if meta["scene_data"] != S or meta["scale"] != P["scale"]:
+                raise StudyError(f"{self.kind}: RESUME with scene {P['scene']} / scale {P['scale']}, but the checkpoint "
+                                 f"in {self.out_dir} was written for {meta['scene']} / {meta['scale']} with other values")
+            t0 = meta["t"]
+            self._resume_case(meta)
+        else:
+            for f in [out.ckpt + ".json"] + [out.csv_path(n) for n in ("series", "regions")]:
+                if os.path.exists(f):
+                    os.remove(f)
+            self._new_case(geo)
+        # one parked sphere far away keeps FoamCoupling's id list non-empty before the first
+        # injection (it overlaps no fluid box, so it is never sent)
+        lo, hi = geo.bounds()
+        self.park = st.add_spheres([hi + 1.0], d / 2, self.mat)[0]
+        O.bodies[self.park].dynamic = False
+        restored = [] if arr is None else [O.bodies.append(utils.sphere(tuple(x), float(r), material=self.mat))
+                                           for x, r in zip(arr["pos"], arr["radius"])]
+        for i, b in enumerate(restored):
+            O.bodies[b].state.vel = tuple(arr["vel"][i])
+            O.bodies[b].state.angVel = tuple(arr["angVel"][i])
+        if arr is not None:
+            self.ledger.restore(meta["ledger"], restored)
+        # YADE time restarts at 0 on resume (O.time is read-only); the outputs count fluid steps
+        rate = scene_file.solid_mass_rate(S, geo.volume) * R["injection"]
+        fc = yadefoam.start_fluid(self.case, [self.park] + restored, P["n_procs"])
+        inj = geo.inlet
+        injector = CrystalInjector(massRate=rate, diameter=d, centre=tuple(inj.point), normal=tuple(inj.normal),
+                                   outerRadius=N["injection_radius"] * inj.radius, depth=2 * d,
+                                   velocity=tuple(geo.mean_velocity * inj.normal), material=self.mat, ledger=self.ledger,
+                                   coupling=fc, seed=P["seed"] + int(round(t0 / dt)), label="injector")
+        margin = N["outlet_radius"] * geo.outlet.radius   # crystals farther than this outside the fluid's box are lost
+        remover = OutletRemover(point=tuple(geo.outlet.point), normal=tuple(geo.outlet.normal), outletRadius=margin,
+                                domainMin=tuple(lo - margin), domainMax=tuple(hi + margin), ledger=self.ledger,
+                                coupling=fc, label="remover")
+        O.engines = st.dem_engines(fc, gravity=self.gravity, range_factor=1 + k["range_pp"] / d, wall_range=k["range_pw"],
+                                   extra=[injector, remover, self.tracker, AdhesiveTimeStep(automatic=False, interval=10000)],
+                                   verlet_dist=N["verlet_dist"] * d)
+        if arr is not None:
+            self._restore_contacts(arr, restored)
+            self.tracker.restoreFrozen([restored[i] for i in arr["frozen"]], [tuple(f) for f in arr["frozen_force"]])
+            back = set(restored)
+            n_contacts = sum(1 for I in O.interactions if I.isReal and (I.id1 in back or I.id2 in back))
+            print(f"{self.kind}: resumed at t = {t0:.6g} s: restored {len(restored)} crystals, {self.tracker.nFrozen} frozen, "
+                  f"{n_contacts} contacts")
+        self._loop(t0, fc)
+        self._finish(geo, fc, t0, rate, info or {})
+
+    def _loop(self, t0, fc):
+        out, dt, L, tr = self.out, self.fluid_dt, self.ledger, self.tracker
+        from yade import O
+        n_total = int(round(self.scale["t_end"] / dt))
+        n_done = int(round(t0 / dt))
+        progress = Progress(t0, self.scale["t_end"])
+        self.wall0 = time.time()
+        while n_done < n_total:
+            n_next = min([n_total] + [(n_done // n + 1) * n for n in self.n_of.values()])   # next output of any kind
+            O.run((n_next - n_done) * self.sub, True)
+            n_done = n_next
+            t = n_done * dt
+            tr.update()
+            last = n_done == n_total
+            if n_done % self.n_of["output"] == 0 or last:
+                out.row("series", dict(t=t, dp_Pa=self.last_dp(), adhered_mass_kg=tr.adheredMass,
+                                       adhered_count=tr.adheredCount, injected_mass_kg=L.injectedMass,
+                                       present_mass_kg=L.presentMass(), removed_mass_kg=L.removedMass,
+                                       lost_mass_kg=sum(L.lostMasses), n_frozen=tr.nFrozen,
+                                       n_particles=L.presentCount(), wall_s=time.time() - self.wall0))
+                out.row("regions", dict(t=t, **{rn: m for rn, m in zip(tr.regionNames, tr.regionMass)}))
+            if n_done % self.n_of["vtk"] == 0 or last:
+                bs = self.crystals()
+                out.vtk(n_done, [b.state.pos for b in bs], dict(
+                    radius=[b.shape.radius for b in bs], velocity=[tuple(b.state.vel) for b in bs],
+                    region=[tr.bodyRegion(b.id) for b in bs]))
+            if n_done % self.n_of["checkpoint"] == 0 or last:
+                if n_done % self.n_of["checkpoint"] == 0:
+                    self._fluid_written(t)   # a checkpoint never gets ahead of the fluid state it resumes with
+                out.save_checkpoint(t, self._state(), dict(
+                    scene=os.path.abspath(self.params["scene"]), scene_data=self.scene, scale=self.params["scale"],
+                    n_procs=self.params["n_procs"], ledger=self.ledger_state()))
+            progress.show(t, f"crystals {L.presentCount()}  adhered {tr.adheredCount}")
+        progress.done()
+        self.t_end = n_done * dt
+
+    def _finish(self, geo, fc, t0, rate, info):
+        from yade import O
+        wall = time.time() - self.wall0
+        yadefoam.stop_fluid(fc)
+        S, R, P = self.scene, self.scale, self.params
+        full = scene_file.geometry_section(S)["length"]
+        st.write_json(os.path.join(self.out_dir, "run.json"), dict(
+            scene=os.path.abspath(P["scene"]), scene_data=S, scale_name=P["scale"], scale=R, numerics=self.numerics,
+            params=P, title=S["title"],
+            accelerations={"softer contacts (E divided by)": R["soften"], "injection rate multiplied by": R["injection"],
+                           "length simulated / full length": R["length"] / full,
+                           "frozen deposits": bool(R["freeze"]),
+                           "fluid displaced by crystals in continuity (displacementContinuity)":
+                               "on" if self.numerics["displacement_continuity"] else "off (spikes otherwise)"},
+            dem_dt=O.dt, dem_dt_crit=self.dt_crit, dem_steps_per_fluid_step=self.sub, fluid_dt=self.fluid_dt,
+            mass_rate_kg_s=rate, mean_velocity=geo.mean_velocity, cells=geo.n_cells, regions=self.regions,
+            resumed_from=t0, wall_seconds_this_run=wall, ledger=self.ledger_state(), present_mass_kg=self.ledger.presentMass(),
+            **info))
+        print(f"{self.kind}: {self.name} scale {P['scale']}: t = {self.t_end:.4g} s in {wall:.0f} s; outputs in {self.out_dir}")

@@ -5,6 +5,7 @@ IOdictionary transportProperties
     IOobject("transportProperties", runTime.constant(), mesh, IOobject::MUST_READ_IF_MODIFIED, IOobject::NO_WRITE)
 );
 const dimensionedScalar rhoF("rho", dimDensity, transportProperties);
+const dimensionedScalar nuF("nu", dimViscosity, transportProperties);
 
 Info<< "Reading field p (kinematic, without hydrostatic part)\n" << endl;
 volScalarField p

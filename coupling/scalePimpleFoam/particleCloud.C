@@ -7,12 +7,12 @@ namespace Foam
 
 particleCloud::particleCloud
 (
-    const fvMesh& mesh, const volVectorField& U, const volScalarField& p,
+    const fvMesh& mesh, const dictionary& dict, const volVectorField& U, const volScalarField& p,
     volScalarField& alphaf, const dimensionedScalar& rho, const dimensionedScalar& nu
 )
 :
     mesh_(mesh),
-    dict_(IOobject("couplingProperties", mesh.time().constant(), mesh, IOobject::MUST_READ, IOobject::NO_WRITE)),
+    dict_(dict),
     U_(U), p_(p), alphaf_(alphaf), rho_(rho), nu_(nu),
     alphaMin_(dict_.get<scalar>("alphaMin")),
     alphap_
@@ -96,6 +96,27 @@ void particleCloud::setParticles(const List<scalar>& data)
 }
 
 
+const volVectorField& particleCloud::curlU() const
+{
+    if (!curlU_.valid()) curlU_ = fvc::curl(U_);
+    return curlU_();
+}
+
+
+const volVectorField& particleCloud::gradP() const
+{
+    if (!gradP_.valid()) gradP_ = fvc::grad(p_);
+    return gradP_();
+}
+
+
+const volTensorField& particleCloud::gradU() const
+{
+    if (!gradU_.valid()) gradU_ = fvc::grad(U_);
+    return gradU_();
+}
+
+
 label particleCloud::findNear(const point& p, label hint) const
 {
     // serial: face planes (exact for planar hex faces, cheaper than tets). Decomposed: the same
@@ -138,6 +159,8 @@ void particleCloud::computeForces()
     sourceSum_ = sum((S - K*U_.primitiveField())*V);
     Kimp_.correctBoundaryConditions();
     Sexp_.correctBoundaryConditions();
+    // the shared fields are of this exchange only: not kept through the fluid step
+    curlU_.clear(); gradP_.clear(); gradU_.clear();
 }
 
 } // End namespace Foam

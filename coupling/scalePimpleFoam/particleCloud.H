@@ -16,7 +16,7 @@ namespace Foam
 class particleCloud
 {
     const fvMesh& mesh_;
-    IOdictionary dict_;
+    const dictionary& dict_;  // constant/couplingProperties, read and kept by the solver
     const volVectorField& U_;
     const volScalarField& p_;
     volScalarField& alphaf_;
@@ -47,14 +47,22 @@ class particleCloud
     vector reactionSum_ = Zero;  // sum of the coupled forces on this rank's particles [N]
     vector sourceSum_ = Zero;    // integral of the fluid's momentum source at the current U [N]
 
+    // fields shared by the force models: evaluated on first request, dropped by computeForces
+    mutable tmp<volVectorField> curlU_;
+    mutable tmp<volVectorField> gradP_;
+    mutable tmp<volTensorField> gradU_;
+
 public:
-    particleCloud(const fvMesh& mesh, const volVectorField& U, const volScalarField& p,
+    //- dict: the solver's couplingProperties (alphaMin, voidFraction, forceModels); it must
+    //  outlive the cloud.
+    particleCloud(const fvMesh& mesh, const dictionary& dict, const volVectorField& U, const volScalarField& p,
                   volScalarField& alphaf, const dimensionedScalar& rho, const dimensionedScalar& nu);
 
     //- Take yadeLink::nPrtData doubles per particle, locate the particles, update alpha_p and alpha_f.
     void setParticles(const List<scalar>& data);
 
     //- Evaluate the force models for every located particle and build the fluid sources.
+    //  Drops the shared fields (curlU, gradP, gradU) at the end.
     void computeForces();
 
     // Access used by the force models
@@ -73,6 +81,15 @@ public:
     scalar volume(label i) const { return constant::mathematical::pi/6*pow3(d_[i]); }
     label cell(label i) const { return cell_[i]; }
     vector Uf(label i) const { return U_[cell_[i]]; }
+
+    //- Fields of the fluid shared by the force models, each evaluated once per exchange on its
+    //  first request and kept until the end of computeForces: a model that is not selected costs
+    //  nothing, and models that need the same field share one evaluation. The evaluation is
+    //  collective (processor patches), so a model asks for them in correct(), which runs on
+    //  every rank, and never first in add(), which runs only for this rank's particles.
+    const volVectorField& curlU() const;   // fvc::curl(U)
+    const volVectorField& gradP() const;   // fvc::grad(p)
+    const volTensorField& gradU() const;   // fvc::grad(U)
 
     label size() const { return pos_.size(); }
     const labelList& cells() const { return cell_; }

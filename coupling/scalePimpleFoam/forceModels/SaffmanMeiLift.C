@@ -1,6 +1,5 @@
 #include "SaffmanMeiLift.H"
 #include "particleCloud.H"
-#include "fvcCurl.H"
 #include "addToRunTimeSelectionTable.H"
 
 namespace Foam
@@ -20,12 +19,12 @@ scalar SaffmanMeiLift::meiFactor(scalar Rep, scalar Rew)
 
 void SaffmanMeiLift::correct()
 {
-    curlU_ = fvc::curl(cloud_.U());
+    curlU_ = &cloud_.curlU();
 }
 
 void SaffmanMeiLift::add(label i, particleForceContribution& c) const
 {
-    const vector w = curlU_()[cloud_.cell(i)];
+    const vector w = (*curlU_)[cloud_.cell(i)];
     const vector ur = cloud_.Uf(i) - cloud_.velocity(i);
     const scalar magW = mag(w), magUr = mag(ur);
     if (magW < VSMALL || magUr < VSMALL) return;

@@ -18,7 +18,7 @@ namespace Foam
 class SaffmanMeiLift : public particleForce
 {
     const bool mei_;
-    tmp<volVectorField> curlU_;
+    const volVectorField* curlU_ = nullptr;   // the cloud's, for this exchange
 
 public:
     TypeName("SaffmanMeiLift");

@@ -47,7 +47,8 @@ public:
 
     static autoPtr<particleForce> New(const word& type, const particleCloud& cloud, const dictionary& coeffs);
 
-    //- Once per exchange, before the particle loop (e.g. field gradients).
+    //- Once per exchange on every rank, before the particle loop: where a model takes the
+    //  cloud's shared fields (curlU, gradP, gradU), whose evaluation is collective.
     virtual void correct() {}
 
     //- Adds this model's force/torque on particle i.

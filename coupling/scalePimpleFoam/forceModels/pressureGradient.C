@@ -1,6 +1,5 @@
 #include "pressureGradient.H"
 #include "particleCloud.H"
-#include "fvcGrad.H"
 #include "uniformDimensionedFields.H"
 #include "addToRunTimeSelectionTable.H"
 
@@ -17,11 +16,11 @@ pressureGradientForce::pressureGradientForce(const particleCloud& cloud, const d
 
 void pressureGradientForce::correct()
 {
-    gradP_ = fvc::grad(cloud_.p());
+    gradP_ = &cloud_.gradP();
 }
 
 void pressureGradientForce::add(label i, particleForceContribution& c) const
 {
-    c.force -= cloud_.volume(i)*cloud_.rho()*(gradP_()[cloud_.cell(i)] + g_);
+    c.force -= cloud_.volume(i)*cloud_.rho()*((*gradP_)[cloud_.cell(i)] + g_);
 }
 }

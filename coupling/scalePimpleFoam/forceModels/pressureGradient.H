@@ -13,7 +13,7 @@ namespace Foam
 
 class pressureGradientForce : public particleForce
 {
-    tmp<volVectorField> gradP_;
+    const volVectorField* gradP_ = nullptr;   // the cloud's, for this exchange
     vector g_;
 
 public:

@@ -12,7 +12,7 @@ namespace Foam
 
 class rotationalDragTorque : public particleForce
 {
-    tmp<volVectorField> curlU_;
+    const volVectorField* curlU_ = nullptr;   // the cloud's, for this exchange
 
 public:
     TypeName("rotationalDrag");

@@ -1,6 +1,5 @@
 #include "virtualMass.H"
 #include "particleCloud.H"
-#include "fvcGrad.H"
 #include "addToRunTimeSelectionTable.H"
 
 namespace Foam
@@ -26,7 +25,7 @@ void virtualMassForce::correct()
     const scalar dt = t - tPrev_;
     // U.oldTime() is not usable here: time has advanced but U is not solved yet, so the
     // derivative comes from our own copy of the previous exchange's field.
-    DUDt_ = U & fvc::grad(U);
+    DUDt_ = U & cloud_.gradU();
     if (Uprev_.valid() && dt > 0)
     {
         DUDt_.ref() += (U - Uprev_())/dimensionedScalar("dt", dimTime, dt);

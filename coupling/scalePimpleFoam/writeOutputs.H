@@ -1,0 +1,17 @@
+// After the fluid step: the pressure drop between the two dpPatches, the rank totals, and the
+// rows of pressureDrop.csv and coupling.csv (master); the trace rows of this step are flushed.
+const scalar dp = rhoF.value()*(patchMean(p, dpPatches[0]) - patchMean(p, dpPatches[1]));
+const scalar tFluid = clock.timeIncrement();
+const label nP = returnReduce(cloud.size() - cloud.nLost(), sumOp<label>());
+const label nLost = returnReduce(cloud.nLost(), sumOp<label>());
+const label nOver = returnReduce(cloud.nOverPacked(), sumOp<label>());
+const vector Fp = returnReduce(cloud.reactionSum(), sumOp<vector>());
+const vector Sf = returnReduce(cloud.sourceSum(), sumOp<vector>());
+if (traceOut.valid()) traceOut().flush();
+if (dpOut.valid())
+{
+    dpOut() << runTime.value() << "," << dp << endl;
+    cplOut() << runTime.value() << "," << nP << "," << nLost << "," << nOver << ","
+        << tWait << "," << tFluid << "," << tExchange << "," << tLocate << "," << tForces << ","
+        << Fp.x() << "," << Fp.y() << "," << Fp.z() << "," << Sf.x() << "," << Sf.y() << "," << Sf.z() << endl;
+}

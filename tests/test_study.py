@@ -1,0 +1,83 @@
+"""Issue 9: the shared study machinery, exercised through the smallest scene (yade_scripts/pipe.py)."""
+import os
+import re
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import REPO, run_yade
+
+sys.path.insert(0, REPO)
+from postproc.foam_fields import read_csv  # noqa: E402
+
+PIPE = os.path.join(REPO, "yade_scripts", "pipe.py")
+SCENE = os.path.join(REPO, "yade_scripts", "scenes", "pipe.toml")
+
+
+def _run(out, *args, ok=True, timeout=600):
+    rc, log, _ = run_yade(PIPE, [f"scene={SCENE}", f"out={out}", *args], timeout)
+    if ok:
+        assert rc == 0, log[-4000:]
+    return rc, log
+
+
+def test_pipe_runner_is_a_configuration_of_the_machinery():
+    """Issue 9: a scene runner is a configuration (at most 40 lines), not a copy of the run loop."""
+    lines = open(PIPE).read().splitlines()
+    assert len(lines) <= 40, len(lines)
+    assert not any(re.search(r"O\.run|save_checkpoint|prepare_case|\.row\(", ln) for ln in lines)
+
+
+def test_one_and_two_fluid_ranks_give_the_same_study(tmp_path):
+    """The same short run with the fluid on 1 and on 2 ranks (OpenFOAM's own decomposition): the
+    pressure drop at every fluid step agrees to 1e-6 relative (the scene's linear solvers converge to
+    1e-12 absolute in kinematic pressure, 1e-11 of the 0.1 m2/s2 drop), and the mass ledger
+    is the same exactly up to the first capture (after it, round-off may move a capture)."""
+    a, b = str(tmp_path / "np1"), str(tmp_path / "np2")
+    _run(a, "n_procs=1")
+    _run(b, "n_procs=2")
+    assert os.path.isdir(os.path.join(b, "case", "processor1")), "the 2-rank run was not decomposed"
+    pa = read_csv(os.path.join(a, "case", "postProcessing", "pressureDrop.csv"))
+    pb = read_csv(os.path.join(b, "case", "postProcessing", "pressureDrop.csv"))
+    assert np.array_equal(pa["time"], pb["time"]) and len(pa["time"]) == 20
+    rel = np.abs(pa["dp_Pa"] - pb["dp_Pa"]) / np.abs(pa["dp_Pa"])
+    assert rel.max() < 1e-6, rel
+    sa, sb = read_csv(os.path.join(a, "series.csv")), read_csv(os.path.join(b, "series.csv"))
+    assert sa["injected_mass_kg"][-1] > 0
+    first = int(np.argmax(sa["adhered_count"] > 0)) if (sa["adhered_count"] > 0).any() else len(sa["t"])
+    for col in ("injected_mass_kg", "present_mass_kg", "removed_mass_kg", "lost_mass_kg", "n_particles"):
+        assert np.array_equal(sa[col][:first + 1], sb[col][:first + 1]), col
+
+
+def test_resume_restores_crystals_frozen_flags_and_contacts(tmp_path):
+    """A run stopped at a checkpoint and resumed comes back with every crystal, every frozen
+    deposit and every contact (with its shear force and loading history) of the checkpoint."""
+    out = str(tmp_path / "r")
+    _run(out, "t_end=2e-4")
+    ck = np.load(os.path.join(out, "checkpoint.npz"))
+    assert len(ck["radius"]) > 0 and len(ck["contact_pairs"]) > 0, "nothing to restore: the test needs contacts"
+    _, log = _run(out, "t_end=3e-4", "resume=1")
+    m = re.search(r"restored (\d+) crystals, (\d+) frozen, (\d+) contacts", log)
+    assert m, log[-3000:]
+    assert [int(x) for x in m.groups()] == [len(ck["radius"]), len(ck["frozen"]), len(ck["contact_pairs"])]
+    s = read_csv(os.path.join(out, "series.csv"))
+    assert np.allclose(s["t"], [1e-4, 2e-4, 3e-4]), s["t"]
+
+
+def test_resume_with_other_fluid_ranks_is_refused(tmp_path):
+    out = str(tmp_path / "n")
+    _run(out, "t_end=2e-4")
+    rc, log = _run(out, "t_end=3e-4", "resume=1", "n_procs=2", ok=False)
+    assert rc != 0 and "was started with n_procs = 1" in log, log[-2000:]
+
+
+@pytest.mark.parametrize("args,message", [
+    (["scene=" + os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml")], "is a 'dtb' scene, not 'pipe'"),
+    (["n_procs=0"], "n_procs = 0 must be >= 1"),
+    (["soften=0.5"], "soften = 0.5 is invalid"),
+    (["scale=huge"], "scale 'huge' is not in the scene file"),
+])
+def test_bad_study_arguments_are_named(tmp_path, args, message):
+    rc, log, _ = run_yade(PIPE, [f"scene={SCENE}", f"out={tmp_path / 'o'}"] + args, 120)
+    assert rc != 0 and message in log, log[-2000:]
