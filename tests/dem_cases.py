@@ -16,7 +16,7 @@ case = sys.argv[1]
 P = st.parse_args(dict(out="case.json", e=0.5, E=1e8, r=10e-6, rho=2795.0, v=0.1, f_adh=0.0,
                        range_pp=5e-6, range_pw=20e-6, mu_s=0.7, mu_d=0.7, pull=0.0, gap=0.0,
                        tan_ratio=1.0, steps=0, n=0, dt_frac=1e-3, seed=1, vz=0.2, freeze=False,
-                       rest_duration=1e-4, rest_fraction=0.05, vx=0.5), sys.argv[2:])
+                       rest_duration=1e-4, rest_fraction=0.05, vx=0.5, e_wall=0.0), sys.argv[2:])
 R = {}
 
 
@@ -34,11 +34,14 @@ def contact_time(m_eff, K1, e):
 
 
 def impact(wall):
-    """Head-on impact at speed v; returns measured restitution and contact duration."""
+    """Head-on impact at speed v; returns measured restitution and contact duration. With
+    e_wall > 0 the facet has a material of its own with that restitution (e stays the sphere's)."""
     mat = material(f_adh=0.0, mu_s=0.0, mu_d=0.0)
+    wall_mat = material(f_adh=0.0, mu_s=0.0, mu_d=0.0, e=P["e_wall"]) if P["e_wall"] > 0 else mat
+    e = P["e_wall"] if wall and P["e_wall"] > 0 else P["e"]   # the pair's restitution
     r = P["r"]
     if wall:
-        f = O.bodies.append(utils.facet([(-10 * r, -10 * r, 0), (10 * r, -10 * r, 0), (0, 10 * r, 0)], material=mat, fixed=True))
+        f = O.bodies.append(utils.facet([(-10 * r, -10 * r, 0), (10 * r, -10 * r, 0), (0, 10 * r, 0)], material=wall_mat, fixed=True))
         s = O.bodies.append(utils.sphere((0, 0, r * 1.0001), r, material=mat))
         O.bodies[s].state.vel = (0, 0, -P["v"])
         m_eff = O.bodies[s].state.mass
@@ -51,7 +54,7 @@ def impact(wall):
         m_eff = O.bodies[a].state.mass / 2
         pair = (a, b)
     K1 = P["E"] * r
-    tc = contact_time(m_eff, K1, P["e"])
+    tc = contact_time(m_eff, K1, e)
     O.engines = st.dem_engines(range_factor=1.0, wall_range=P["range_pw"])
     O.dt = P["dt_frac"] * tc
     steps_in_contact = 0
@@ -66,7 +69,7 @@ def impact(wall):
         v_after = O.bodies[pair[1]].state.vel[2]
     else:
         v_after = O.bodies[pair[1]].state.vel[2] - O.bodies[pair[0]].state.vel[2]
-    R.update(e_measured=v_after / P["v"], tc_measured=steps_in_contact * O.dt, tc_analytic=tc, dt=O.dt)
+    R.update(e_measured=v_after / P["v"], e_pair=e, tc_measured=steps_in_contact * O.dt, tc_analytic=tc, dt=O.dt)
 
 
 def pull_off():
@@ -212,6 +215,20 @@ def dt_check():
         R.update(raised=True, message=str(exc), crit=crit)
 
 
+def critical_step():
+    """AdhesiveTimeStep.critical() for spheres of restitution e and, with e_wall > 0, a facet
+    of restitution e_wall: the bound 2/omega_max, omega_max^2 = 4 E r/(e_min^2 m)."""
+    mat = material()
+    O.bodies.append(utils.sphere((0, 0, 0), P["r"], material=mat))
+    if P["e_wall"] > 0:
+        r = P["r"]
+        O.bodies.append(utils.facet([(-10 * r, -10 * r, -2 * r), (10 * r, -10 * r, -2 * r), (0, 10 * r, -2 * r)],
+                                    material=material(e=P["e_wall"]), fixed=True))
+    m = O.bodies[0].state.mass
+    e_min = min(P["e"], P["e_wall"]) if P["e_wall"] > 0 else P["e"]
+    R.update(crit=yade.AdhesiveTimeStep(automatic=False).critical(), analytic=2 / math.sqrt(4 * P["E"] * P["r"] / (e_min ** 2 * m)))
+
+
 def ledger():
     """Injection at one end of a square facet duct, gravity along it, adhesion to the walls,
     removal at the other end; some spheres are thrown out sideways through a gap in the walls
@@ -246,5 +263,5 @@ def ledger():
 
 {"ledger": ledger, "impact_pp": lambda: impact(False), "impact_pw": lambda: impact(True), "pull_off": pull_off,
  "passing": passing, "incline": incline, "energy_box": energy_box, "robustness": robustness,
- "dt_check": dt_check}[case]()
+ "dt_check": dt_check, "critical_step": critical_step}[case]()
 st.write_json(P["out"], R)

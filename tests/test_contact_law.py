@@ -31,6 +31,25 @@ def test_head_on_impact_restitution_and_duration(kind, e, tmp_path):
     assert abs(r["tc_measured"] - r["tc_analytic"]) < 0.02 * r["tc_analytic"], r
 
 
+@pytest.mark.parametrize("e_pp,e_pw", [(0.9, 0.3), (0.3, 0.9)])
+def test_wall_material_has_its_own_restitution(e_pp, e_pw, tmp_path):
+    """A facet of restitution e_pw hit by a sphere of restitution e_pp rebounds with e_pw
+    (the wall's material sets the particle-wall pair), within 1%, either way round: a pair
+    restitution of min(e_pp, e_pw) fails the second case, the sphere's e the first."""
+    r = case("impact_pw", tmp_path, e=e_pp, e_wall=e_pw, dt_frac=2e-3)
+    assert abs(r["e_measured"] - e_pw) < 0.01 * e_pw, r
+    assert abs(r["tc_measured"] - r["tc_analytic"]) < 0.02 * r["tc_analytic"], r
+
+
+@pytest.mark.parametrize("e_wall", [0.0, 0.9, 0.2])
+def test_critical_step_counts_the_wall_material(e_wall, tmp_path):
+    """dtCrit = 2/omega_max, omega_max^2 = 4 E r/(e_min^2 m), e_min over the spheres' and the
+    walls' materials (e = 0.5 here): a softer-rebounding wall (0.2) lowers it, a stiffer one
+    (0.9) does not; exact formula, so to round-off."""
+    r = case("critical_step", tmp_path, e=0.5, e_wall=e_wall)
+    assert abs(r["crit"] - r["analytic"]) < 1e-12 * r["analytic"], r
+
+
 @pytest.mark.parametrize("pull,leaves", [(0.99, False), (1.01, True)])
 def test_pull_off_at_the_adhesive_force(pull, leaves, tmp_path):
     r = case("pull_off", tmp_path, f_adh=1e4, pull=pull, e=0.3)

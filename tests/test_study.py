@@ -30,17 +30,21 @@ def test_pipe_runner_is_a_configuration_of_the_machinery():
 
 
 def test_one_and_two_fluid_ranks_give_the_same_study(tmp_path):
-    """The same short run with the fluid on 1 and on 2 ranks (OpenFOAM's own decomposition): the
-    pressure drop at every fluid step agrees to 1e-6 relative (the scene's linear solvers converge to
-    1e-12 absolute in kinematic pressure, 1e-11 of the 0.1 m2/s2 drop), and the mass ledger
-    is the same exactly up to the first capture (after it, round-off may move a capture)."""
+    """The same short run with the fluid on 1 and on 2 ranks (OpenFOAM's decomposition cuts the
+    pipe at mid-length, and crystals cross the cut): the pressure drop at every fluid step agrees
+    to 1e-6 relative (the scene's linear solvers converge to 1e-12 absolute, 1e-11 of the
+    kinematic drop; a dilute scene, so no collision amplifies round-off), and the mass ledger is
+    the same exactly. Caught: a crystal crossing to another rank lost its previous velocity
+    there, and the virtual-mass force kicked it (dp off by 6e-5 at the crossing)."""
     a, b = str(tmp_path / "np1"), str(tmp_path / "np2")
     _run(a, "n_procs=1")
     _run(b, "n_procs=2")
     assert os.path.isdir(os.path.join(b, "case", "processor1")), "the 2-rank run was not decomposed"
+    ck = np.load(os.path.join(a, "checkpoint.npz"))
+    assert ck["pos"][:, 0].max() > 1e-3, "no crystal crossed the processor cut at x = 1 mm"
     pa = read_csv(os.path.join(a, "case", "postProcessing", "pressureDrop.csv"))
     pb = read_csv(os.path.join(b, "case", "postProcessing", "pressureDrop.csv"))
-    assert np.array_equal(pa["time"], pb["time"]) and len(pa["time"]) == 20
+    assert np.array_equal(pa["time"], pb["time"]) and len(pa["time"]) == 50
     rel = np.abs(pa["dp_Pa"] - pb["dp_Pa"]) / np.abs(pa["dp_Pa"])
     assert rel.max() < 1e-6, rel
     sa, sb = read_csv(os.path.join(a, "series.csv")), read_csv(os.path.join(b, "series.csv"))
@@ -51,18 +55,26 @@ def test_one_and_two_fluid_ranks_give_the_same_study(tmp_path):
 
 
 def test_resume_restores_crystals_frozen_flags_and_contacts(tmp_path):
-    """A run stopped at a checkpoint and resumed comes back with every crystal, every frozen
-    deposit and every contact (with its shear force and loading history) of the checkpoint."""
+    """A DTB run (fluid on 2 ranks: the decomposed case's time folders) stopped at a checkpoint
+    and resumed comes back with every crystal, every frozen deposit and every contact (with
+    its shear force and loading history) of the checkpoint. Deposits freeze after one fluid step
+    at rest here, so that the checkpoint holds frozen ones."""
     out = str(tmp_path / "r")
-    _run(out, "t_end=2e-4")
+    text = open(os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml")).read()
+    scene = tmp_path / "dtb.toml"
+    scene.write_text(text.replace("rest_window = 5 ", "rest_window = 1 ").replace("freeze_check = 2 ", "freeze_check = 1 "))
+    dtb = [os.path.join(REPO, "yade_scripts", "dtb.py"), f"scene={scene}", "scale=default", f"out={out}", "n_procs=2"]
+    rc, log, _ = run_yade(dtb[0], dtb[1:] + ["t_end=3e-4"], 600)
+    assert rc == 0, log[-3000:]
     ck = np.load(os.path.join(out, "checkpoint.npz"))
-    assert len(ck["radius"]) > 0 and len(ck["contact_pairs"]) > 0, "nothing to restore: the test needs contacts"
-    _, log = _run(out, "t_end=3e-4", "resume=1")
+    assert len(ck["frozen"]) > 0 and len(ck["contact_pairs"]) > 0, "nothing to restore: the test needs both"
+    rc, log, _ = run_yade(dtb[0], dtb[1:] + ["t_end=4e-4", "resume=1"], 600)
+    assert rc == 0, log[-3000:]
     m = re.search(r"restored (\d+) crystals, (\d+) frozen, (\d+) contacts", log)
     assert m, log[-3000:]
     assert [int(x) for x in m.groups()] == [len(ck["radius"]), len(ck["frozen"]), len(ck["contact_pairs"])]
     s = read_csv(os.path.join(out, "series.csv"))
-    assert np.allclose(s["t"], [1e-4, 2e-4, 3e-4]), s["t"]
+    assert np.allclose(s["t"], [2e-4, 3e-4, 4e-4]), s["t"]
 
 
 def test_resume_with_other_fluid_ranks_is_refused(tmp_path):

@@ -37,7 +37,6 @@ void virtualMassForce::correct()
     }
 
     const label n = cloud_.size();
-    dupdt_.setSize(n);
     for (label i = 0; i < n; ++i)
     {
         const label id = cloud_.id(i);
@@ -46,6 +45,12 @@ void virtualMassForce::correct()
             prevSeen_.setSize(2*id + 1, -1);
             prevVel_.setSize(2*id + 1, vector::zero);
         }
+    }
+    if (Pstream::parRun() && exchange_ > 0) fetchCrossed();
+    dupdt_.setSize(n);
+    for (label i = 0; i < n; ++i)
+    {
+        const label id = cloud_.id(i);
         const bool known = exchange_ > 0 && prevSeen_[id] == exchange_ - 1 && dt > 0;
         dupdt_[i] = known ? (cloud_.velocity(i) - prevVel_[id])/dt : vector::zero;
         prevVel_[id] = cloud_.velocity(i);
@@ -53,6 +58,59 @@ void virtualMassForce::correct()
     }
     ++exchange_;
     tPrev_ = t;
+}
+
+void virtualMassForce::fetchCrossed()
+{
+    // Particles new on this rank that another rank held at the previous exchange (they crossed
+    // a processor boundary): their previous velocity comes from there, so a decomposed run
+    // gives the serial du_p/dt instead of a one-exchange kick. Collective: every rank calls it.
+    const label me = Pstream::myProcNo();
+    List<labelList> asked(Pstream::nProcs());
+    DynamicList<label> mine;
+    for (label i = 0; i < cloud_.size(); ++i)
+    {
+        const label id = cloud_.id(i);
+        if (prevSeen_[id] != exchange_ - 1) mine.append(id);
+    }
+    asked[me] = mine;
+    Pstream::gatherList(asked);
+    Pstream::scatterList(asked);
+    List<labelList> ids(Pstream::nProcs());
+    List<List<vector>> vels(Pstream::nProcs());
+    DynamicList<label> myIds;
+    DynamicList<vector> myVels;
+    forAll(asked, r)
+    {
+        if (r == me) continue;
+        for (const label id : asked[r])
+        {
+            if (id < prevSeen_.size() && prevSeen_[id] == exchange_ - 1)
+            {
+                myIds.append(id);
+                myVels.append(prevVel_[id]);
+            }
+        }
+    }
+    ids[me] = myIds;
+    vels[me] = myVels;
+    Pstream::gatherList(ids);
+    Pstream::scatterList(ids);
+    Pstream::gatherList(vels);
+    Pstream::scatterList(vels);
+    forAll(ids, r)
+    {
+        if (r == me) continue;
+        forAll(ids[r], k)
+        {
+            const label id = ids[r][k];
+            if (id < prevSeen_.size() && prevSeen_[id] != exchange_ - 1 && asked[me].found(id))
+            {
+                prevVel_[id] = vels[r][k];
+                prevSeen_[id] = exchange_ - 1;
+            }
+        }
+    }
 }
 
 void virtualMassForce::add(label i, particleForceContribution& c) const

@@ -1,7 +1,8 @@
 /*  Virtual (added) mass: F = C_vm rho_f V_p (DU_f/Dt - du_p/dt), C_vm = coefficient "Cvm" (0.5).
     DU_f/Dt = dU/dt + (U.grad)U from the fluid's last two solved fields; du_p/dt from the
-    particle's velocity at the previous exchange, found by body id (0002 YADE patch). A particle
-    seen for the first time on this rank gets du_p/dt = 0 for that exchange. The force is explicit
+    particle's velocity at the previous exchange, found by body id (0002 YADE patch), on this
+    rank or, for a particle that crossed a processor boundary, on the rank it came from; a
+    particle seen for the first time gets du_p/dt = 0 for that exchange. The force is explicit
     (lagged one exchange), which is stable while C_vm rho_f < rho_p. Its reaction goes to the fluid.
 */
 #ifndef virtualMass_H
@@ -23,6 +24,9 @@ class virtualMassForce : public particleForce
     labelList prevSeen_;     // by body id: exchange index of prevVel_ (-1: never)
     label exchange_ = 0;
     List<vector> dupdt_;
+
+    //- Previous velocities of the particles that came from another rank.
+    void fetchCrossed();
 
 public:
     TypeName("virtualMass");
