@@ -11,7 +11,8 @@ import time
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(REPO, "tests"))
-from test_fluid import BED, ergun_gradient, run_bed  # noqa: E402
+from references import ergun_gradient  # noqa: E402
+from test_fluid import BED, run_bed  # noqa: E402
 
 rows = []
 with tempfile.TemporaryDirectory() as d:

@@ -91,6 +91,42 @@ def pull_off():
     R.update(gap=O.bodies[s].state.pos[2] - r, F_adh=F_adh, range_pw=P["range_pw"])
 
 
+def pull_off_pp():
+    """A light sphere (radius r) at rest against a fixed heavy one (radius 2r, 8 times the mass)
+    under a pull of `pull` x F_adh away from it; F_adh = f_adh g min(m_i, m_j), the light one's."""
+    mat = material(mu_s=0.0, mu_d=0.0)
+    r = P["r"]
+    big = O.bodies.append(utils.sphere((0, 0, 0), 2 * r, material=mat, fixed=True))
+    s = O.bodies.append(utils.sphere((0, 0, 3 * r), r, material=mat))
+    m, M = O.bodies[s].state.mass, O.bodies[big].state.mass
+    F_adh = P["f_adh"] * G * min(m, M)
+    O.forces.setPermF(s, (0, 0, P["pull"] * F_adh))
+    O.engines = st.dem_engines(range_factor=1 + 1.5 * P["range_pp"] / (3 * r))
+    tc = contact_time(m, P["E"] * r, P["e"])
+    O.dt = 0.02 * tc
+    a_net = abs(P["pull"] - 1) * F_adh / m
+    T = 4 * math.sqrt(2 * P["range_pp"] / a_net) if a_net > 0 else 200 * tc
+    O.run(int(T / O.dt) + 1, True)
+    R.update(gap=O.bodies[s].state.pos[2] - 3 * r, F_adh=F_adh, range_pp=P["range_pp"], mass_ratio=M / m)
+
+
+def passing_pp():
+    """A light sphere moving past a fixed heavy one (radius 2r) on a straight line whose closest
+    surface gap is `gap`: pulled onto it (and kept) or not deflected at all."""
+    mat = material()
+    r = P["r"]
+    big = O.bodies.append(utils.sphere((0, 0, 0), 2 * r, material=mat, fixed=True))
+    s = O.bodies.append(utils.sphere((-6 * r, 0, 3 * r + P["gap"]), r, material=mat))
+    O.bodies[s].state.vel = (P["v"], 0, 0)
+    m = O.bodies[s].state.mass
+    O.engines = st.dem_engines(range_factor=1 + 1.5 * P["range_pp"] / (3 * r))
+    O.dt = 0.02 * contact_time(m, P["E"] * r, P["e"])
+    O.run(int(12 * r / P["v"] / O.dt), True)
+    b = O.bodies[s].state
+    R.update(gap=(b.pos - O.bodies[big].state.pos).norm() - 3 * r, vz=b.vel[2], z=b.pos[2] - (3 * r + P["gap"]),
+             range_pp=P["range_pp"])
+
+
 def passing():
     """Sphere moving parallel to a facet at a surface gap `gap`: pulled onto it or not."""
     mat = material()
@@ -131,10 +167,10 @@ def incline():
         w = 0.5 * (1 - math.cos(math.pi * (k + 1) / nramp))
         newton.gravity = (gvec[0] * w, 0, gvec[2] * w)
         O.step()
-    x0 = O.bodies[s].state.pos[0]
+    x0, v0 = O.bodies[s].state.pos[0], O.bodies[s].state.vel[0]
     hold = 2000 * tc
     O.run(int(hold / O.dt), True)
-    R.update(slide=O.bodies[s].state.pos[0] - x0, vx=O.bodies[s].state.vel[0], hold=hold, r=r,
+    R.update(slide=O.bodies[s].state.pos[0] - x0, vx=O.bodies[s].state.vel[0], vx0=v0, hold=hold, r=r,
              a_expected=g * math.cos(th) * (math.tan(th) - P["mu_d"]))
 
 
@@ -263,5 +299,5 @@ def ledger():
 
 {"ledger": ledger, "impact_pp": lambda: impact(False), "impact_pw": lambda: impact(True), "pull_off": pull_off,
  "passing": passing, "incline": incline, "energy_box": energy_box, "robustness": robustness,
- "dt_check": dt_check, "critical_step": critical_step}[case]()
+ "dt_check": dt_check, "critical_step": critical_step, "pull_off_pp": pull_off_pp, "passing_pp": passing_pp}[case]()
 st.write_json(P["out"], R)

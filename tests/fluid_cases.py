@@ -25,6 +25,8 @@ P = st.parse_args(dict(
     void_fraction="diffusionKernel", width=1.0, U_in=0.0, shear=0.0, wall="noSlip", gravity=-STANDARD_GRAVITY,
     # packed bed: FCC lattice constant in particle diameters; kernel: particle positions
     fcc=1.561, x0=0.5, y0=0.5, z0=0.5, n_clump=0,
+    # probe: held particles of these diameters [m], one per cell along the duct's middle row
+    diameters="",
 ), sys.argv[2:])
 out = os.path.abspath(P["out"])
 case = os.path.join(out, "case")
@@ -71,10 +73,23 @@ elif case_name == "fixed":
     # at the same spot to over-pack its cell
     c = np.array([P["x0"], P["y0"], P["z0"]]) * L
     centres = [tuple(c)] * max(1, P["n_clump"])
+elif case_name == "probe":
+    # cell i of the middle row (y, z) holds particle i at its centre: one particle per cell, so
+    # with centreCell alpha_f = 1 - V_p / V_cell exactly
+    h = L / np.array([P["nx"], P["ny"], P["nz"]])
+    centres = [((i + 0.5) * h[0], (P["ny"] // 2 + 0.5) * h[1], (P["nz"] // 2 + 0.5) * h[2])
+               for i in range(len(P["diameters"].split(",")))]
 else:
-    raise SystemExit(f"unknown case '{case_name}'; known: settling, packed_bed, fixed")
+    raise SystemExit(f"unknown case '{case_name}'; known: settling, packed_bed, fixed, probe")
 
-ids = st.add_spheres(centres, r, mat)
+if case_name == "probe":
+    from yade import utils
+    ds = [float(x) for x in P["diameters"].split(",")]
+    if len(ds) > P["nx"]:
+        raise SystemExit(f"probe: {len(ds)} diameters need nx >= {len(ds)}, got nx = {P['nx']}")
+    ids = [O.bodies.append(utils.sphere(c, dd / 2, material=mat)) for c, dd in zip(centres, ds)]
+else:
+    ids = st.add_spheres(centres, r, mat)
 if case_name != "settling":
     for i in ids:
         O.bodies[i].dynamic = False
@@ -82,7 +97,7 @@ O.dt = P["fluid_dt"] / P["dem_sub"]
 fc = yadefoam.start_fluid(case, ids, P["n_procs"])
 O.engines = st.dem_engines(fc, gravity=g)
 
-hist = {"t": [], "vel": [], "pos": [], "F": []}
+hist = {"t": [], "vel": [], "pos": [], "F": [], "F_each": []}
 t0 = time.time()
 for k in range(P["fluid_steps"]):
     O.run(P["dem_sub"], True)
@@ -92,6 +107,8 @@ for k in range(P["fluid_steps"]):
     hist["pos"].append(list(b.state.pos))
     # hydrodynamic force on all particles (the only force on non-dynamic bodies)
     hist["F"].append(list(np.sum([np.array(O.forces.f(i)) for i in ids], axis=0)))
+    if case_name == "probe":
+        hist["F_each"].append([list(O.forces.f(i)) for i in ids])
 wall = time.time() - t0
 yadefoam.stop_fluid(fc)
 st.write_json(os.path.join(out, "result.json"), dict(

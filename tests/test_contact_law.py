@@ -59,6 +59,31 @@ def test_pull_off_at_the_adhesive_force(pull, leaves, tmp_path):
         assert r["gap"] < 0.01 * r["range_pw"], r
 
 
+@pytest.mark.parametrize("pull,leaves", [(0.99, False), (1.01, True)])
+def test_particle_pair_pull_off_at_the_lighter_particles_adhesion(pull, leaves, tmp_path):
+    """Particle-particle adhesion through the plugin's law, F_adh = f_adh g min(m_i, m_j): a light
+    crystal on a fixed one of 8 times its mass holds under 0.99 F_adh and leaves under 1.01
+    (with max() or the heavier mass it would hold under both)."""
+    r = case("pull_off_pp", tmp_path, f_adh=1e4, pull=pull, e=0.3, range_pp=5e-6)
+    assert r["mass_ratio"] > 7.9, r
+    if leaves:
+        assert r["gap"] > r["range_pp"], r
+    else:
+        assert r["gap"] < 0.01 * r["range_pp"], r
+
+
+@pytest.mark.parametrize("ratio,captured", [(0.9, True), (1.1, False)])
+def test_particle_passing_a_particle_captured_only_within_range(ratio, captured, tmp_path):
+    """A crystal passing a fixed one at a closest surface gap of 0.9 delta_pp is captured and
+    stays within the range; at 1.1 delta_pp it is not deflected at all."""
+    rng = 5e-6
+    r = case("passing_pp", tmp_path, f_adh=1e3, gap=ratio * rng, range_pp=rng, v=0.05)
+    if captured:
+        assert r["gap"] < rng, r
+    else:
+        assert r["vz"] == 0.0 and abs(r["z"]) < 1e-15, r
+
+
 @pytest.mark.parametrize("ratio,captured", [(0.9, True), (1.1, False)])
 def test_passing_sphere_captured_only_within_range(ratio, captured, tmp_path):
     rng = 20e-6
@@ -73,8 +98,10 @@ def test_passing_sphere_captured_only_within_range(ratio, captured, tmp_path):
 def test_incline_slides_only_above_static_friction(ratio, slides, tmp_path):
     r = case("incline", tmp_path, mu_s=0.7, mu_d=0.5, tan_ratio=ratio, f_adh=0.0, e=0.5, E=1e7)
     if slides:
-        expected = 0.5 * r["a_expected"] * r["hold"] ** 2
-        assert r["slide"] > 0.5 * expected, r
+        # sliding under the dynamic coefficient: a = g cos(theta) (tan(theta) - mu_d), within 3%
+        # (with mu_s instead, a would be 7 times smaller)
+        a = (r["vx"] - r["vx0"]) / r["hold"]
+        assert abs(a - r["a_expected"]) < 0.03 * r["a_expected"], r
     else:
         assert abs(r["slide"]) < 1e-3 * r["r"], r
 

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from conftest import REPO
+from references import cd_morsi_alexander, drag_on_held_sphere, ergun_gradient
 
 sys.path.insert(0, REPO)
 from coupling import yadefoam  # noqa: E402
@@ -75,22 +76,6 @@ def test_particles_outside_the_mesh_are_counted_not_fatal(tmp_path):
 
 
 # --- oracles from the literature (independent of the C++ models) ----------------------------
-MA_TABLE = [(0.1, 0, 24, 0), (1, 3.69, 22.73, 0.0903), (10, 1.222, 29.1667, -3.8889), (100, 0.6167, 46.5, -116.67),
-            (1000, 0.3644, 98.33, -2778), (5000, 0.357, 148.62, -47500), (1e4, 0.46, -490.546, 578700),
-            (np.inf, 0.5191, -1662.5, 5416700)]   # Morsi & Alexander (1972), SPEC.md
-
-
-def cd_morsi_alexander(Re):
-    for upper, a1, a2, a3 in MA_TABLE:
-        if Re < upper:
-            return a1 + a2 / Re + a3 / Re ** 2
-
-
-def ergun_gradient(eps, Us, rho, mu, d):
-    """Ergun (1952): dp/L = 150 mu (1-e)^2 U/(e^3 d^2) + 1.75 rho (1-e) U^2/(e^3 d)."""
-    return 150 * mu * (1 - eps) ** 2 * Us / (eps ** 3 * d ** 2) + 1.75 * rho * (1 - eps) * Us ** 2 / (eps ** 3 * d)
-
-
 def run_fluid_case(case, out, args, timeout=300):
     from conftest import run_yade
     rc, log, _ = run_yade(os.path.join(REPO, "tests", "fluid_cases.py"), [case, f"out={out}", *args], timeout)
@@ -98,6 +83,38 @@ def run_fluid_case(case, out, args, timeout=300):
     import json
     with open(os.path.join(out, "result.json")) as fh:
         return json.load(fh)
+
+
+# every Morsi-Alexander breakpoint from both sides (1e-6 apart) and a Reynolds number inside each range
+MA_RE = [0.05, 0.5, 5, 50, 500, 3000, 7000, 2e4] + [b * (1 + s * 1e-6) for b in (0.1, 1, 10, 100, 1000, 5000, 1e4)
+                                                     for s in (-1, 1)]
+# voidage closures: diameters in 3 cm cells giving eps = 0.70 and 0.79 (Ergun side of Gidaspow),
+# 0.84, 0.98 and ~1 (Wen-Yu side); Re 1e3 to 2.5e4
+VOIDAGE_D = [2.5e-2, 2.2e-2, 2.0e-2, 1.0e-2, 1.0e-3]
+
+
+@pytest.mark.parametrize("law,voidage", [("MorsiAlexanderDrag", "none"), ("SchillerNaumannDrag", "none"),
+                                         ("MorsiAlexanderDrag", "DiFelice"), ("MorsiAlexanderDrag", "Gidaspow")])
+def test_drag_models_equal_their_published_forms_on_every_branch(tmp_path, law, voidage):
+    """Held spheres, one per 3 cm cell (centreCell: eps = 1 - V_p/V_cell exactly), in a uniform
+    1 m/s flow of water: the force each receives at the first exchange (the flow not yet
+    disturbed) equals the published drag form (tests/references.py) to 1e-9, on both sides of
+    every table breakpoint (so the force jumps there exactly as the table does: 0.4% at Re 1e3,
+    2.4% at 1e4) and on both branches of Gidaspow and Schiller-Naumann."""
+    ds = [Re * 1e-6 for Re in MA_RE] if voidage == "none" else VOIDAGE_D
+    n = len(ds)
+    res = run_fluid_case("probe", str(tmp_path / "probe"), [
+        f"diameters={','.join(repr(x) for x in ds)}", f"nx={n}", "ny=3", "nz=3", f"lx={0.03 * n!r}", "ly=0.09",
+        "lz=0.09", "U_in=1.0", "gravity=0.0", "wall=slip", f"forces={law}", f"voidage={voidage}",
+        "void_fraction=centreCell", "fluid_steps=2", "dem_sub=1", "fluid_dt=1e-4"])
+    F = np.array(res["F_each"])
+    k = int(np.argmax(np.abs(F).sum(axis=(1, 2)) > 0))   # the first exchange that returned forces
+    V_cell = 0.03 ** 3
+    for i, d in enumerate(ds):
+        eps = 1 - np.pi * d ** 3 / 6 / V_cell
+        ref = drag_on_held_sphere(law, voidage, d, 1.0, 1000.0, 1e-3, eps)
+        assert abs(F[k, i, 0] - ref) < 1e-9 * ref, f"d = {d:.4g} (Re {1e3 * d / 1e-3:.6g}, eps {eps:.3f}): {F[k, i, 0]:.10g} N, published {ref:.10g} N"
+        assert abs(F[k, i, 1]) + abs(F[k, i, 2]) < 1e-12 * ref
 
 
 SETTLING = {  # target Re: (fluid dt, fluid steps) so that the run lasts ~8 relaxation times
@@ -238,12 +255,13 @@ def test_over_packed_cells_are_floored_and_reported(tmp_path):
     assert abs(np.min(alphaf) - 0.2) < 1e-12
 
 
-def test_realizable_ke_pipe_matches_stock_pimplefoam_and_blasius(tmp_path):
+def test_realizable_ke_pipe_matches_stock_pimplefoam(tmp_path):
     """Turbulent straight pipe, Re = 2e4, realizable k-epsilon with wall functions (first cell
     y+ ~ 60). The developed pressure gradient (second half of a 40 D pipe) of our solver equals
-    stock pimpleFoam's on the same case within 1%, and both are within 20% of Blasius,
-    f = 0.316 Re^-0.25, dp/L = f rho U^2 / (2 D) (measured: 16% low, the wall-function RANS
-    model on this 4 x 4 + 2-ring section, not our solver)."""
+    stock pimpleFoam's on the same case within 1%, and it is turbulent: above 4 times the laminar
+    32 mu U / D^2 (Blasius, f = 0.316 Re^-0.25, gives 8.3 times). Known gap, not claimed: this
+    coarse 4 x 4 + 2-ring section with wall functions is 16% below Blasius (measured), stock
+    pimpleFoam alike, so the case validates our solver against OpenFOAM's, not the RANS model."""
     import shutil
     rho, nu, U, D, L = 1000.0, 1e-6, 1.0, 20e-3, 0.8
     tube = Tube(Straight(L), D / 2, n_core=4, n_ring=2, cell_length=10e-3)
@@ -263,8 +281,8 @@ def test_realizable_ke_pipe_matches_stock_pimplefoam_and_blasius(tmp_path):
 
     ours, ref = gradient(case), gradient(stock)
     assert abs(ours - ref) < 0.01 * ref, f"ours {ours:.4g} Pa/m, stock pimpleFoam {ref:.4g} Pa/m"
-    blasius = 0.316 * (U * D / nu) ** -0.25 * rho * U ** 2 / (2 * D)
-    assert abs(ours - blasius) < 0.20 * blasius, f"dp/L = {ours:.4g} Pa/m, Blasius {blasius:.4g} Pa/m"
+    laminar = 32 * nu * rho * U / D ** 2
+    assert ours > 4 * laminar, f"dp/L = {ours:.4g} Pa/m: not turbulent (laminar {laminar:.4g} Pa/m)"
 
 
 def _start_long_settling(out):

@@ -14,9 +14,9 @@ from yade_scripts import scene_file  # noqa: E402
 
 @pytest.mark.parametrize("A,B,T", [(9843.0, 1.05e-3, 27.0), (15339.0, 5.93e-4, 21.0)])
 def test_fit_recovers_seed_parameters_from_a_noisy_curve(A, B, T):
-    """The seed's curves (A, B of figures 4 and 5) sampled every 0.2 ms (the study writes dp every
-    fluid step, 20 us) with 1% Gaussian noise:
-    the fit returns A and B within 1%."""
+    """Round trip of the fit code (not a check against the seed): f(t) = A t^(B t) at the seed's
+    two parameter sets, sampled every 0.2 ms with 1% Gaussian noise; the fit returns A and B
+    within 1%."""
     rng = np.random.default_rng(7)
     t = np.arange(1, int(T * 5000) + 1) * 2e-4
     y = power_time(t, A, B) * (1 + 0.01 * rng.standard_normal(len(t)))

@@ -12,20 +12,9 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from conftest import REPO, run_scene, run_yade
+from references import cd_morsi_alexander
 
 # Morsi & Alexander (1972): Re upper bound, a1, a2, a3 (SPEC.md)
-MA = [(0.1, 0, 24, 0), (1, 3.690, 22.73, 0.0903), (10, 1.222, 29.1667, -3.8889),
-      (100, 0.6167, 46.50, -116.67), (1000, 0.3644, 98.33, -2778), (5000, 0.357, 148.62, -47500),
-      (10000, 0.46, -490.546, 578700), (np.inf, 0.5191, -1662.5, 5416700)]
-
-
-def cd_morsi_alexander(re):
-    for upper, a1, a2, a3 in MA:
-        if re < upper:
-            return a1 + a2 / re + a3 / re ** 2
-    raise AssertionError
-
-
 @pytest.fixture(scope="module")
 def skeleton(tmp_path_factory):
     """The skeleton scene, serial and on 2 fluid ranks (each run once per session)."""
@@ -58,16 +47,6 @@ def test_skeleton_under_three_minutes(skeleton):
         assert res["dem_steps"] >= 300
         # the fluid force reached YADE: the free particles were accelerated downstream
         assert np.array(res["vel"])[-1, :3, 0].min() > 0.1
-
-
-def test_contact_law_used_by_scene(skeleton):
-    """The two particles started inside the adhesive range end as a doublet."""
-    _, res, _ = skeleton[1]
-    assert res["particle_contacts"] >= 1
-    pos = np.array(res["pos"])[-1]
-    d_p = res["params"]["d_p"]
-    gap = np.linalg.norm(pos[3] - pos[4]) - d_p
-    assert gap < res["params"]["range_pp"], f"doublet gap {gap:.3g} m"
 
 
 def _trace(case):
