@@ -34,7 +34,8 @@ t0 = time.time()
 for _ in range(5):
     trk.update()
 upd = (time.time() - t0) / 5
-st.write_json(os.path.join(os.path.dirname(os.path.abspath(__file__)), "deposit_tracker_cost.json"), dict(
+# inside yade -x, __file__ is YADE's executable: find the repository from our own package
+st.write_json(os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(st.__file__))), "bench", "deposit_tracker_cost.json"), dict(
     command="bin/yade -n -j1 -x bench/deposit_tracker_cost.py n=%d" % n, n=n, adhered=trk.adheredCount,
     update_seconds=upd, dem_step_seconds=step, update_over_step=upd / step))
 print("tracker update %.4f s, DEM step %.4f s, adhered %d" % (upd, step, trk.adheredCount))
