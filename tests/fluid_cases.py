@@ -27,6 +27,8 @@ P = st.parse_args(dict(
     fcc=1.561, x0=0.5, y0=0.5, z0=0.5, n_clump=0,
     # probe: held particles of these diameters [m], one per cell along the duct's middle row
     diameters="",
+    # fixed: 1 lets particle 0 spin (translations held)
+    spin_free=0,
 ), sys.argv[2:])
 out = os.path.abspath(P["out"])
 case = os.path.join(out, "case")
@@ -93,11 +95,14 @@ else:
 if case_name != "settling":
     for i in ids:
         O.bodies[i].dynamic = False
+    if case_name == "fixed" and P["spin_free"]:
+        O.bodies[ids[0]].dynamic = True
+        O.bodies[ids[0]].state.blockedDOFs = "xyz"
 O.dt = P["fluid_dt"] / P["dem_sub"]
 fc = yadefoam.start_fluid(case, ids, P["n_procs"])
 O.engines = st.dem_engines(fc, gravity=g)
 
-hist = {"t": [], "vel": [], "pos": [], "F": [], "F_each": []}
+hist = {"t": [], "vel": [], "pos": [], "angVel": [], "F": [], "F_each": []}
 t0 = time.time()
 for k in range(P["fluid_steps"]):
     O.run(P["dem_sub"], True)
@@ -105,6 +110,7 @@ for k in range(P["fluid_steps"]):
     b = O.bodies[ids[0]]
     hist["vel"].append(list(b.state.vel))
     hist["pos"].append(list(b.state.pos))
+    hist["angVel"].append(list(b.state.angVel))
     # hydrodynamic force on all particles (the only force on non-dynamic bodies)
     hist["F"].append(list(np.sum([np.array(O.forces.f(i)) for i in ids], axis=0)))
     if case_name == "probe":

@@ -358,3 +358,30 @@ def test_saffman_mei_lift_on_a_sphere_held_in_shear_flow(tmp_path, U0):
     expect = saffman_mei(d, rho, mu, ur, G)
     assert F[1] > 0 and abs(F[0]) < 1e-3 * F[1] and abs(F[2]) < 1e-3 * F[1], F
     assert abs(F[1] - expect) < 0.03 * expect, f"lift {F[1]:.4g} N, Saffman-Mei {expect:.4g} N"
+
+
+def test_rotational_drag_spins_a_sphere_up_to_half_the_fluid_vorticity(tmp_path):
+    """A sphere free to spin (translations held) in a shear flow, u_x = U0 + G (y - ly/2) at the
+    start (U0 = 0.05 m/s, G = 5/s): rotationalDrag's torque pi mu d^3 (curl(u)/2 - omega) spins
+    it from rest up to half the local vorticity, with time constant rho_p d^2/(60 mu) = 0.033 s.
+    After 8 time constants omega_z equals half the vorticity of the fluid's own final field at
+    the sphere's cell (central differences, which is what Gauss-linear curl gives on this uniform
+    mesh; the shear there has drifted 3% by then) within 1%. A torque with curl(u) instead of
+    curl(u)/2 would end near -G, one without the fluid's rotation at 0."""
+    d, rho_p, mu, G = 1e-3, 2000.0, 1e-3, 5.0
+    out = tmp_path / "spin"
+    res = run_fluid_case("fixed", str(out), [
+        "lx=20e-3", "ly=10e-3", "lz=10e-3", "nx=20", "ny=10", "nz=10", f"d_p={d}", f"rho_p={rho_p}", "x0=0.525",
+        "y0=0.55", "z0=0.55", "U_in=0.05", f"shear={G}", "wall=slip", "gravity=0.0", "forces=rotationalDrag",
+        "spin_free=1", "fluid_steps=270", "dem_sub=1", "fluid_dt=1e-3"], timeout=600)
+    w = np.array(res["angVel"])[-1]
+    case = str(out / "case")
+    U = foam_fields.read_internal_field(os.path.join(case, yadefoam.latest_time(case), "U"))
+    c = np.array(res["cell_centres"])
+
+    def u(i, j, k):
+        return U[np.argmin(((c - (np.array([i, j, k]) + 0.5) * 1e-3) ** 2).sum(1))]
+    curl_z = (u(11, 5, 5)[1] - u(9, 5, 5)[1]) / 2e-3 - (u(10, 6, 5)[0] - u(10, 4, 5)[0]) / 2e-3
+    assert -1.1 * G < curl_z < -0.9 * G, curl_z   # still the shear flow
+    assert abs(w[2] - curl_z / 2) < 0.01 * abs(curl_z / 2), (w, curl_z)
+    assert abs(w[0]) + abs(w[1]) < 1e-3 * G / 2, w
