@@ -59,7 +59,7 @@ FLOW_MODELS = ("laminar", "realizableKE")
 def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0, 0.0, 0.0), flow="laminar",
                 U_ref=None, turbulence_intensity=None, turbulence_length=None, force_models=None,
                 void_fraction=None, alpha_min=0.3, tol=1e-8, write_interval=10 ** 9, trace_particles=0,
-                displacement=True, wall_U="noSlip"):
+                displacement=True, wall_U="noSlip", two_way=True):
     """The one builder of the values of the conduit template (foam_cases/conduit), for scenes,
     tests and benches alike.
     initial_U: a vector or (cells,3) array at the cell centres; inlet_U: a vector, or a callable
@@ -67,7 +67,8 @@ def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0
     flow: 'laminar' or 'realizableKE' (then U_ref, turbulence_intensity and turbulence_length
     give the inlet k and epsilon). force_models: {name: coeffs} of the solver's forceModels.
     void_fraction: {'model': ..., coeffs}, default diffusionKernel with widthFactor 1.
-    tol: absolute tolerance of the p and U linear solvers."""
+    tol: absolute tolerance of the p and U linear solvers. two_way False: one-way coupling, the
+    fluid does not feel the particles."""
     if flow not in FLOW_MODELS:
         raise ValueError(f"flow model {flow!r} is not one of {', '.join(FLOW_MODELS)}")
     values = dict(
@@ -76,7 +77,7 @@ def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0
         U_INIT=_velocity(initial_U),
         INLET_U=(lambda m: _velocity(inlet_U(m))) if callable(inlet_U) else _velocity(inlet_U),
         P_TOL=float(tol), U_TOL=float(tol), ALPHA_MIN=float(alpha_min), TRACE_PARTICLES=int(trace_particles),
-        DISPLACEMENT="true" if displacement else "false", WALL_U=wall_U,
+        DISPLACEMENT="true" if displacement else "false", WALL_U=wall_U, TWO_WAY="true" if two_way else "false",
         VOID_FRACTION=dict(void_fraction or {"model": "diffusionKernel", "widthFactor": 1.0}),
         FORCE_MODELS=force_models_block(force_models or {}),
         SIMULATION_TYPE="laminar" if flow == "laminar" else "RAS",

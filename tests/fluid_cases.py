@@ -29,6 +29,8 @@ P = st.parse_args(dict(
     diameters="",
     # fixed: 1 lets particle 0 spin (translations held)
     spin_free=0,
+    # 0: one-way coupling (the fluid does not feel the particles)
+    two_way=1,
 ), sys.argv[2:])
 out = os.path.abspath(P["out"])
 case = os.path.join(out, "case")
@@ -52,7 +54,7 @@ def flow(x):
 yadefoam.prepare_case("conduit", case, box, yadefoam.case_values(
     rho=P["rho_f"], mu=P["mu_f"], initial_U=flow(box.cell_centres()), inlet_U=lambda m: flow(m.inlet_face_centres),
     wall_U=P["wall"], gravity=g, end_time=1e9, fluid_dt=P["fluid_dt"], tol=P["tol"], alpha_min=0.2,
-    trace_particles=1, void_fraction=vf, force_models=models), n_procs=P["n_procs"])
+    trace_particles=1, void_fraction=vf, force_models=models, two_way=bool(P["two_way"])), n_procs=P["n_procs"])
 
 mat = st.adhesive_material(1e7, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0, P["rho_p"])
 O.materials.append(mat)

@@ -165,7 +165,7 @@ def test_settling_transient_follows_virtual_mass_ode(tmp_path):
 BED = dict(rho=1000.0, mu=1e-3, d=0.5e-3, fcc=1.561, nx=8, ny=3)
 
 
-def run_bed(out, Re_s, voidage="Gidaspow", n_procs=1):
+def run_bed(out, Re_s, voidage="Gidaspow", n_procs=1, extra=()):
     """Fixed FCC bed filling a slip-walled duct; returns (eps, U_s, dp series, hydro force on the bed, A, L_eff)."""
     b = BED
     a = b["fcc"] * b["d"]
@@ -177,7 +177,8 @@ def run_bed(out, Re_s, voidage="Gidaspow", n_procs=1):
     res = run_fluid_case("packed_bed", out, [
         f"d_p={b['d']}", f"fcc={b['fcc']}", f"lx={nx * h!r}", f"ly={ny * h!r}", f"lz={ny * h!r}", f"nx={nx}", f"ny={ny}",
         f"nz={ny}", f"U_in={U_in!r}", "wall=slip", "gravity=0.0", "forces=MorsiAlexanderDrag,pressureGradient",
-        f"voidage={voidage}", f"fluid_dt={0.5 * h * eps / U_in!r}", "fluid_steps=15", "dem_sub=1", f"n_procs={n_procs}"])
+        f"voidage={voidage}", f"fluid_dt={0.5 * h * eps / U_in!r}", "fluid_steps=15", "dem_sub=1", f"n_procs={n_procs}",
+        *extra])
     assert res["n_particles"] == 4 * (2 * nx) * (2 * ny) ** 2
     _, dp = read_dp(os.path.join(out, "case"))
     return eps, Us, dp, res["F"][-1][0], (ny * h) ** 2, nx * h - h / 2   # inlet p: first cell, half a cell in
@@ -385,3 +386,27 @@ def test_rotational_drag_spins_a_sphere_up_to_half_the_fluid_vorticity(tmp_path)
     assert -1.1 * G < curl_z < -0.9 * G, curl_z   # still the shear flow
     assert abs(w[2] - curl_z / 2) < 0.01 * abs(curl_z / 2), (w, curl_z)
     assert abs(w[0]) + abs(w[1]) < 1e-3 * G / 2, w
+
+
+@pytest.mark.parametrize("two_way", [True, False])
+def test_fluid_momentum_balance_closes_only_when_two_way(tmp_path, two_way):
+    """Control volume: the fluid in the slip-walled duct around a held FCC bed (eps = 0.449,
+    Re_s = 0.5, centreCell, steady, no gravity). x-momentum of the fluid (model A: the fluid
+    carries -alpha_f grad p, the particles get -V_p grad p and the drag D):
+        0 = (p_in - p_out) A - tau_w A_w - (J_out - J_in) - D + sum_p V_p grad p
+          = dp A - 0 - (J_out - J_in) - F_YADE,
+    because sum_c alpha_p V_c grad p_c = sum_p V_p grad p_c with centreCell, so the pressure
+    gradient force that model A does not feed back cancels the part of -alpha_f grad p that is
+    missing from -grad p: F_YADE, the drag plus pressure-gradient force YADE received, equals
+    dp A minus the momentum flux out minus in, J_out - J_in = rho U_s^2 A (1/eps - 1) for plug
+    flow. Tolerance: that flux itself (5e-5 of dp A), the size of the plug-flow estimate's error.
+    A one-way run (twoWay false: the fluid does not feel the bed) breaks the balance."""
+    eps, Us, dp, F, A, L = run_bed(str(tmp_path / "bed"), 0.5, extra=[
+        "void_fraction=centreCell", f"two_way={int(two_way)}"])
+    flux = BED["rho"] * Us ** 2 * A * (1 / eps - 1)
+    residual = abs(F - (dp[-1] * A - flux))
+    if two_way:
+        assert abs(dp[-1] - dp[-3]) < 1e-6 * dp[-1], "not steady"
+        assert residual < flux, f"F_YADE {F:.8g} N, dp A - flux {dp[-1] * A - flux:.8g} N (flux {flux:.3g} N)"
+    else:
+        assert residual > 100 * flux, f"one-way run balances: F_YADE {F:.8g} N, dp A {dp[-1] * A:.8g} N"

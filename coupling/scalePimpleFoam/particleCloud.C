@@ -15,6 +15,7 @@ particleCloud::particleCloud
     dict_(dict),
     U_(U), p_(p), alphaf_(alphaf), rho_(rho), nu_(nu),
     alphaMin_(dict_.get<scalar>("alphaMin")),
+    twoWay_(dict_.lookupOrDefault<bool>("twoWay", true)),
     alphap_
     (
         IOobject("alphap", mesh.time().timeName(), mesh, IOobject::NO_READ, IOobject::AUTO_WRITE),
@@ -90,7 +91,7 @@ void particleCloud::setParticles(const List<scalar>& data)
     {
         scalar af = 1 - alphap_[c];
         if (af < alphaMin_) { af = alphaMin_; ++nOverPacked_; }
-        alphaf_.primitiveFieldRef()[c] = af;
+        alphaf_.primitiveFieldRef()[c] = twoWay_ ? af : 1;
     }
     alphaf_.correctBoundaryConditions();
 }
@@ -151,10 +152,11 @@ void particleCloud::computeForces()
         for (const particleForce& f : forces_) f.add(i, sum);
         F_[i] = sum.force;
         T_[i] = sum.torque;
+        reactionSum_ += sum.reaction;
+        if (!twoWay_) continue;
         // fluid source: -reaction, with -beta*U implicit so that at U = U_f it is exactly -reaction
         K[c] += sum.beta/V[c];
         S[c] += (sum.beta*Uf(i) - sum.reaction)/V[c];
-        reactionSum_ += sum.reaction;
     }
     sourceSum_ = sum((S - K*U_.primitiveField())*V);
     Kimp_.correctBoundaryConditions();

@@ -23,6 +23,9 @@ class particleCloud
     const dimensionedScalar rho_;
     const dimensionedScalar nu_;
     const scalar alphaMin_;   // floor of alpha_f
+    // false: one-way coupling, the fluid does not feel the particles (alpha_f = 1, no momentum
+    // sources); the particles still get the fluid's forces. For dilute scenes.
+    const bool twoWay_;
 
     PtrList<particleForce> forces_;
     autoPtr<voidFractionModel> voidFraction_;
