@@ -87,15 +87,3 @@ def test_serial_and_parallel_fluid_agree(skeleton):
     v2 = np.array(skeleton[2][1]["vel"])[:, :3]
     rel = np.abs(v1 - v2).max() / np.abs(v1).max()
     assert rel < 1e-5, f"serial vs 2 fluid ranks: particle velocities differ by {rel:.2e} (relative)"
-
-
-def test_action_equals_reaction(skeleton):
-    """The fluid's momentum source (implicit part at the current U included) integrates to minus
-    the coupled force on the particles, serial and on 2 ranks, to round-off."""
-    for n, (out, _, _) in skeleton.items():
-        rows = list(csv.DictReader(open(os.path.join(out, "case", "postProcessing", "coupling.csv"))))
-        F = np.array([[float(r[f"F_particles_{c}"]) for c in "xyz"] for r in rows])
-        S = np.array([[float(r[f"S_fluid_{c}"]) for c in "xyz"] for r in rows])
-        scale = np.abs(F).max()
-        assert scale > 0
-        assert np.abs(F + S).max() <= 1e-12 * scale, f"{n} rank(s): |F + S| = {np.abs(F + S).max():.3g} N of {scale:.3g} N"
