@@ -93,3 +93,23 @@ def test_resume_with_other_fluid_ranks_is_refused(tmp_path):
 def test_bad_study_arguments_are_named(tmp_path, args, message):
     rc, log, _ = run_yade(PIPE, [f"scene={SCENE}", f"out={tmp_path / 'o'}"] + args, 120)
     assert rc != 0 and message in log, log[-2000:]
+
+
+def test_realizable_ke_study_starts_from_the_precursor_and_resumes(tmp_path):
+    """[flow] model = realizableKE through the study machinery: the precursor's developed k,
+    epsilon and nut become the initial fields (not the template's uniform inlet values), the
+    checkpoint's fluid folder holds them, and the run resumes from it."""
+    text = open(SCENE).read()
+    assert 'model = "laminar"' in text and "precursor = 0.0 " in text
+    scene = tmp_path / "ke.toml"
+    scene.write_text(text.replace('model = "laminar"', 'model = "realizableKE"\nturbulence_intensity = 0.05\n'
+                                  'turbulence_length = 3.5e-5').replace("precursor = 0.0 ", "precursor = 1e-4 "))
+    out = str(tmp_path / "ke")
+    for args in (["t_end=2e-4"], ["t_end=3e-4", "resume=1"]):
+        rc, log, _ = run_yade(PIPE, [f"scene={scene}", f"out={out}", *args], 300)
+        assert rc == 0, log[-3000:]
+    for f in ("k", "epsilon", "nut"):
+        assert "nonuniform" in open(os.path.join(out, "case", "0", f)).read(), f"0/{f} is not the precursor's field"
+        assert os.path.exists(os.path.join(out, "case", "0.0002", f)), f
+    s = read_csv(os.path.join(out, "series.csv"))
+    assert np.allclose(s["t"], [1e-4, 2e-4, 3e-4]), s["t"]
