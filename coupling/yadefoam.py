@@ -14,6 +14,8 @@ import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CASES = os.path.join(REPO, "foam_cases")
+sys.path.insert(0, REPO)
+from yade_scripts.scene_file import FLOW_MODELS  # noqa: E402  (the flow models, defined once)
 
 
 def _foam_value(v):
@@ -51,9 +53,6 @@ def inlet_turbulence(U, intensity, length):
     k = 1.5 (I U)^2, epsilon = C_mu^0.75 k^1.5 / l (C_mu = 0.09)."""
     k = 1.5 * (intensity * U) ** 2
     return dict(K_IN=k, EPSILON_IN=0.09 ** 0.75 * k ** 1.5 / length)
-
-
-FLOW_MODELS = ("laminar", "realizableKE")
 
 
 def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0, 0.0, 0.0), flow="laminar",
@@ -180,8 +179,13 @@ def set_control(case_dir, **entries):
     open(path, "w").write(text)
 
 
-# What a time folder holds of the flow state (the turbulence fields only with RAS).
-FLOW_STATE = ("U", "p", "phi", "k", "epsilon", "nut")
+def flow_state(flow):
+    """The fields of a time folder that hold the flow state of flow model `flow`."""
+    return ("U", "p", "phi") + (("k", "epsilon", "nut") if flow != "laminar" else ())
+
+
+# every flow-state field any model has (the precursor copies those present)
+FLOW_STATE = flow_state("realizableKE")
 
 
 def develop_clean_flow(case_dir):

@@ -174,8 +174,7 @@ class Study:
         self.flow_rate = scene_file.flow_rate(S)
         self.gravity = scene_file.gravity(S)
         self.fluid_dt = R["fluid_dt"]
-        self.fluid_state = ("U", "p", "phi", "alphaf") + (("k", "epsilon", "nut")
-                                                           if S["flow"]["model"] != "laminar" else ())
+        self.fluid_state = yadefoam.flow_state(S["flow"]["model"]) + ("alphaf",)   # what a restart needs
 
     # --- set-up ---------------------------------------------------------------------------------
     def _materials(self):
