@@ -16,7 +16,7 @@ case = sys.argv[1]
 P = st.parse_args(dict(out="case.json", e=0.5, E=1e8, r=10e-6, rho=2795.0, v=0.1, f_adh=0.0,
                        range_pp=5e-6, range_pw=20e-6, mu_s=0.7, mu_d=0.7, pull=0.0, gap=0.0,
                        tan_ratio=1.0, steps=0, n=0, dt_frac=1e-3, seed=1, vz=0.2, freeze=False,
-                       rest_duration=1e-4, rest_fraction=0.05, vx=0.5, e_wall=0.0, mu_r=0.0), sys.argv[2:])
+                       rest_duration=1e-4, rest_fraction=0.05, vx=0.5, e_wall=0.0, mu_r=0.0, mu_f=1e-2, shear_ratio=1.0), sys.argv[2:])
 R = {}
 
 
@@ -194,6 +194,54 @@ def rolling():
              a_expected=5 / 7 * G * (math.sin(th) - P["mu_r"] * math.cos(th)))
 
 
+def shear_roll():
+    """A sphere held on a flat facet by adhesion (no gravity) in the linear shear flow u_x = G z of
+    a fluid of viscosity mu_f. The flow acts as Stokes drag 6 pi mu r (G z_c - v) at the centre and
+    the torque 8 pi mu r^3 (G/2 - omega) (free-space values, as the solver's drag and rotational
+    drag without wall correction). About the contact point the flow's moment is 10 pi mu r^3 G;
+    the rolling limit mu_r r F_e (F_e = F_adh at rest) holds it below G_crit = mu_r F_adh /
+    (10 pi mu r^2). G = shear_ratio G_crit, ramped in smoothly, then held for 20 relaxation times:
+    returns the travel and the final rolling rate against the steady one,
+    omega = (10 G - mu_r F_adh / (pi mu r^2)) / 14 (no slip)."""
+    mat = material()
+    r, mu = P["r"], P["mu_f"]
+    L = 2000 * r
+    O.bodies.append(utils.facet([(-L, -L, 0), (L, -L, 0), (0, L, 0)], material=mat, fixed=True))
+    s = O.bodies.append(utils.sphere((-0.5 * L, 0, r), r, material=mat))
+    b = O.bodies[s].state
+    F_adh = P["f_adh"] * G * b.mass
+    K1 = P["E"] * r
+    b.pos = (b.pos[0], 0, r - F_adh / K1)  # at its equilibrium overlap: no impact, no vibration
+    G_crit = P["mu_r"] * F_adh / (10 * math.pi * mu * r * r)
+    Gs = P["shear_ratio"] * G_crit
+    tc = contact_time(b.mass, K1, P["e"])
+    tau = 1.4 * b.mass / (14 * math.pi * mu * r)  # (m + I/r^2) / (c + kappa/r^2), rolling without slip
+    O.dt = 0.05 * tc
+    nramp = int(max(500 * tc, 2 * tau) / O.dt)
+    flow = {"G": 0.0}
+
+    def fluid():
+        st_ = O.bodies[s].state
+        g = flow["G"]
+        O.forces.addF(s, (6 * math.pi * mu * r * (g * st_.pos[2] - st_.vel[0]), 0, -6 * math.pi * mu * r * st_.vel[2]))
+        w = st_.angVel
+        O.forces.addT(s, (-8 * math.pi * mu * r ** 3 * w[0], 8 * math.pi * mu * r ** 3 * (g / 2 - w[1]), -8 * math.pi * mu * r ** 3 * w[2]))
+
+    O.engines = st.dem_engines(range_factor=1.0, wall_range=P["range_pw"],
+                               extra=[yade.PyRunner(iterPeriod=1, command="fluid()")])
+    import __main__
+    __main__.fluid = fluid
+    for k in range(nramp):
+        flow["G"] = Gs * 0.5 * (1 - math.cos(math.pi * (k + 1) / nramp))
+        O.step()
+    x0 = b.pos[0]
+    hold = 20 * tau
+    O.run(int(hold / O.dt), True)
+    R.update(travel=b.pos[0] - x0, r=r, vx=b.vel[0], spin=b.angVel[1], G=Gs, G_crit=G_crit, tau=tau, hold=hold,
+             omega_expected=max(0.0, (10 * Gs - P["mu_r"] * F_adh / (math.pi * mu * r * r)) / 14),
+             omega_free=10 * Gs / 14)
+
+
 def inject_profile():
     """The injector alone (no walls, no gravity) fills a disc of radius 0.95 R in front of a tube of
     radius R with the Poiseuille flux profile: returns the crystals' radial positions and axial
@@ -337,6 +385,6 @@ def ledger():
 
 {"ledger": ledger, "impact_pp": lambda: impact(False), "impact_pw": lambda: impact(True), "pull_off": pull_off,
  "passing": passing, "incline": incline, "energy_box": energy_box, "robustness": robustness,
- "dt_check": dt_check, "critical_step": critical_step, "pull_off_pp": pull_off_pp, "passing_pp": passing_pp, "rolling": rolling,
+ "dt_check": dt_check, "critical_step": critical_step, "pull_off_pp": pull_off_pp, "passing_pp": passing_pp, "rolling": rolling, "shear_roll": shear_roll,
  "inject_profile": inject_profile}[case]()
 st.write_json(P["out"], R)

@@ -122,6 +122,22 @@ def test_incline_rolls_only_above_the_rolling_limit(ratio, rolls, tmp_path):
         assert abs(r["travel"]) < 1e-3 * r["r"], r
 
 
+@pytest.mark.parametrize("ratio, rolls", [(0.5, False), (2.0, True)])
+def test_adhered_sphere_in_wall_shear_flow_rolls_only_above_the_rolling_limit(ratio, rolls, tmp_path):
+    """A crystal held on a wall by adhesion (f_adh 1e3, no gravity) in the shear flow u = G z,
+    Stokes drag and rotational drag of the undisturbed flow (dem_cases.shear_roll). Rolling
+    friction mu_r = 0.1 holds it while the flow's moment about the contact, 10 pi mu r^3 G, is
+    below mu_r r F_adh; at twice that shear it rolls without slip at the steady rate
+    omega = (10 G - mu_r F_adh/(pi mu r^2))/14 within 3% (without the resistance: twice as fast)."""
+    r = case("shear_roll", tmp_path, r=12.5e-6, E=1e7, e=0.3, f_adh=1e3, range_pw=5e-6, mu_r=0.1,
+             mu_s=0.7, mu_d=0.7, shear_ratio=ratio)
+    if rolls:
+        assert abs(r["spin"] - r["omega_expected"]) < 0.03 * r["omega_expected"], r
+        assert abs(r["vx"] - r["spin"] * r["r"]) < 0.01 * r["vx"], "slips instead of rolling"
+    else:
+        assert abs(r["travel"]) < 1e-3 * r["r"], r
+
+
 @pytest.mark.parametrize("mu", [0.0, 0.3])
 def test_energy_not_gained_in_closed_box(mu, tmp_path):
     """1000 spheres, e = 1, 1e5 steps: conserved without friction, only lost with it."""
