@@ -58,7 +58,7 @@ def inlet_turbulence(U, intensity, length):
 def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0, 0.0, 0.0), flow="laminar",
                 U_ref=None, turbulence_intensity=None, turbulence_length=None, force_models=None,
                 void_fraction=None, alpha_min=0.3, tol=1e-8, write_interval=10 ** 9, trace_particles=0,
-                displacement=True, wall_U="noSlip", two_way=True):
+                displacement=True, wall_U="noSlip", two_way=True, velocity_interpolation="cell"):
     """The one builder of the values of the conduit template (foam_cases/conduit), for scenes,
     tests and benches alike.
     initial_U: a vector or (cells,3) array at the cell centres; inlet_U: a vector, or a callable
@@ -67,7 +67,11 @@ def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0
     give the inlet k and epsilon). force_models: {name: coeffs} of the solver's forceModels.
     void_fraction: {'model': ..., coeffs}, default diffusionKernel with widthFactor 1.
     tol: absolute tolerance of the p and U linear solvers. two_way False: one-way coupling, the
-    fluid does not feel the particles."""
+    fluid does not feel the particles. velocity_interpolation: the fluid velocity the force
+    models see at a particle, 'cell' (its cell's centre value) or 'cellPoint' (interpolated to
+    its centre, walls at zero)."""
+    if velocity_interpolation not in ("cell", "cellPoint"):
+        raise ValueError(f"velocity_interpolation must be 'cell' or 'cellPoint', got {velocity_interpolation!r}")
     if flow not in FLOW_MODELS:
         raise ValueError(f"flow model {flow!r} is not one of {', '.join(FLOW_MODELS)}")
     values = dict(
@@ -77,6 +81,7 @@ def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0
         INLET_U=(lambda m: _velocity(inlet_U(m))) if callable(inlet_U) else _velocity(inlet_U),
         P_TOL=float(tol), U_TOL=float(tol), ALPHA_MIN=float(alpha_min), TRACE_PARTICLES=int(trace_particles),
         DISPLACEMENT="true" if displacement else "false", WALL_U=wall_U, TWO_WAY="true" if two_way else "false",
+        VELOCITY_INTERPOLATION=velocity_interpolation,
         VOID_FRACTION=dict(void_fraction or {"model": "diffusionKernel", "widthFactor": 1.0}),
         FORCE_MODELS=force_models_block(force_models or {}),
         SIMULATION_TYPE="laminar" if flow == "laminar" else "RAS",
@@ -296,3 +301,43 @@ def stop_fluid(fc):
     """Clean stop: the solver writes its fields and exits (patched killMPI, toolchain/patches)."""
     _watched["armed"] = False
     fc.killMPI()
+
+
+def write_deposit_crystals(case_dir, ids, centres, diameters):
+    """The deposit crystals the fluid feels without YADE (coupling/PROTOCOL.md §7): crystals taken
+    out of the DEM, at rest, each with its YADE id (the solver tracks per-particle history by id),
+    centre [m] and diameter [m]. Written atomically to <case>/constant/depositCrystals; the solver
+    reads it again at its next exchange after it changes."""
+    ids, centres, d = np.asarray(ids, int), np.asarray(centres, float).reshape(-1, 3), np.asarray(diameters, float)
+    if not (len(ids) == len(centres) == len(d)):
+        raise ValueError(f"write_deposit_crystals: {len(ids)} ids, {len(centres)} centres, {len(d)} diameters")
+    if len(d) and not (d > 0).all():
+        raise ValueError("write_deposit_crystals: diameters must be > 0")
+    path = os.path.join(case_dir, "constant", "depositCrystals")
+    tmp = path + ".tmp"
+    with open(tmp, "w") as fh:
+        fh.write(f"{len(ids)}\n")
+        for i, (x, y, z), dd in zip(ids, centres, d):
+            fh.write(f"{i} {x!r} {y!r} {z!r} {dd!r}\n")
+    os.replace(tmp, path)
+    return path
+
+
+def written_field(case_dir, name, timeout=60.0):
+    """Path of field `name` in the newest time folder once the solver has finished writing it
+    (after stop_fluid the solver writes while YADE goes on): its last line is OpenFOAM's
+    closing comment. An error naming the field after timeout seconds."""
+    import time
+    t0 = time.time()
+    while time.time() - t0 < timeout:
+        try:
+            path = os.path.join(case_dir, latest_time(case_dir), name)
+            with open(path, "rb") as fh:
+                fh.seek(0, 2)
+                fh.seek(max(0, fh.tell() - 200))
+                if b"// ****" in fh.read():
+                    return path
+        except OSError:
+            pass
+        time.sleep(0.2)
+    raise TimeoutError(f"the fluid did not write {name} in {case_dir} within {timeout} s")

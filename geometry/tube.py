@@ -163,13 +163,23 @@ class Tube:
     def poiseuille(self, x, mean_velocity):
         """Developed laminar velocity 2U(1 - r^2/R^2) along the local tangent at points x
         (nearest centreline point found on the layer grid, exact for a straight tube)."""
-        x = np.asarray(x, float)
-        s = np.linspace(0, self.centreline.length, 4 * self.n_axial + 1)
-        pos, t, _, _ = self.centreline.frame(s)
-        k = np.argmin(((x[:, None, :] - pos[None, :, :]) ** 2).sum(-1), axis=1)
-        r = np.linalg.norm(x - pos[k], axis=1)
-        u = 2 * mean_velocity * np.clip(1 - (r / self.radius) ** 2, 0, None)
-        return u[:, None] * t[k]
+        _, x1, x2, t = self.section_coordinates(x)
+        u = 2 * mean_velocity * np.clip(1 - (np.hypot(x1, x2) / self.radius) ** 2, 0, None)
+        return u[:, None] * t
+
+    def section_coordinates(self, x, per_cell=4):
+        """Points x (N,3) in the tube's frame: arc length s of the nearest centreline point (on
+        a grid of per_cell points per axial cell), the offsets x1 along n1 (towards a helix's
+        axis: the inner side) and x2 along n2, and the local tangent (N,3)."""
+        x = np.asarray(x, float).reshape(-1, 3)
+        s = np.linspace(0, self.centreline.length, per_cell * self.n_axial + 1)
+        pos, t, n1, n2 = self.centreline.frame(s)
+        # in chunks: a full coil has 1e4 centreline points
+        step = max(1, 2_000_000 // len(s))
+        k = np.concatenate([np.argmin(((x[i:i + step, None, :] - pos[None]) ** 2).sum(-1), axis=1)
+                            for i in range(0, len(x), step)] or [np.zeros(0, int)])
+        d = x - pos[k]
+        return s[k], (d * n1[k]).sum(1), (d * n2[k]).sum(1), t[k]
 
     def inlet_profile(self, mean_velocity):
         """Poiseuille velocity at the inlet face centres (call after write_polymesh)."""

@@ -8,7 +8,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from postproc import mass_budget  # noqa: E402
+from postproc import landing, mass_budget  # noqa: E402
 from postproc.fit import fit_power_time, power_time  # noqa: E402
 from postproc.foam_fields import read_csv  # noqa: E402
 
@@ -66,7 +66,35 @@ def analyse(folder):
     res["regions_final_kg"] = {n: float(regions[n][-1]) for n in names}
     res["budget"] = mass_budget.budget(run, series, regions, rise=(res["seed_relative_rise"], T)) \
         if "region_area_m2" in run else None   # runs before the budget's run.json entries have none
+    res["landing"] = landing_of(S, run, folder)
     return res, t, dp, series, regions, names
+
+
+def landing_of(S, run, folder):
+    """Capture positions along and around the simulated coil (postproc/landing.py)."""
+    from geometry import coil
+    g = S["geometry"]["coil"]
+    tube = coil.coil(g, run["mean_velocity"] * 3.141592653589793 / 4 * g["inner_diameter"] ** 2, run["scale"]["length"])
+    return landing.landing(tube, folder, S["crystals"]["rho"], first_bin=g["cell_length"])
+
+
+def landing_text(res):
+    L = res.get("landing")
+    if not L:
+        return "\n(no landing positions: the run folder has no checkpoint with capture positions)\n"
+    rows = "\n".join(f"| {1e3 * b['s0_m']:.3g}-{1e3 * b['s1_m']:.3g} | {1e9 * b['inner_kg']:.4g} | {1e9 * b['outer_kg']:.4g} |"
+                     for b in L["bins"])
+    return f"""
+## Where crystals land (postproc/landing.py; capture positions, `landing.png`)
+
+{L['n']} crystals, {1e9 * L['mass_kg']:.4g} ug: half of the mass lands within {1e3 * L['s_median_m']:.3g} mm of the
+inlet, 90% within {1e3 * L['s_p90_m']:.3g} mm; {100 * L['outer_fraction']:.0f}% on the outer half of the section
+(the seed: mostly the outer side, from the centrifugal force).
+
+| arc length [mm] | inner half [ug] | outer half [ug] |
+|---|---|---|
+{rows}
+"""
 
 
 def plots(res, t, dp, series, regions, names, folder):
@@ -112,6 +140,8 @@ def plots(res, t, dp, series, regions, names, folder):
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(os.path.join(folder, "hotspots.png"), dpi=120)
+    if res.get("landing"):
+        landing.plot(res["landing"], os.path.join(folder, "landing.png"), f"{res['title']}: where crystals land")
 
 
 def budget_text(res):
@@ -130,6 +160,7 @@ def budget_text(res):
 | captured fraction (adhered / injected) | {b['captured_fraction']:.3g} |
 | deposit volume, mean layer over the wall | {1e18 * b['deposit_volume_m3']:.4g} um3, {1e9 * b['mean_thickness_m']:.3g} nm |
 | dp rise of this run / what the deposit explains as a uniform narrowing | x{b['dp_ratio']:.4g} / x{b['narrowing_dp_ratio']:.6g} (a layer of {1e6 * b['layer_for_this_rise_m']:.3g} um would explain the rise) |
+| part of the rise that narrowing explains | {100 * (b['narrowing_dp_ratio'] - 1) / max(b['dp_ratio'] - 1, 1e-300):.3g}% (the rest: the drag closure on deposit crystals in the wall cells, issue 11) |
 | the seed's x{ref['dp_ratio']:.4g} at {ref['time_s']:g} s as narrowing of the full coil | layer {1e6 * ref['layer_m']:.3g} um ({ref['layer_over_d']:.2g} d), {1e9 * ref['deposit_mass_kg']:.4g} ug of {1e9 * ref['injected_mass_kg']:.4g} ug supplied: capture {ref['captured_fraction']:.3g} |
 | transit time: simulated length / full coil | {1e3 * b['transit_time_simulated_s']:.3g} ms / {1e3 * b['transit_time_full_s']:.3g} ms (run = {b['simulated_over_transit']:.3g} transits) |
 
@@ -177,7 +208,7 @@ The seed fits the full coil over {seed['t_fit']:g} s of simulated time; this run
 {res['accelerations']['length simulated / full length']:.3g} fraction of the coil for
 {res['t_end']:.3g} s (lab-time reading {res['lab_time_span_s']:.3g} s), so its numbers check the
 method (clean dp, deposit build-up, ledger, fit machinery), not the seed's 350 s value. Plots: `pressure.png` (data, fit, extrapolation beside the
-seed's curve), `adhered_mass.png`, `hotspots.png`.
+seed's curve), `adhered_mass.png`, `hotspots.png`, `landing.png`.
 
 ## Deposits
 
@@ -188,7 +219,7 @@ seed's curve), `adhered_mass.png`, `hotspots.png`.
 | adhered mass rate (linear fit) | {1e9 * res['adhered_mass_rate_kg_s']:.4g} ug/s |
 | inner / outer side of the coil | {1e9 * inner:.4g} / {1e9 * outer:.4g} ug |
 | ledger: injected - present - removed - lost | {res['ledger_error_kg']:.3g} kg |
-{budget_text(res)}"""
+{budget_text(res)}{landing_text(res)}"""
     with open(os.path.join(folder, "report.md"), "w") as fh:
         fh.write(text)
     with open(os.path.join(folder, "report.json"), "w") as fh:

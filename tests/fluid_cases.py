@@ -28,6 +28,13 @@ P = st.parse_args(dict(
     fcc=1.561, x0=0.5, y0=0.5, z0=0.5, n_clump=0,
     # probe: held particles of these diameters [m], one per cell along the duct's middle row
     diameters="",
+    # probe: centre heights above the y = 0 wall [m] (default: the middle row) and the velocity
+    # "vx,vy,vz" the held particles are moved at [m/s]
+    heights="", v_p="0,0,0",
+    # drag coefficients: wallCorrection (none | FaxenBrenner) and its minGap (gap over radius)
+    wall_correction="none", min_gap=0.1,
+    # fluid velocity at a particle: cell | cellPoint
+    interpolation="cell",
     # fixed: 1 lets particle 0 spin (translations held)
     spin_free=0,
     # 0: one-way coupling (the fluid does not feel the particles)
@@ -40,7 +47,8 @@ case = os.path.join(out, "case")
 box = Box((P["lx"], P["ly"], P["lz"]), (P["nx"], P["ny"], P["nz"]))
 models = {}
 for m in P["forces"].split(","):
-    models[m] = {"voidage": P["voidage"]} if m.endswith("Drag") and m != "rotationalDrag" else {}
+    models[m] = ({"voidage": P["voidage"], "wallCorrection": P["wall_correction"], "minGap": P["min_gap"]}
+                 if m.endswith("Drag") and m != "rotationalDrag" else {})
 vf = {"model": P["void_fraction"]}
 if P["void_fraction"] == "diffusionKernel":
     vf["widthFactor"] = P["width"]
@@ -57,7 +65,8 @@ def flow(x):
 yadefoam.prepare_case("conduit", case, box, yadefoam.case_values(
     rho=P["rho_f"], mu=P["mu_f"], initial_U=flow(box.cell_centres()), inlet_U=lambda m: flow(m.inlet_face_centres),
     wall_U=P["wall"], gravity=g, end_time=1e9, fluid_dt=P["fluid_dt"], tol=P["tol"], alpha_min=0.2,
-    trace_particles=1, void_fraction=vf, force_models=models, two_way=bool(P["two_way"])), n_procs=P["n_procs"])
+    trace_particles=1, void_fraction=vf, force_models=models, two_way=bool(P["two_way"]),
+    velocity_interpolation=P["interpolation"]), n_procs=P["n_procs"])
 if P["accel"]:
     if P["n_procs"] != 1 or P["shear"]:
         raise SystemExit("accel needs n_procs=1 and shear=0")
@@ -97,8 +106,11 @@ elif case_name == "probe":
     # cell i of the middle row (y, z) holds particle i at its centre: one particle per cell, so
     # with centreCell alpha_f = 1 - V_p / V_cell exactly
     h = L / np.array([P["nx"], P["ny"], P["nz"]])
-    centres = [((i + 0.5) * h[0], (P["ny"] // 2 + 0.5) * h[1], (P["nz"] // 2 + 0.5) * h[2])
-               for i in range(len(P["diameters"].split(",")))]
+    n_probe = len(P["diameters"].split(","))
+    ys = [float(y) for y in P["heights"].split(",")] if P["heights"] else [(P["ny"] // 2 + 0.5) * h[1]] * n_probe
+    if len(ys) != n_probe:
+        raise SystemExit(f"probe: {len(ys)} heights for {n_probe} diameters")
+    centres = [((i + 0.5) * h[0], ys[i], (P["nz"] // 2 + 0.5) * h[2]) for i in range(n_probe)]
 else:
     raise SystemExit(f"unknown case '{case_name}'; known: settling, packed_bed, fixed, probe")
 
@@ -113,6 +125,8 @@ else:
 if case_name != "settling":
     for i in ids:
         O.bodies[i].dynamic = False
+        if case_name == "probe":
+            O.bodies[i].state.vel = tuple(float(v) for v in P["v_p"].split(","))
     if case_name == "fixed" and P["spin_free"]:
         O.bodies[ids[0]].dynamic = True
         O.bodies[ids[0]].state.blockedDOFs = "xyz"

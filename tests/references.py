@@ -63,3 +63,50 @@ def drag_on_held_sphere(law, voidage, d, u, rho, mu, eps):
             K = 0.75 * cd(eps * Re) * eps * (1 - eps) * rho * u / d * eps ** -2.65
         return K * V / (1 - eps) * u
     raise ValueError(voidage)
+
+
+# Brenner (1961), Chem. Eng. Sci. 16, 242, Table 1 (also Happel & Brenner 1965): the drag on a sphere
+# moving towards a plane wall over Stokes' drag, at h/a = cosh(alpha) (h the centre's distance).
+BRENNER_1961 = [(1.1276, 9.2518), (1.5431, 3.0361), (2.3524, 1.8375), (3.7622, 1.4129), (6.1323, 1.2220),
+                (10.068, 1.1253)]
+
+
+def faxen_parallel(h_over_a):
+    """Faxen (1923): drag on a sphere moving parallel to a plane wall over Stokes' drag, at h/a
+    (method of reflections; within 1% of the exact values above h/a = 1.5)."""
+    k = 1.0 / h_over_a
+    return 1.0 / (1 - 9 / 16 * k + 1 / 8 * k ** 3 - 45 / 256 * k ** 4 - 1 / 16 * k ** 5)
+
+
+def kozeny_carman_permeability(eps, d):
+    """Carman-Kozeny permeability [m2] of a bed of spheres of diameter d at porosity eps:
+    K = eps^3 d^2 / (180 (1 - eps)^2)."""
+    return eps ** 3 * d ** 2 / (180 * (1 - eps) ** 2)
+
+
+def brinkman_lined_tube_dp_ratio(R, h, K):
+    """Laminar flow through a tube of radius R lined by a porous layer of thickness h and
+    permeability K (Brinkman's equation in the layer, effective viscosity = mu; Stokes flow in the
+    core; velocity and shear stress continuous at r = R - h, no slip at R): the pressure drop at a
+    given flow rate over that of the clean tube. Solved in closed form with modified Bessel
+    functions (scaled, so R/sqrt(K) in the hundreds does not overflow)."""
+    from scipy.special import i0e, i1e, k0e, k1e
+    lam = np.sqrt(K)
+    b = R - h
+    # unknowns per unit P/mu: core u = A - r^2/4; layer u = K + C I0(r/lam) + D K0(r/lam). With
+    # I0 = i0e e^x, K0 = k0e e^-x, c = C e^(R/lam) and e = D e^(-b/lam) every term is O(1) or
+    # carries s = e^(-h/lam) <= 1
+    xb, xR = b / lam, R / lam
+    s = np.exp(-(xR - xb))
+    # rows: u(R) = 0; u continuous at b; u' continuous at b
+    M = np.array([[0.0, i0e(xR), k0e(xR) * s],
+                  [1.0, -i0e(xb) * s, -k0e(xb)],
+                  [0.0, -i1e(xb) * s / lam, k1e(xb) / lam]])
+    rhs = np.array([-K, K + b * b / 4, b / 2])
+    A, c, e = np.linalg.solve(M, rhs)
+    # Q/(2 pi P/mu): core integral + layer integral (int x I0 = x I1, int x K0 = -x K1)
+    q_core = A * b * b / 2 - b ** 4 / 16
+    q_layer = (K * (R * R - b * b) / 2 + c * lam * (R * i1e(xR) - b * i1e(xb) * s)
+               - e * lam * (R * k1e(xR) * s - b * k1e(xb)))
+    q_clean = R ** 4 / 16
+    return q_clean / (q_core + q_layer)

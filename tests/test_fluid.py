@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from conftest import REPO
-from references import cd_morsi_alexander, drag_on_held_sphere, ergun_gradient
+from references import BRENNER_1961, cd_morsi_alexander, drag_on_held_sphere, ergun_gradient, faxen_parallel
 
 sys.path.insert(0, REPO)
 from coupling import yadefoam  # noqa: E402
@@ -115,6 +115,53 @@ def test_drag_models_equal_their_published_forms_on_every_branch(tmp_path, law, 
         ref = drag_on_held_sphere(law, voidage, d, 1.0, 1000.0, 1e-3, eps)
         assert abs(F[k, i, 0] - ref) < 1e-9 * ref, f"d = {d:.4g} (Re {1e3 * d / 1e-3:.6g}, eps {eps:.3f}): {F[k, i, 0]:.10g} N, published {ref:.10g} N"
         assert abs(F[k, i, 1]) + abs(F[k, i, 2]) < 1e-12 * ref
+
+
+BRENNER_ALPHA = [0.5, 1.0, 1.5, 2.0, 2.5, 3.0]
+
+
+@pytest.mark.parametrize("direction", ["along", "shear", "normal"])
+def test_wall_corrected_drag_is_faxen_goldman_and_brenner(tmp_path, direction):
+    """1 mm spheres at h/a = cosh(alpha) from the y = 0 wall (Brenner's table points) and one at
+    h/a = 1.05, inside minGap = 0.1, in water, one-way, drag wallCorrection FaxenBrenner, the
+    fluid velocity interpolated to the centre (cellPoint). The force over the free drag:
+    along: sphere moved along the wall at 1 mm/s in still water: Faxen's series (to 1e-8, a formula);
+    shear: sphere held in the shear flow u = G y (0.1 1/s): Goldman, Cox & Brenner (1967)'s far
+           field 1 + 9/16 a/h at u(h) (to 1e-6: the interpolation of a linear field is exact);
+    normal: sphere moved towards the wall at 0.1 mm/s: Brenner (1961)'s tabulated exact values
+           (to 1e-4, the table's five digits).
+    The sphere inside minGap gets the translation factors at h/a = 1.1 (across: Cox & Brenner
+    1967's lubrication asymptote, to 1%); the shear factor, finite at contact, its own."""
+    a, G = 0.5e-3, 0.1
+    hs = [np.cosh(al) for al in BRENNER_ALPHA] + [1.05]
+    n = len(hs)
+    u_in, v, wall = {"along": (0.0, "1e-3,0,0", "noSlip"), "shear": (G * 0.01, "0,0,0", "noSlip"),
+                     "normal": (0.0, "0,-1e-4,0", "noSlip")}[direction]
+    res = run_fluid_case("probe", str(tmp_path / "probe"), [
+        f"diameters={','.join([repr(2 * a)] * n)}", f"heights={','.join(repr(h * a) for h in hs)}", f"v_p={v}",
+        f"nx={n}", "ny=10", "nz=9", f"lx={3e-3 * n!r}", "ly=0.02", "lz=0.018", f"U_in={u_in!r}",
+        f"shear={G if direction == 'shear' else 0.0!r}", "gravity=0.0", f"wall={wall}", "forces=MorsiAlexanderDrag",
+        "voidage=none", "wall_correction=FaxenBrenner", "min_gap=0.1", "interpolation=cellPoint",
+        "two_way=0", "void_fraction=centreCell", "fluid_steps=2", "dem_sub=1", "fluid_dt=1e-4"])
+    F = np.array(res["F_each"])
+    k = int(np.argmax(np.abs(F).sum(axis=(1, 2)) > 0))
+    axis = 1 if direction == "normal" else 0
+    for i, h in enumerate(hs):
+        speed = {"along": 1e-3, "shear": G * h * a, "normal": 1e-4}[direction]
+        free = drag_on_held_sphere("MorsiAlexanderDrag", "none", 2 * a, speed, 1000.0, 1e-3, 1.0)
+        ratio = abs(F[k, i, axis]) / free
+        hh = max(h, 1.1)
+        if direction == "along":
+            ref, tol = faxen_parallel(hh), 1e-8
+        elif direction == "shear":
+            ref, tol = 1 + 9 / 16 / max(h, 1.0), 1e-6   # finite at contact: not floored
+        elif i < len(BRENNER_1961):
+            ref, tol = BRENNER_1961[i][1], 1e-4
+        else:  # inside minGap: Cox & Brenner's a/gap + ln(a/gap)/5 + 0.971 at gap 0.1 a (0.3% below exact)
+            ref, tol = 10 + 0.2 * np.log(10) + 0.971, 0.01
+        assert abs(ratio - ref) < tol * ref, f"h/a = {h:.5f}: {ratio:.8g} x free drag, reference {ref:.8g}"
+        others = [F[k, i, j] for j in range(3) if j != axis]
+        assert max(abs(x) for x in others) < 1e-9 * abs(F[k, i, axis]), F[k, i]
 
 
 SETTLING = {  # target Re: (fluid dt, fluid steps) so that the run lasts ~8 relaxation times

@@ -131,3 +131,34 @@ def test_clean_coil_pressure_drop_matches_curved_pipe_correlation(tmp_path):
     ratio = grad / (32 * mu * U / D ** 2)
     white = coil.white_factor(De)
     assert abs(ratio - white) < 0.05 * white, f"f_curved/f_straight = {ratio:.3f}, White {white:.3f} at De {De:.0f}"
+
+
+def test_grid_convergence_index_recovers_a_second_order_sequence():
+    """f(h) = 1 + 0.3 h^2 on h = 1, 2, 4: observed order 2, extrapolation 1 to round-off,
+    GCI_fine = 1.25 |f2 - f1| / f1 / (2^2 - 1) (Roache 1994); a sequence that changes direction
+    is reported as not monotone and gets the cautious p = 1."""
+    from postproc.convergence import gci
+    f = [1 + 0.3 * h * h for h in (1, 2, 4)]
+    g = gci(*f, 2.0)
+    assert abs(g["order"] - 2) < 1e-12 and abs(g["extrapolated"] - 1) < 1e-12
+    assert abs(g["gci_fine"] - 1.25 * 0.9 / 1.3 / 3) < 1e-12
+    g = gci(1.0, 1.1, 1.05, 2.0)
+    assert g["order"] is None and not g["monotone"] and abs(g["gci_fine"] - 1.25 * 0.1) < 1e-12
+
+
+def test_brinkman_lined_tube_reaches_its_limits():
+    """The lined-tube reference (tests/references.py): an impermeable layer is a narrower tube,
+    (R/(R-h))^4; a layer far more permeable than the tube is no layer (ratio 1); in between
+    it is monotone in the permeability."""
+    from references import brinkman_lined_tube_dp_ratio as br
+    R, h = 250e-6, 100e-6
+    assert abs(br(R, h, 1e-24) / (R / (R - h)) ** 4 - 1) < 1e-6
+    assert abs(br(R, h, 1e-3) - 1) < 1e-4
+    vals = [br(R, h, K) for K in (1e-14, 1e-12, 1e-10, 1e-8)]
+    assert all(a > b for a, b in zip(vals, vals[1:]))
+
+
+def test_landing_bins_widen_downstream_and_cover_the_length():
+    from postproc.landing import edges_along
+    e = edges_along(5e-3, 0.1e-3)
+    assert list(e) == pytest.approx([0, 1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3])

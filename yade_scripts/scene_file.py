@@ -45,6 +45,8 @@ SHARED = {
                 "mu_r": NON_NEGATIVE, "range_pp": NON_NEGATIVE, "range_pw": NON_NEGATIVE},
     "forces": {"drag": one_of("MorsiAlexanderDrag", "SchillerNaumannDrag"),
                "voidage": one_of("none", "DiFelice", "Gidaspow"),
+               "wall_correction": one_of("none", "FaxenBrenner"), "wall_min_gap": POSITIVE,
+               "fluid_velocity": one_of("cell", "cellPoint"),
                "pressureGradient": FLAG, "virtualMass": FLAG, "SaffmanMeiLift": FLAG, "rotationalDrag": FLAG},
     # numerical choices of the study machinery, each explained in the scene files
     "numerics": {"precursor": NON_NEGATIVE, "safety": FRACTION, "injection_radius": FRACTION,
@@ -205,6 +207,6 @@ def scale(S, name):
 def force_models(S):
     """The solver's forceModels entries ({name: coeffs}) of scene S."""
     f = S["forces"]
-    models = {f["drag"]: {"voidage": f["voidage"]}}
+    models = {f["drag"]: {"voidage": f["voidage"], "wallCorrection": f["wall_correction"], "minGap": f["wall_min_gap"]}}
     models.update({m: {} for m in ("pressureGradient", "virtualMass", "SaffmanMeiLift", "rotationalDrag") if f[m]})
     return models

@@ -236,7 +236,7 @@ class Study:
             inlet_U=lambda m: m.inlet_velocity(), gravity=self.gravity, flow=fl["model"], U_ref=geo.mean_velocity,
             turbulence_intensity=fl.get("turbulence_intensity"), turbulence_length=fl.get("turbulence_length"),
             force_models=scene_file.force_models(S), alpha_min=N["alpha_min"], tol=N["solver_tol"],
-            displacement=N["displacement_continuity"])
+            displacement=N["displacement_continuity"], velocity_interpolation=S["forces"]["fluid_velocity"])
 
     def _new_case(self, geo):
         """The fluid case: the precursor (particle-free flow from the initial velocity, so the

@@ -3,13 +3,13 @@
 // then the time-step exchange. Timings for coupling.csv: tLocate, tForces, tExchange.
 cloud.setParticles(data);
 const scalar tLocate = clock.timeIncrement();
-link.sendFound(cloud.cells());
+link.sendFound(SubList<label>(cloud.cells(), cloud.nExchanged()));
 const scalar tFound = clock.timeIncrement();   // includes waiting for YADE's replies
 cloud.computeForces();
 const scalar tForces = clock.timeIncrement();
-link.sendForces(cloud.force(), cloud.torque());
+link.sendForces(SubList<vector>(cloud.force(), cloud.nExchanged()), SubList<vector>(cloud.torque(), cloud.nExchanged()));
 // the trace rows here: u_f before the fluid step, and the time before a deltaT change below
-for (label i = 0; i < min(nTrace, cloud.size()); ++i)
+for (label i = 0; i < min(nTrace, cloud.nExchanged()); ++i)
 {
     if (cloud.cell(i) < 0) continue;
     const vector& x = cloud.position(i);

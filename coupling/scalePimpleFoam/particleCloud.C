@@ -1,6 +1,12 @@
 #include "particleCloud.H"
 #include "treeDataCell.H"
 #include "indexedOctree.H"
+#include "wallDist.H"
+#include "volPointInterpolation.H"
+#include "primitivePatchInterpolation.H"
+#include "cellPointWeight.H"
+#include "wallFvPatch.H"
+#include "IFstream.H"
 
 namespace Foam
 {
@@ -16,6 +22,8 @@ particleCloud::particleCloud
     U_(U), p_(p), alphaf_(alphaf), rho_(rho), nu_(nu),
     alphaMin_(dict_.get<scalar>("alphaMin")),
     twoWay_(dict_.lookupOrDefault<bool>("twoWay", true)),
+    velocityInterpolation_(interpolation::cell),
+    depositFile_(mesh.time().constantPath()/"depositCrystals"),
     alphap_
     (
         IOobject("alphap", mesh.time().timeName(), mesh, IOobject::NO_READ, IOobject::AUTO_WRITE),
@@ -41,6 +49,14 @@ particleCloud::particleCloud
     (void)mesh_.tetBasePtIs();
     (void)mesh_.cellTree();
 
+    const word vi(dict_.lookupOrDefault<word>("velocityInterpolation", "cell"));
+    if (vi == "cellPoint") velocityInterpolation_ = interpolation::cellPoint;
+    else if (vi != "cell")
+    {
+        FatalIOErrorInFunction(dict_) << "velocityInterpolation must be cell or cellPoint, got " << vi
+            << exit(FatalIOError);
+    }
+
     voidFraction_ = voidFractionModel::New(*this, dict_.subDict("voidFraction"));
 
     const dictionary& fm = dict_.subDict("forceModels");
@@ -56,10 +72,49 @@ particleCloud::particleCloud
 }
 
 
+void particleCloud::readDeposit()
+{
+    const scalar stamp = isFile(depositFile_) ? highResLastModified(depositFile_) : -1;
+    if (stamp == depositStamp_) return;
+    depositStamp_ = stamp;
+    DynamicList<vector> pos; DynamicList<scalar> d; DynamicList<label> id, cell;
+    if (stamp >= 0)
+    {
+        IFstream is(depositFile_);
+        label n = 0;
+        is >> n;
+        for (label k = 0; k < n; ++k)
+        {
+            scalar i, x, y, z, dk;
+            is >> i >> x >> y >> z >> dk;
+            if (!is.good() && k < n - 1)
+            {
+                FatalIOErrorInFunction(is) << "depositCrystals: expected " << n << " lines of 'id x y z d', read " << k
+                    << exit(FatalIOError);
+            }
+            if (!(dk > 0))
+            {
+                FatalIOErrorInFunction(is) << "depositCrystals: diameter of crystal " << label(i) << " must be > 0, got " << dk
+                    << exit(FatalIOError);
+            }
+            const label c = mesh_.findCell(point(x, y, z));
+            if (c < 0) continue;   // on another rank (or outside the fluid)
+            pos.append(point(x, y, z)); d.append(dk); id.append(label(i + 0.5)); cell.append(c);
+        }
+    }
+    depPos_.transfer(pos); depD_.transfer(d); depId_.transfer(id); depCell_.transfer(cell);
+    Info<< "deposit crystals: " << returnReduce(depId_.size(), sumOp<label>()) << " from " << depositFile_ << endl;
+}
+
+
 void particleCloud::setParticles(const List<scalar>& data)
 {
+    readDeposit();
     const label n = data.size()/yadeLink::nPrtData;
-    pos_.setSize(n); vel_.setSize(n); omega_.setSize(n); d_.setSize(n); id_.setSize(n); cell_.setSize(n);
+    nExchanged_ = n;
+    const label nd = depId_.size();
+    pos_.setSize(n + nd); vel_.setSize(n + nd); omega_.setSize(n + nd); d_.setSize(n + nd); id_.setSize(n + nd);
+    cell_.setSize(n + nd);
     nLost_ = 0;
     for (label i = 0; i < n; ++i)
     {
@@ -78,11 +133,17 @@ void particleCloud::setParticles(const List<scalar>& data)
     // dense by id (YADE ids are dense): no hashing or allocation per particle; only the entries
     // of the last exchange are reset, so the cost follows the particles present
     for (const label id : prevIds_) prevCell_[id] = -1;
-    prevIds_ = id_;
+    prevIds_ = SubList<label>(id_, n);
     for (label i = 0; i < n; ++i)
     {
         if (id_[i] >= prevCell_.size()) prevCell_.setSize(2*id_[i] + 1, -1);
         prevCell_[id_[i]] = cell_[i];
+    }
+
+    for (label k = 0; k < nd; ++k)
+    {
+        pos_[n + k] = depPos_[k]; vel_[n + k] = Zero; omega_[n + k] = Zero;
+        d_[n + k] = depD_[k]; id_[n + k] = depId_[k]; cell_[n + k] = depCell_[k];
     }
 
     voidFraction_->compute(alphap_);
@@ -118,6 +179,31 @@ const volTensorField& particleCloud::gradU() const
 }
 
 
+void particleCloud::requireWallDistance() const
+{
+    if (yWall_.valid()) return;
+    const volScalarField& y = wallDist::New(mesh_).y();
+    yWall_.reset(new volScalarField("yWallParticles", y));
+    // the non-wall patches (zeroGradient) still hold the initial value: evaluate them, or the
+    // gradient tilts towards the inlet and outlet
+    yWall_->correctBoundaryConditions();
+    const volVectorField g(fvc::grad(yWall_()));
+    nWall_.reset(new volVectorField("nWallParticles", g/(mag(g) + dimensionedScalar("small", dimless, VSMALL))));
+}
+
+
+scalar particleCloud::wallDistance(label i, vector& n) const
+{
+    if (!yWall_.valid())
+    {
+        FatalErrorInFunction << "wallDistance before requireWallDistance" << abort(FatalError);
+    }
+    const label c = cell_[i];
+    n = nWall_()[c];
+    return yWall_()[c] + ((pos_[i] - mesh_.C()[c]) & n);
+}
+
+
 label particleCloud::findNear(const point& p, label hint) const
 {
     // serial: face planes (exact for planar hex faces, cheaper than tets). Decomposed: the same
@@ -137,6 +223,36 @@ void particleCloud::computeForces()
     for (particleForce& f : forces_) f.correct();
 
     const label n = size();
+    Ufp_.setSize(n);
+    if (velocityInterpolation_ == interpolation::cellPoint)
+    {
+        // OpenFOAM's cellPoint scheme, with one change: a point that an inlet and a wall share
+        // takes the wall's value (OpenFOAM lets the first patch win, which puts the inlet's
+        // near-wall velocity on the wall's edge). Collective: every rank runs this.
+        tmp<pointVectorField> tpU = volPointInterpolation::New(mesh_).interpolate(U_);
+        vectorField& pU = tpU.ref().primitiveFieldRef();
+        forAll(U_.boundaryField(), patchi)
+        {
+            const fvPatch& fp = mesh_.boundary()[patchi];
+            const fvPatchVectorField& Uw = U_.boundaryField()[patchi];
+            if (!isA<wallFvPatch>(fp) || !Uw.fixesValue()) continue;
+            const vectorField pv(primitivePatchInterpolation(fp.patch()).faceToPointInterpolate(Uw));
+            const labelList& mp = fp.patch().meshPoints();
+            forAll(mp, k) pU[mp[k]] = pv[k];
+        }
+        for (label i = 0; i < n; ++i)
+        {
+            if (cell_[i] < 0) { Ufp_[i] = Zero; continue; }
+            const cellPointWeight cpw(mesh_, pos_[i], cell_[i]);
+            const barycentric& w = cpw.weights();
+            const triFace& fv = cpw.faceVertices();
+            Ufp_[i] = U_[cell_[i]]*w[0] + pU[fv[0]]*w[1] + pU[fv[1]]*w[2] + pU[fv[2]]*w[3];
+        }
+    }
+    else
+    {
+        for (label i = 0; i < n; ++i) Ufp_[i] = cell_[i] < 0 ? Zero : U_[cell_[i]];
+    }
     F_.setSize(n); T_.setSize(n);
     scalarField& K = Kimp_.primitiveFieldRef();
     vectorField& S = Sexp_.primitiveFieldRef();
@@ -154,9 +270,10 @@ void particleCloud::computeForces()
         T_[i] = sum.torque;
         reactionSum_ += sum.reaction;
         if (!twoWay_) continue;
-        // fluid source: -reaction, with -beta*U implicit so that at U = U_f it is exactly -reaction
+        // fluid source: -reaction, with -beta*U implicit so that at the current U it is exactly
+        // -reaction (the cell value, whatever velocity the models saw)
         K[c] += sum.beta/V[c];
-        S[c] += (sum.beta*Uf(i) - sum.reaction)/V[c];
+        S[c] += (sum.beta*U_[c] - sum.reaction)/V[c];
     }
     sourceSum_ = sum((S - K*U_.primitiveField())*V);
     Kimp_.correctBoundaryConditions();

@@ -1,6 +1,11 @@
 /*  The particles received from YADE at one exchange, located in the mesh, and what the
     fluid gets back from them: the fluid volume fraction alpha_f and the momentum sources
     (implicit drag coefficient Kimp and explicit source Sexp, per unit volume).
+    Deposit crystals: crystals taken out of the DEM (they no longer move) are listed in
+    constant/depositCrystals (a count, then "id x y z d" per line; coupling/PROTOCOL.md §7).
+    They follow YADE's particles in the arrays, at rest, with every force model applied, so the
+    fluid feels them exactly as it felt them in the DEM; they are not sent back. The file is
+    read again whenever it changes.
 */
 #ifndef particleCloud_H
 #define particleCloud_H
@@ -26,6 +31,10 @@ class particleCloud
     // false: one-way coupling, the fluid does not feel the particles (alpha_f = 1, no momentum
     // sources); the particles still get the fluid's forces. For dilute scenes.
     const bool twoWay_;
+    // the fluid velocity the force models see at a particle: its cell's centre value, or
+    // interpolated to its centre (cellPoint: tets of cell centre and points, walls at 0)
+    enum class interpolation { cell, cellPoint };
+    interpolation velocityInterpolation_;
 
     PtrList<particleForce> forces_;
     autoPtr<voidFractionModel> voidFraction_;
@@ -37,6 +46,16 @@ class particleCloud
     labelList id_;     // YADE body ids
     labelList cell_;
     List<vector> F_, T_;
+    List<vector> Ufp_;  // fluid velocity at each particle for this exchange (computeForces)
+
+    label nExchanged_ = 0;  // particles of this exchange that came from YADE (the first ones)
+    const fileName depositFile_;
+    scalar depositStamp_ = -1;     // modification time of the file last read
+    List<vector> depPos_;          // deposit crystals located on this rank
+    scalarField depD_;
+    labelList depId_, depCell_;
+    //- (Re)reads the deposit crystals if their file changed; locates them on this rank.
+    void readDeposit();
 
     labelList prevCell_;    // by body id: cell at the previous exchange, -1 if none (search hint)
     labelList prevIds_;     // ids set in prevCell_ at the previous exchange
@@ -54,6 +73,10 @@ class particleCloud
     mutable tmp<volVectorField> curlU_;
     mutable tmp<volVectorField> gradP_;
     mutable tmp<volTensorField> gradU_;
+    // nearest-wall distance of the cell centres and the unit normal pointing away from the wall:
+    // the mesh is static, so built once, on the first request
+    mutable autoPtr<volScalarField> yWall_;
+    mutable autoPtr<volVectorField> nWall_;
 
 public:
     //- dict: the solver's couplingProperties (alphaMin, voidFraction, forceModels); it must
@@ -83,7 +106,8 @@ public:
     label id(label i) const { return id_[i]; }
     scalar volume(label i) const { return constant::mathematical::pi/6*pow3(d_[i]); }
     label cell(label i) const { return cell_[i]; }
-    vector Uf(label i) const { return U_[cell_[i]]; }
+    //- Fluid velocity at particle i (velocityInterpolation); valid inside computeForces and after.
+    const vector& Uf(label i) const { return Ufp_[i]; }
 
     //- Fields of the fluid shared by the force models, each evaluated once per exchange on its
     //  first request and kept until the end of computeForces: a model that is not selected costs
@@ -94,7 +118,17 @@ public:
     const volVectorField& gradP() const;   // fvc::grad(p)
     const volTensorField& gradU() const;   // fvc::grad(U)
 
+    //- Builds the wall-distance fields (meshWave, all wall patches); collective: call it on every
+    //  rank, from a model's constructor, before wallDistance.
+    void requireWallDistance() const;
+    //- Distance of particle i's centre to the nearest wall, along n, the unit normal away from
+    //  that wall: the cell centre's distance plus the offset of the particle along n.
+    scalar wallDistance(label i, vector& n) const;
+
     label size() const { return pos_.size(); }
+    //- The first nExchanged() particles are YADE's; the rest are deposit crystals.
+    label nExchanged() const { return nExchanged_; }
+    label nDeposit() const { return depId_.size(); }
     const labelList& cells() const { return cell_; }
     const List<vector>& force() const { return F_; }
     const List<vector>& torque() const { return T_; }

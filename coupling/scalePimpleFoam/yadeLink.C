@@ -109,7 +109,7 @@ bool yadeLink::receiveParticles(List<scalar>& data)
 }
 
 
-void yadeLink::sendFound(const labelList& cellOf)
+void yadeLink::sendFound(const UList<label>& cellOf)
 {
     if (standalone_ || cellOf.empty()) return;
     std::vector<int> found(cellOf.size());
@@ -132,7 +132,7 @@ void yadeLink::sendFound(const labelList& cellOf)
 }
 
 
-void yadeLink::sendForces(const List<vector>& F, const List<vector>& T)
+void yadeLink::sendForces(const UList<vector>& F, const UList<vector>& T)
 {
     if (standalone_ || F.empty()) return;
     std::vector<double> buf(6*F.size());

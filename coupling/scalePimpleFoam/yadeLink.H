@@ -40,10 +40,10 @@ public:
     bool receiveParticles(List<scalar>& data);
 
     //- Reply found flags (1/-1) and drain the shared-particle records.
-    void sendFound(const labelList& cellOf);
+    void sendFound(const UList<label>& cellOf);
 
     //- Send force (3) and torque (3) per received particle; zeros where not owned.
-    void sendForces(const List<vector>& F, const List<vector>& T);
+    void sendForces(const UList<vector>& F, const UList<vector>& T);
 
     //- Send our time step; return YADE's.
     scalar exchangeDeltaT(scalar fluidDt);

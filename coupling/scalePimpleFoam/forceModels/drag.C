@@ -22,6 +22,53 @@ dragForce::dragForce(const particleCloud& cloud, const dictionary& coeffs)
         FatalIOErrorInFunction(coeffs) << "drag: unknown voidage closure " << v
             << "; valid: none DiFelice Gidaspow" << exit(FatalIOError);
     }
+    const word w(coeffs.lookupOrDefault<word>("wallCorrection", "none"));
+    if (w == "none") wall_ = wall::none;
+    else if (w == "FaxenBrenner") wall_ = wall::FaxenBrenner;
+    else
+    {
+        FatalIOErrorInFunction(coeffs) << "drag: unknown wallCorrection " << w
+            << "; valid: none FaxenBrenner" << exit(FatalIOError);
+    }
+    minGap_ = coeffs.lookupOrDefault<scalar>("minGap", 0.1);
+    if (!(minGap_ > 0))
+    {
+        FatalIOErrorInFunction(coeffs) << "drag: minGap (gap over radius) must be > 0, got " << minGap_
+            << exit(FatalIOError);
+    }
+    if (wall_ != wall::none) cloud.requireWallDistance();
+}
+
+
+scalar dragForce::faxenParallel(scalar hOverA)
+{
+    const scalar k = 1/hOverA;
+    return 1/(1 - 9.0/16*k + 1.0/8*pow3(k) - 45.0/256*pow4(k) - 1.0/16*pow5(k));
+}
+
+
+scalar dragForce::brennerNormal(scalar hOverA)
+{
+    // far away the series loses its digits to sinh(alpha)*small; the reflection form is exact
+    // to O((a/h)^4) there
+    if (hOverA > 100)
+    {
+        const scalar k = 1/hOverA;
+        return 1/(1 - 9.0/8*k + 0.5*pow3(k));
+    }
+    const scalar al = acosh(hOverA);
+    const scalar sa = sinh(al), s2a = sinh(2*al);
+    scalar sum = 0;
+    for (label n = 1; n < 100000; ++n)
+    {
+        const scalar m = 2*n + 1;
+        if (m*al > 600) break;
+        const scalar t = n*(n + 1.0)/((2*n - 1.0)*(2*n + 3.0))
+            *((2*sinh(m*al) + m*s2a)/(4*sqr(sinh(0.5*m*al)) - sqr(m*sa)) - 1);
+        sum += t;
+        if (mag(t) < 1e-15*mag(sum)) break;
+    }
+    return 4.0/3*sa*sum;
 }
 
 scalar dragForce::beta(scalar ur, scalar d, scalar af) const
@@ -54,9 +101,25 @@ void dragForce::add(label i, particleForceContribution& c) const
 {
     const vector ur = cloud_.Uf(i) - cloud_.velocity(i);
     const scalar b = beta(mag(ur), cloud_.diameter(i), cloud_.alphaf()[cloud_.cell(i)]);
-    c.force += b*ur;
-    c.reaction += b*ur;
-    c.beta += b;
+    if (wall_ == wall::none)
+    {
+        c.force += b*ur;
+        c.reaction += b*ur;
+        c.beta += b;
+        return;
+    }
+    vector n;
+    const scalar a = 0.5*cloud_.diameter(i);
+    const scalar hw = cloud_.wallDistance(i, n);
+    const scalar h = max(hw, a*(1 + minGap_));
+    const vector uf = cloud_.Uf(i), up = cloud_.velocity(i);
+    const vector ufn = (uf & n)*n, upn = (up & n)*n;
+    // the shear factor is finite at contact (no lubrication divergence): no floor but contact
+    const scalar fs = shearParallel(max(hw, a)/a);
+    const vector F = b*(fs*(uf - ufn) - faxenParallel(h/a)*(up - upn) + brennerNormal(h/a)*(ufn - upn));
+    c.force += F;
+    c.reaction += F;
+    c.beta += b*fs;  // the implicit part; the rest of F is explicit
 }
 
 // Morsi & Alexander (1972): Cd = a1 + a2/Re + a3/Re^2, so Cd*Re = a1 Re + a2 + a3/Re.

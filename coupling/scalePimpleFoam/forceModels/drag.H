@@ -8,6 +8,21 @@
                  af >= 0.8: Wen & Yu, beta = (pi/8) mu d CdRe(Re_s) af^(-2.65)  (Gidaspow 1994)
     u_f is the interstitial velocity; the pressure-gradient force is a separate model, so in a
     fixed bed af grad p balances the drag per volume (model A).
+    Coefficient "wallCorrection" (none | FaxenBrenner) applies the single-plane-wall Stokes factors
+    of the nearest wall, k = a/h (a radius, h the centre's distance to the wall, never below
+    a (1 + minGap) for f_t and f_n, never below a for f_s), with u_f and u_p split along (t)
+    and across (n) the wall:
+      F_t = beta (f_s u_f,t - f_t u_p,t),  F_n = beta f_n (u_f,n - u_p,n)
+      f_t = 1/(1 - 9/16 k + 1/8 k^3 - 45/256 k^4 - 1/16 k^5)   sphere moving along a wall (Faxen 1923)
+      f_s = 1 + 9/16 k                                           held sphere in the wall's shear flow
+                                                                 (Goldman, Cox & Brenner 1967, far
+                                                                 field; 1.5625 at contact, exact 1.7005)
+      f_n = Brenner (1961)'s exact series in alpha = acosh(h/a)
+    The fluid part assumes the wall is at rest and the flow vanishes on it (use it with
+    velocityInterpolation cellPoint, which gives u_f at the centre). "minGap" (gap over radius,
+    default 0.1) stands for the roughness that cuts the lubrication divergence at contact; it
+    also bounds the factors (f_t 2.4, f_n 11.5 at 0.1), which keeps the drag held over a fluid
+    step stable for the DTB's crystals (relaxation time over factor > fluid step).
 */
 #ifndef drag_H
 #define drag_H
@@ -21,9 +36,12 @@ class dragForce : public particleForce
 {
 public:
     enum class voidage { none, DiFelice, Gidaspow };
+    enum class wall { none, FaxenBrenner };
 
 private:
     voidage closure_;
+    wall wall_;
+    scalar minGap_;
 
 public:
     dragForce(const particleCloud& cloud, const dictionary& coeffs);
@@ -32,6 +50,12 @@ public:
     //- beta [kg/s] for slip speed ur at fluid fraction af.
     scalar beta(scalar ur, scalar d, scalar af) const;
     void add(label i, particleForceContribution& c) const override;
+    //- Faxen's factor for translation parallel to a plane wall at h/a.
+    static scalar faxenParallel(scalar hOverA);
+    //- Factor of the force on a held sphere in the shear flow along a plane wall at h/a.
+    static scalar shearParallel(scalar hOverA) { return 1 + 9.0/16/hOverA; }
+    //- Brenner's factor for translation normal to a plane wall at h/a.
+    static scalar brennerNormal(scalar hOverA);
 };
 
 class MorsiAlexanderDrag : public dragForce

@@ -49,6 +49,7 @@ diffusionKernel::diffusionKernel(const particleCloud& cloud, const dictionary& d
 :
     voidFractionModel(cloud, dict),
     widthFactor_(dict.get<scalar>("widthFactor")),
+    width_(dict.lookupOrDefault<scalar>("width", 0)),
     D_
     (
         IOobject("alphapDiffusivity", cloud.mesh().time().timeName(), cloud.mesh()),
@@ -59,7 +60,11 @@ diffusionKernel::diffusionKernel(const particleCloud& cloud, const dictionary& d
     {
         FatalIOErrorInFunction(dict) << "voidFraction widthFactor must be > 0, got " << widthFactor_ << exit(FatalIOError);
     }
-    D_.primitiveFieldRef() = 0.5*sqr(widthFactor_*cbrt(cloud.mesh().V().field()));
+    if (!(width_ >= 0))
+    {
+        FatalIOErrorInFunction(dict) << "voidFraction width must be >= 0 [m], got " << width_ << exit(FatalIOError);
+    }
+    D_.primitiveFieldRef() = 0.5*sqr(max(widthFactor_*cbrt(cloud.mesh().V().field()), width_));
     D_.correctBoundaryConditions();
 }
 

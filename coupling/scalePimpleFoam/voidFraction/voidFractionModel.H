@@ -53,14 +53,19 @@ public:
 
 
 /*  Host-cell deposit smoothed by one implicit diffusion step, (1 - div(D grad)) alpha_p = alpha_host,
-    D = b^2/2 with b = widthFactor * (V_cell)^(1/3): in a uniform region this kernel has standard
-    deviation b per axis, so the width follows each cell's own size. Zero-gradient boundaries make
-    the wall flux zero: the integral of alpha_p is conserved and no volume leaves the fluid. Being a
-    field equation it is the same serial and decomposed (to the tolerance of solver "alphap").
+    D = b^2/2 with b = max(widthFactor * (V_cell)^(1/3), width): in a uniform region this kernel has
+    standard deviation b per axis, so the width follows each cell's own size, but never below
+    `width` [m] (default 0), the averaging scale kept when the mesh is refined below it.
+    Zero-gradient boundaries make the wall flux zero: the integral of alpha_p is conserved and no
+    volume leaves the fluid. Being a field equation it is the same serial and decomposed (to the
+    tolerance of solver "alphap"). The momentum exchange stays in the host cells: spreading the
+    implicit drag coefficient of a dense layer with this unbounded kernel blocks the free core
+    next to it (measured: a lined tube's dp x60).
 */
 class diffusionKernel : public voidFractionModel
 {
     const scalar widthFactor_;
+    const scalar width_;  // smallest bandwidth b [m]: the averaging scale of the closures, kept as cells shrink
     volScalarField D_;   // b^2/2 per cell [m2]
 
 public:

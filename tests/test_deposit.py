@@ -1,0 +1,73 @@
+"""How the fluid feels a deposit (issue 11, item 3): fixed crystals on the wall of a straight
+0.5 mm tube (tests/deposit_cases.py), against outside numbers: laminar flow through a tube lined
+with a Brinkman porous layer, and the drag on a sphere resting on a wall in shear flow."""
+import json
+import math
+import os
+
+import pytest
+
+from conftest import REPO, run_yade
+from references import brinkman_lined_tube_dp_ratio, kozeny_carman_permeability
+
+CASES = os.path.join(REPO, "tests", "deposit_cases.py")
+# the medium mesh of bench/deposit_representation.py (O-grid 6 x 4: wall cells 0.4 d thick);
+# the fluid step keeps nu dt / dx^2 near 1 (the PIMPLE loop oscillates far above it)
+MEDIUM = ["n_core=6", "n_ring=4", "fluid_dt=3e-5", "fluid_steps=250"]
+
+
+def deposit_case(name, tmp_path, args, timeout=600):
+    out = tmp_path / name
+    rc, log, _ = run_yade(CASES, [name.split("_")[0], f"out={out}", *args], timeout=timeout)
+    assert rc == 0, log[-3000:]
+    return json.loads((out / "result.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def clean(tmp_path_factory):
+    return deposit_case("lined_clean", tmp_path_factory.mktemp("clean"), MEDIUM + ["layers=0"])
+
+
+@pytest.mark.parametrize("layers", [2, 4])
+def test_lined_tube_pressure_rise_is_brinkman(layers, clean, tmp_path):
+    """A layer of `layers` crystal diameters (shells one diameter apart, packing 0.52, h_eff =
+    the crest = layers x d) on the wall: the core's pressure gradient over the clean tube's on
+    the same mesh equals Brinkman's lined tube at the Kozeny-Carman permeability of the layer's
+    porosity within 15% (the issue's target; the drag closure is Ergun's, whose permeability is
+    1.2 x Kozeny-Carman's). Measured on three meshes in bench/deposit_representation.json."""
+    r = deposit_case(f"lined_{layers}", tmp_path, MEDIUM + [f"layers={layers}"])
+    P = r["params"]
+    ref = brinkman_lined_tube_dp_ratio(P["R"], layers * P["d"], kozeny_carman_permeability(1 - r["packing"], P["d"]))
+    ratio = r["dpdx"] / clean["dpdx"]
+    assert abs(ratio - ref) < 0.15 * ref, f"{layers} layers: dp ratio {ratio:.4g}, Brinkman {ref:.4g}"
+    # a removed deposit (the fluid not feeling the crystals) would give 1: not within reach
+    assert ratio > 1.5
+
+
+def test_sparse_deposit_drag_is_goldman_cox_brenner(tmp_path):
+    """Crystals resting on the wall, 5% of it covered, one-way (each sees the clean flow), drag
+    wall-corrected (FaxenBrenner) with the fluid velocity interpolated to the centre (cellPoint):
+    the mean axial force is Goldman, Cox & Brenner (1967)'s 1.7005 x 6 pi mu a^2 G (G the wall
+    shear rate 4U/R) within 15%; the torque their 0.944 x 4 pi mu a^3 G within 15%. The cell-centre
+    velocity (no interpolation) gives a mesh-dependent force (bench/deposit_representation.json)."""
+    r = deposit_case("sparse", tmp_path, MEDIUM + ["interpolation=cellPoint", "wall_correction=FaxenBrenner",
+                                                  "two_way=0"])
+    P = r["params"]
+    a, G, mu = P["d"] / 2, r["wall_shear_rate"], P["mu_f"]
+    F_ref = 1.7005 * 6 * math.pi * mu * a * a * G
+    T_ref = 0.944 * 4 * math.pi * mu * a ** 3 * G
+    assert abs(r["F_mean"][0] - F_ref) < 0.15 * F_ref, (r["F_mean"], F_ref)
+    T = sum(math.sqrt(sum(x * x for x in t)) for t in r["T"]) / len(r["T"])
+    assert abs(T - T_ref) < 0.15 * T_ref, (T, T_ref)
+
+
+def test_deposit_crystals_out_of_the_dem_are_felt_alike(tmp_path):
+    """The interface of deposits out of the DEM (coupling/PROTOCOL.md §7): a two-layer lining as
+    13440 YADE bodies and the same crystals written to constant/depositCrystals (YADE keeps one
+    parked body) give the same pressure gradient to 1e-8 (linear solvers to 1e-12): the fluid
+    feels the file's crystals with the same void fraction and forces. Without them the gradient
+    would be the clean tube's, half as large."""
+    a = deposit_case("lined_dem", tmp_path, ["layers=2"])
+    b = deposit_case("lined_file", tmp_path, ["layers=2", "deposit_file=1"])
+    assert a["n"] == b["n"] == 13440
+    assert abs(b["dpdx"] - a["dpdx"]) < 1e-8 * abs(a["dpdx"]), (a["dpdx"], b["dpdx"])
