@@ -97,7 +97,8 @@ def test_resumed_run_continues_the_uninterrupted_one(tmp_path):
     regions = [c for c in rf if c != "t"]
     assert sum(rf[c][-1] for c in regions) > 0, "no deposits to compare"
     for c in regions:
-        assert abs(rf[c][-1] - rc_[c][-1]) <= m_p, (c, rf[c][-1], rc_[c][-1])
+        # at most one crystal (a region's mass is a sum of crystal masses: compare to round-off)
+        assert abs(rf[c][-1] - rc_[c][-1]) <= m_p * (1 + 1e-9), (c, rf[c][-1], rc_[c][-1])
 
 
 def test_resume_with_other_fluid_ranks_is_refused(tmp_path):

@@ -20,9 +20,10 @@
       f_n = Brenner (1961)'s exact series in alpha = acosh(h/a)
     The fluid part assumes the wall is at rest and the flow vanishes on it (use it with
     velocityInterpolation cellPoint, which gives u_f at the centre). "minGap" (gap over radius,
-    default 0.1) stands for the roughness that cuts the lubrication divergence at contact; it
-    also bounds the factors (f_t 2.4, f_n 11.5 at 0.1), which keeps the drag held over a fluid
-    step stable for the DTB's crystals (relaxation time over factor > fluid step).
+    default 0.1) stands for the roughness that cuts the lubrication divergence at contact and
+    bounds the factors (f_t 2.4, f_n 11.5 at 0.1). The drag is held over a fluid step: where the
+    dense closure already gives beta dt_f/m near 1 (a DTB wall cell at alpha_f 0.3), the factor
+    pushes it past the explicit limit 2 and crystals can be flung through the wall (README).
 */
 #ifndef drag_H
 #define drag_H
