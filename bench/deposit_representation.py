@@ -21,7 +21,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 sys.path.insert(0, os.path.join(REPO, "tests"))
 from postproc.convergence import gci  # noqa: E402
-from references import brinkman_lined_tube_dp_ratio, kozeny_carman_permeability  # noqa: E402
+from references import brinkman_lined_tube_dp_ratio, kozeny_carman_permeability, sphere_on_wall_in_shear  # noqa: E402
 from yade_scripts.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(meshes="3,6,12"))
@@ -62,10 +62,10 @@ for m in meshes:
             Pr = r["params"]
             a, G, mu = Pr["d"] / 2, r["wall_shear_rate"], Pr["mu_f"]
             T = sum(math.sqrt(sum(x * x for x in t)) for t in r["T"]) / len(r["T"])
+            F_ref, T_ref = sphere_on_wall_in_shear(mu, a, G)
             sparse.setdefault(name, {}).setdefault("two_way" if two_way else "one_way", {})[m] = dict(
-                F_over_GCB=r["F_mean"][0] / (1.7005 * 6 * math.pi * mu * a * a * G),
-                F_spread_over_GCB=r["F_std"][0] / (1.7005 * 6 * math.pi * mu * a * a * G),
-                T_over_GCB=T / (0.944 * 4 * math.pi * mu * a ** 3 * G), n=r["n"], wall_s=r["wall_s"])
+                F_over_GCB=r["F_mean"][0] / F_ref, F_spread_over_GCB=r["F_std"][0] / F_ref,
+                T_over_GCB=T / T_ref, n=r["n"], wall_s=r["wall_s"])
     print(f"mesh {m}: done", flush=True)
 
 convergence = {}

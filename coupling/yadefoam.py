@@ -35,6 +35,12 @@ def vector_field(values):
     return "nonuniform List<vector> %d\n(\n%s\n)" % (len(values), rows)
 
 
+def drag_coeffs(voidage="none", wall_correction="none", min_gap=0.1):
+    """The coefficients of a drag model entry (solver names): dense-regime closure, wall
+    correction and its floor (coupling/scalePimpleFoam/forceModels/drag.H)."""
+    return {"voidage": voidage, "wallCorrection": wall_correction, "minGap": float(min_gap)}
+
+
 def force_models_block(models):
     """{'MorsiAlexanderDrag': {}, ...} -> the forceModels entries of couplingProperties."""
     return "\n".join(f"    {name} {_foam_value(coeffs or {})}" for name, coeffs in models.items())

@@ -67,21 +67,22 @@ def analyse(folder):
     res["budget"] = mass_budget.budget(run, series, regions, rise=(res["seed_relative_rise"], T)) \
         if "region_area_m2" in run else None   # runs before the budget's run.json entries have none
     res["landing"] = landing_of(S, run, folder)
-    res["scene"] = S
+    res["physics"] = dict(forces=S["forces"], mu_r=S["contact"].get("mu_r", 0.0))
     return res, t, dp, series, regions, names
 
 
 def landing_of(S, run, folder):
     """Capture positions along and around the simulated coil (postproc/landing.py)."""
     from geometry import coil
+    from yade_scripts.scene_file import flow_rate
     g = S["geometry"]["coil"]
-    tube = coil.coil(g, run["mean_velocity"] * 3.141592653589793 / 4 * g["inner_diameter"] ** 2, run["scale"]["length"])
+    tube = coil.coil(g, flow_rate(S), run["scale"]["length"])
     return landing.landing(tube, folder, S["crystals"]["rho"], first_bin=g["cell_length"])
 
 
-def physics_text(S):
+def physics_text(ph):
     """The near-wall models this run used (scene [forces]) and what the model leaves out."""
-    f = S["forces"]
+    f = ph["forces"]
     used = [f"drag {f['drag']} with voidage {f['voidage']}",
             f"fluid velocity at a crystal: {f.get('fluid_velocity', 'cell')}",
             f"wall correction of the drag: {f.get('wall_correction', 'none')}"
@@ -90,7 +91,7 @@ def physics_text(S):
     return f"""
 ## Physics of this run, and what is not modelled
 
-Fluid forces on a crystal: {'; '.join(used)}. Contact: rolling friction mu_r = {S['contact'].get('mu_r', 0)}.
+Fluid forces on a crystal: {'; '.join(used)}. Contact: rolling friction mu_r = {ph['mu_r']}.
 
 Detachment by the flow (the seed's auto-cleaning) is in the model but does not happen here: the
 adhesion is about 1000 times the drag on a crystal at the wall. Not modelled: lift induced by the
@@ -241,7 +242,7 @@ seed's curve), `adhered_mass.png`, `hotspots.png`, `landing.png`.
 | adhered mass rate (linear fit) | {1e9 * res['adhered_mass_rate_kg_s']:.4g} ug/s |
 | inner / outer side of the coil | {1e9 * inner:.4g} / {1e9 * outer:.4g} ug |
 | ledger: injected - present - removed - lost | {res['ledger_error_kg']:.3g} kg |
-{budget_text(res)}{landing_text(res)}{physics_text(res['scene'])}"""
+{budget_text(res)}{landing_text(res)}{physics_text(res['physics'])}"""
     with open(os.path.join(folder, "report.md"), "w") as fh:
         fh.write(text)
     with open(os.path.join(folder, "report.json"), "w") as fh:

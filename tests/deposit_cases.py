@@ -38,7 +38,7 @@ R, L, d = P["R"], P["L"], P["d"]
 a = d / 2
 Q = P["U"] * math.pi * R * R
 tube = SweptConduit(Straight(L), 2 * R, Q, P["n_core"], P["n_ring"], P["cell_length"], 1)
-models = {"MorsiAlexanderDrag": {"voidage": P["voidage"], "wallCorrection": P["wall_correction"], "minGap": P["min_gap"]},
+models = {"MorsiAlexanderDrag": yadefoam.drag_coeffs(P["voidage"], P["wall_correction"], P["min_gap"]),
           "rotationalDrag": {}}
 vf = {"model": P["void_fraction"]}
 if P["void_fraction"] == "diffusionKernel":
@@ -98,7 +98,7 @@ last = os.path.basename(os.path.dirname(p_path))
 p = foam_fields.read_internal_field(p_path)
 c = tube.cell_centres()
 sel = (np.hypot(c[:, 1], c[:, 2]) < R / 2) & (c[:, 0] > L / 3) & (c[:, 0] < 2 * L / 3)
-grad = float(np.polyfit(c[sel, 0], p[sel] * P["rho_f"] if np.ndim(p) else 0 * c[sel, 0], 1)[0])
+grad = float(np.polyfit(c[sel, 0], p[sel] * P["rho_f"], 1)[0])   # p is kinematic
 res = dict(params=P, n=len(centres), dpdx=grad, time=last, U=P["U"],
            wall_shear_rate=4 * P["U"] / R, dpdx_poiseuille=-8 * P["mu_f"] * P["U"] / R ** 2,
            packing=len(centres) * math.pi / 6 * d ** 3 / (math.pi * (R ** 2 - (R - P["layers"] * d) ** 2) * L)

@@ -47,7 +47,7 @@ case = os.path.join(out, "case")
 box = Box((P["lx"], P["ly"], P["lz"]), (P["nx"], P["ny"], P["nz"]))
 models = {}
 for m in P["forces"].split(","):
-    models[m] = ({"voidage": P["voidage"], "wallCorrection": P["wall_correction"], "minGap": P["min_gap"]}
+    models[m] = (yadefoam.drag_coeffs(P["voidage"], P["wall_correction"], P["min_gap"])
                  if m.endswith("Drag") and m != "rotationalDrag" else {})
 vf = {"model": P["void_fraction"]}
 if P["void_fraction"] == "diffusionKernel":

@@ -110,3 +110,10 @@ def brinkman_lined_tube_dp_ratio(R, h, K):
                - e * lam * (R * k1e(xR) * s - b * k1e(xb)))
     q_clean = R ** 4 / 16
     return q_clean / (q_core + q_layer)
+
+
+def sphere_on_wall_in_shear(mu, a, G):
+    """Goldman, Cox & Brenner (1967), O'Neill (1968): force and torque on a sphere of radius a
+    resting on a plane wall in the shear flow u = G y: F = 1.7005 x 6 pi mu a^2 G (the Stokes
+    drag at its centre's velocity G a, times 1.7005), T = 0.944 x 4 pi mu a^3 G."""
+    return 1.7005 * 6 * np.pi * mu * a * a * G, 0.944 * 4 * np.pi * mu * a ** 3 * G

@@ -8,7 +8,7 @@ import os
 import pytest
 
 from conftest import REPO, run_yade
-from references import brinkman_lined_tube_dp_ratio, kozeny_carman_permeability
+from references import brinkman_lined_tube_dp_ratio, kozeny_carman_permeability, sphere_on_wall_in_shear
 
 CASES = os.path.join(REPO, "tests", "deposit_cases.py")
 # the medium mesh of bench/deposit_representation.py (O-grid 6 x 4: wall cells 0.4 d thick);
@@ -54,8 +54,7 @@ def test_sparse_deposit_drag_is_goldman_cox_brenner(tmp_path):
                                                   "two_way=0"])
     P = r["params"]
     a, G, mu = P["d"] / 2, r["wall_shear_rate"], P["mu_f"]
-    F_ref = 1.7005 * 6 * math.pi * mu * a * a * G
-    T_ref = 0.944 * 4 * math.pi * mu * a ** 3 * G
+    F_ref, T_ref = sphere_on_wall_in_shear(mu, a, G)
     assert abs(r["F_mean"][0] - F_ref) < 0.15 * F_ref, (r["F_mean"], F_ref)
     T = sum(math.sqrt(sum(x * x for x in t)) for t in r["T"]) / len(r["T"])
     assert abs(T - T_ref) < 0.15 * T_ref, (T, T_ref)

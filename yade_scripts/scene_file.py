@@ -207,6 +207,7 @@ def scale(S, name):
 def force_models(S):
     """The solver's forceModels entries ({name: coeffs}) of scene S."""
     f = S["forces"]
-    models = {f["drag"]: {"voidage": f["voidage"], "wallCorrection": f["wall_correction"], "minGap": f["wall_min_gap"]}}
+    from coupling.yadefoam import drag_coeffs
+    models = {f["drag"]: drag_coeffs(f["voidage"], f["wall_correction"], f["wall_min_gap"])}
     models.update({m: {} for m in ("pressureGradient", "virtualMass", "SaffmanMeiLift", "rotationalDrag") if f[m]})
     return models
