@@ -1,9 +1,10 @@
 """How the fluid feels a deposit, on three meshes (issue 11, item 3): tests/deposit_cases.py on
 the O-grids 3x2 (the DTB's), 6x4 and 12x8 (refinement
 ratio 2; the fluid step shrinks with the cell size squared, so nu dt / dx^2 stays near 1).
-  lined:  clean tube and layers of 2 and 4 crystal diameters: dp ratio against Brinkman's lined
-          tube (Kozeny-Carman permeability at the layer's porosity) and its grid convergence
-          index (postproc/convergence.py);
+  lined:  clean tube and layers of 2 and 4 crystal diameters, the fluid feeling them as
+          particles (dense drag in the cells) and as a wall layer (deposit model wallLayer):
+          dp ratio against Brinkman's lined tube (Kozeny-Carman permeability at the layer's
+          porosity) and its grid convergence index (postproc/convergence.py);
   sparse: 5% of the wall covered by resting crystals: mean drag and torque over Goldman, Cox &
           Brenner (1967)'s, for the cell-centre velocity, the interpolated velocity, and the
           interpolated velocity with the wall correction, one-way and two-way.
@@ -28,6 +29,7 @@ P = parse_args(dict(meshes="3,6,12"))
 MESH = {3: ["n_core=3", "n_ring=2", "fluid_dt=1e-4", "fluid_steps=75"],
         6: ["n_core=6", "n_ring=4", "fluid_dt=3e-5", "fluid_steps=250"],
         12: ["n_core=12", "n_ring=8", "fluid_dt=8e-6", "fluid_steps=940"]}
+DEPOSIT_MODELS = ("particles", "wallLayer")
 SPARSE = {"cell": ["interpolation=cell"], "cellPoint": ["interpolation=cellPoint"],
           "cellPoint+FaxenBrenner": ["interpolation=cellPoint", "wall_correction=FaxenBrenner"]}
 work = tempfile.mkdtemp(prefix="deposit_representation_")
@@ -49,12 +51,16 @@ lined, sparse = {}, {}
 for m in meshes:
     clean = run("lined", MESH[m] + ["layers=0"])
     row = {"clean_dpdx_over_poiseuille": clean["dpdx"] / clean["dpdx_poiseuille"]}
-    for layers in (2, 4):
-        r = run("lined", MESH[m] + [f"layers={layers}"])
-        Pr = r["params"]
-        ref = brinkman_lined_tube_dp_ratio(Pr["R"], layers * Pr["d"], kozeny_carman_permeability(1 - r["packing"], Pr["d"]))
-        row[f"{layers}d"] = dict(dp_ratio=r["dpdx"] / clean["dpdx"], brinkman=ref, error=r["dpdx"] / clean["dpdx"] / ref - 1,
-                                 packing=r["packing"], n=r["n"], wall_s=r["wall_s"])
+    for model in DEPOSIT_MODELS:
+        for layers in (2, 4):
+            r = run("lined", MESH[m] + [f"layers={layers}", f"deposit_model={model}"])
+            Pr = r["params"]
+            ref = brinkman_lined_tube_dp_ratio(Pr["R"], layers * Pr["d"], kozeny_carman_permeability(1 - r["packing"], Pr["d"]))
+            row.setdefault(model, {})[f"{layers}d"] = dict(
+                dp_ratio=r["dpdx"] / clean["dpdx"], brinkman=ref, error=r["dpdx"] / clean["dpdx"] / ref - 1,
+                packing=r["packing"], n=r["n"], wall_s=r["wall_s"],
+                **({"layer_thickness_over_h": r["layer_thickness"] / (layers * Pr["d"]),
+                    "layer_volume_over_crystals": r["layer_volume"] / r["crystal_volume"]} if model == "wallLayer" else {}))
     lined[m] = row
     for name, args in SPARSE.items():
         for two_way in (0, 1):
@@ -71,8 +77,9 @@ for m in meshes:
 convergence = {}
 if len(meshes) == 3:
     f, mid, c = meshes[2], meshes[1], meshes[0]
-    for layers in ("2d", "4d"):
-        convergence[layers] = gci(lined[f][layers]["dp_ratio"], lined[mid][layers]["dp_ratio"], lined[c][layers]["dp_ratio"], 2.0)
+    for model in DEPOSIT_MODELS:
+        for layers in ("2d", "4d"):
+            convergence[f"lined {model} {layers}"] = gci(*(lined[g][model][layers]["dp_ratio"] for g in (f, mid, c)), 2.0)
     for name in SPARSE:
         for k in ("one_way", "two_way"):
             s = sparse[name][k]

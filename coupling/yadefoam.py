@@ -64,7 +64,7 @@ def inlet_turbulence(U, intensity, length):
 def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0, 0.0, 0.0), flow="laminar",
                 U_ref=None, turbulence_intensity=None, turbulence_length=None, force_models=None,
                 void_fraction=None, alpha_min=0.3, tol=1e-8, write_interval=10 ** 9, trace_particles=0,
-                displacement=True, wall_U="noSlip", two_way=True, velocity_interpolation="cell"):
+                displacement=True, wall_U="noSlip", two_way=True, velocity_interpolation="cell", deposit=None):
     """The one builder of the values of the conduit template (foam_cases/conduit), for scenes,
     tests and benches alike.
     initial_U: a vector or (cells,3) array at the cell centres; inlet_U: a vector, or a callable
@@ -75,7 +75,13 @@ def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0
     tol: absolute tolerance of the p and U linear solvers. two_way False: one-way coupling, the
     fluid does not feel the particles. velocity_interpolation: the fluid velocity the force
     models see at a particle, 'cell' (its cell's centre value) or 'cellPoint' (interpolated to
-    its centre, walls at zero)."""
+    its centre, walls at zero). deposit: how the fluid feels constant/depositCrystals,
+    {'model': 'particles'} (the default) or {'model': 'wallLayer', 'porosity': eps}."""
+    deposit = dict(deposit or {"model": "particles"})
+    if deposit.get("model") not in ("particles", "wallLayer"):
+        raise ValueError(f"deposit model must be 'particles' or 'wallLayer', got {deposit.get('model')!r}")
+    if deposit["model"] == "wallLayer" and not 0 < deposit.get("porosity", -1) < 1:
+        raise ValueError(f"deposit wallLayer needs a porosity in (0, 1), got {deposit.get('porosity')!r}")
     if velocity_interpolation not in ("cell", "cellPoint"):
         raise ValueError(f"velocity_interpolation must be 'cell' or 'cellPoint', got {velocity_interpolation!r}")
     if flow not in FLOW_MODELS:
@@ -87,7 +93,7 @@ def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0
         INLET_U=(lambda m: _velocity(inlet_U(m))) if callable(inlet_U) else _velocity(inlet_U),
         P_TOL=float(tol), U_TOL=float(tol), ALPHA_MIN=float(alpha_min), TRACE_PARTICLES=int(trace_particles),
         DISPLACEMENT="true" if displacement else "false", WALL_U=wall_U, TWO_WAY="true" if two_way else "false",
-        VELOCITY_INTERPOLATION=velocity_interpolation,
+        VELOCITY_INTERPOLATION=velocity_interpolation, DEPOSIT=deposit,
         VOID_FRACTION=dict(void_fraction or {"model": "diffusionKernel", "widthFactor": 1.0}),
         FORCE_MODELS=force_models_block(force_models or {}),
         SIMULATION_TYPE="laminar" if flow == "laminar" else "RAS",

@@ -11,6 +11,7 @@ Cases:
 Each case writes <out>/result.json; the fluid case is <out>/case."""
 import math
 import os
+import re
 import sys
 
 import numpy as np
@@ -29,7 +30,10 @@ P = st.parse_args(dict(
     fluid_dt=1e-4, fluid_steps=75, voidage="Gidaspow", void_fraction="diffusionKernel", width=1.0, min_width=0.0,
     alpha_min=0.3, wall_correction="none", min_gap=0.1, interpolation="cell", two_way=1,
     # 1: the crystals go to the fluid as deposit crystals (constant/depositCrystals), not as YADE bodies
-    deposit_file=0), sys.argv[2:])
+    deposit_file=0,
+    # how the fluid feels deposit crystals: particles, or wallLayer (a porous wall layer of that
+    # porosity; 0: the lining's own, 1 - packing); wallLayer implies deposit_file=1
+    deposit_model="particles", porosity=0.0), sys.argv[2:])
 if case_name not in ("lined", "sparse"):
     raise SystemExit(f"unknown case '{case_name}'; known: lined, sparse")
 out = os.path.abspath(P["out"])
@@ -38,17 +42,6 @@ R, L, d = P["R"], P["L"], P["d"]
 a = d / 2
 Q = P["U"] * math.pi * R * R
 tube = SweptConduit(Straight(L), 2 * R, Q, P["n_core"], P["n_ring"], P["cell_length"], 1)
-models = {"MorsiAlexanderDrag": yadefoam.drag_coeffs(P["voidage"], P["wall_correction"], P["min_gap"]),
-          "rotationalDrag": {}}
-vf = {"model": P["void_fraction"]}
-if P["void_fraction"] == "diffusionKernel":
-    vf.update(widthFactor=P["width"], width=P["min_width"])
-yadefoam.prepare_case("conduit", case, tube, yadefoam.case_values(
-    rho=P["rho_f"], mu=P["mu_f"], initial_U=tube.initial_velocity(tube.cell_centres()),
-    inlet_U=lambda m: m.inlet_velocity(), end_time=1e9, fluid_dt=P["fluid_dt"], tol=1e-12,
-    alpha_min=P["alpha_min"], void_fraction=vf, force_models=models, velocity_interpolation=P["interpolation"],
-    displacement=False, two_way=bool(P["two_way"])))   # a fixed deposit displaces nothing; alpha_f jumps once, at the first exchange
-
 rng = np.random.default_rng(P["seed"])
 centres = []
 if case_name == "lined":
@@ -72,6 +65,23 @@ else:
         if all(np.linalg.norm(p - q) >= 2 * d for q in pts):
             pts.append(p)
     centres = [tuple(p) for p in pts]
+
+packing = (len(centres) * math.pi / 6 * d ** 3 / (math.pi * (R ** 2 - (R - P["layers"] * d) ** 2) * L)
+           if case_name == "lined" and P["layers"] > 0 else 0.0)
+deposit = {"model": P["deposit_model"]}
+if P["deposit_model"] == "wallLayer":
+    P["deposit_file"] = 1
+    deposit["porosity"] = P["porosity"] or (1 - packing if packing else 0.5)
+models = {"MorsiAlexanderDrag": yadefoam.drag_coeffs(P["voidage"], P["wall_correction"], P["min_gap"]),
+          "rotationalDrag": {}}
+vf = {"model": P["void_fraction"]}
+if P["void_fraction"] == "diffusionKernel":
+    vf.update(widthFactor=P["width"], width=P["min_width"])
+yadefoam.prepare_case("conduit", case, tube, yadefoam.case_values(
+    rho=P["rho_f"], mu=P["mu_f"], initial_U=tube.initial_velocity(tube.cell_centres()),
+    inlet_U=lambda m: m.inlet_velocity(), end_time=1e9, fluid_dt=P["fluid_dt"], tol=1e-12,
+    alpha_min=P["alpha_min"], void_fraction=vf, force_models=models, velocity_interpolation=P["interpolation"],
+    displacement=False, two_way=bool(P["two_way"]), deposit=deposit))   # a fixed deposit displaces nothing; alpha_f jumps once, at the first exchange
 
 mat = st.adhesive_material(1e7, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 2795.0)
 O.materials.append(mat)
@@ -101,8 +111,15 @@ sel = (np.hypot(c[:, 1], c[:, 2]) < R / 2) & (c[:, 0] > L / 3) & (c[:, 0] < 2 * 
 grad = float(np.polyfit(c[sel, 0], p[sel] * P["rho_f"], 1)[0])   # p is kinematic
 res = dict(params=P, n=len(centres), dpdx=grad, time=last, U=P["U"],
            wall_shear_rate=4 * P["U"] / R, dpdx_poiseuille=-8 * P["mu_f"] * P["U"] / R ** 2,
-           packing=len(centres) * math.pi / 6 * d ** 3 / (math.pi * (R ** 2 - (R - P["layers"] * d) ** 2) * L)
-           if case_name == "lined" and P["layers"] > 0 else 0.0)
+           packing=packing)
+if P["deposit_model"] == "wallLayer":
+    # the layer the solver built: the crystal volume it holds (its log) and the thickness of the
+    # cells' wall faces over the middle third
+    vols = re.findall(r"deposit wallLayer: crystal volume (\S+) m3", open(os.path.join(case, "log.scalePimpleFoam")).read())
+    h = foam_fields.read_internal_field(yadefoam.written_field(case, "depositThickness"))
+    mid = (c[:, 0] > L / 3) & (c[:, 0] < 2 * L / 3)
+    res.update(layer_volume=float(vols[-1]), crystal_volume=len(centres) * math.pi / 6 * d ** 3,
+               layer_thickness=float(h[mid].mean()), porosity=deposit["porosity"])
 if case_name == "sparse":
     # the undisturbed flow at the crystals: Poiseuille at r = R - a, and its shear rate at the wall
     res.update(F_mean=F.mean(0).tolist(), F_std=F.std(0).tolist(), T=T.tolist(), centres=np.array(centres).tolist(),

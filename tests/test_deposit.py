@@ -44,6 +44,26 @@ def test_lined_tube_pressure_rise_is_brinkman(layers, clean, tmp_path):
     assert ratio > 1.5
 
 
+@pytest.mark.parametrize("layers", [2, 4])
+def test_wall_layer_pressure_rise_is_brinkman(layers, clean, tmp_path):
+    """The same linings seen by the fluid as a porous wall layer (deposit model wallLayer, the
+    crystals in constant/depositCrystals, porosity the lining's own 0.48): the layer holds the
+    crystals' volume (to 1e-9), its thickness from that volume on the curved wall is the
+    lining's h = layers x d (to 2%: the O-grid's polygon), and the core's pressure gradient over
+    the clean tube's is Brinkman's at the Kozeny-Carman permeability within 15% (the issue's
+    target; measured +2.5% and +3.5% here, converging on three meshes in
+    bench/deposit_representation.json). Without the layer's face correction the fluid would see
+    the layer in whole cells (a step per cell), without the curvature a thinner layer."""
+    r = deposit_case(f"lined_layer{layers}", tmp_path, MEDIUM + [f"layers={layers}", "deposit_model=wallLayer"])
+    P = r["params"]
+    assert abs(r["layer_volume"] - r["crystal_volume"]) < 1e-9 * r["crystal_volume"], (r["layer_volume"], r["crystal_volume"])
+    h = layers * P["d"]
+    assert abs(r["layer_thickness"] - h) < 0.02 * h, (r["layer_thickness"], h)
+    ref = brinkman_lined_tube_dp_ratio(P["R"], h, kozeny_carman_permeability(r["porosity"], P["d"]))
+    ratio = r["dpdx"] / clean["dpdx"]
+    assert abs(ratio - ref) < 0.15 * ref, f"{layers} layers: dp ratio {ratio:.4g}, Brinkman {ref:.4g}"
+
+
 def test_sparse_deposit_drag_is_goldman_cox_brenner(tmp_path):
     """Crystals resting on the wall, 5% of it covered, one-way (each sees the clean flow), drag
     wall-corrected (FaxenBrenner) with the fluid velocity interpolated to the centre (cellPoint):

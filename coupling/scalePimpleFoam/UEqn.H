@@ -1,5 +1,6 @@
 // Momentum (kinematic): d(af U)/dt + div(af phi U) - div(af nuEff grad U) = -af grad p + S/rho,
-// with S = -Kimp U + Sexp from the particles (implicit part of drag in the matrix).
+// with S = -Kimp U + Sexp from the particles (implicit part of drag in the matrix), and the
+// deposit's resistance when it is a wall layer (implicit).
 fvVectorMatrix UEqn
 (
     fvm::ddt(alphaf, U) + fvm::div(alphaPhi, U)
@@ -9,6 +10,8 @@ fvVectorMatrix UEqn
     cloud.Sexplicit()/rhoF
   - fvm::Sp(cloud.Kimplicit()/rhoF, U)
 );
+
+if (cloud.layer()) UEqn += fvm::Sp(cloud.layer()->K()/rhoF, U);
 
 UEqn.relax();
 

@@ -59,6 +59,17 @@ particleCloud::particleCloud
 
     voidFraction_ = voidFractionModel::New(*this, dict_.subDict("voidFraction"));
 
+    const dictionary deposit(dict_.subOrEmptyDict("deposit"));
+    const word dm(deposit.lookupOrDefault<word>("model", "particles"));
+    if (dm == "wallLayer")
+    {
+        layer_.reset(new wallLayer(mesh_, deposit, rho_.value()*nu_.value()));
+    }
+    else if (dm != "particles")
+    {
+        FatalIOErrorInFunction(dict_) << "deposit model must be particles or wallLayer, got " << dm << exit(FatalIOError);
+    }
+
     const dictionary& fm = dict_.subDict("forceModels");
     for (const entry& e : fm)
     {
@@ -104,6 +115,12 @@ void particleCloud::readDeposit()
     }
     depPos_.transfer(pos); depD_.transfer(d); depId_.transfer(id); depCell_.transfer(cell);
     Info<< "deposit crystals: " << returnReduce(depId_.size(), sumOp<label>()) << " from " << depositFile_ << endl;
+    if (layer_.valid())
+    {
+        // the layer holds them: none go to the particle arrays
+        layer_->update(depPos_, depD_);
+        depPos_.clear(); depD_.clear(); depId_.clear(); depCell_.clear();
+    }
 }
 
 

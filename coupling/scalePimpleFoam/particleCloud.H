@@ -2,10 +2,13 @@
     fluid gets back from them: the fluid volume fraction alpha_f and the momentum sources
     (implicit drag coefficient Kimp and explicit source Sexp, per unit volume).
     Deposit crystals: crystals taken out of the DEM (they no longer move) are listed in
-    constant/depositCrystals (a count, then "id x y z d" per line; coupling/PROTOCOL.md §7).
-    They follow YADE's particles in the arrays, at rest, with every force model applied, so the
-    fluid feels them exactly as it felt them in the DEM; they are not sent back. The file is
-    read again whenever it changes.
+    constant/depositCrystals (a count, then "id x y z d" per line; coupling/PROTOCOL.md §7),
+    read again whenever it changes. How the fluid feels them (couplingProperties deposit
+    { model ...; }):
+      particles  they follow YADE's particles in the arrays, at rest, with every force model
+                 applied, so the fluid feels them exactly as it felt them in the DEM;
+      wallLayer  a porous layer on the wall, independent of the cell size (deposit/wallLayer.H).
+    Either way they are not sent back.
 */
 #ifndef particleCloud_H
 #define particleCloud_H
@@ -14,6 +17,7 @@
 #include "particleForce.H"
 #include "voidFractionModel.H"
 #include "yadeLink.H"
+#include "wallLayer.H"
 
 namespace Foam
 {
@@ -56,6 +60,7 @@ class particleCloud
     labelList depId_, depCell_;
     //- (Re)reads the deposit crystals if their file changed; locates them on this rank.
     void readDeposit();
+    autoPtr<wallLayer> layer_;     // the deposit model wallLayer; empty for particles
 
     labelList prevCell_;    // by body id: cell at the previous exchange, -1 if none (search hint)
     labelList prevIds_;     // ids set in prevCell_ at the previous exchange
@@ -129,6 +134,8 @@ public:
     //- The first nExchanged() particles are YADE's; the rest are deposit crystals.
     label nExchanged() const { return nExchanged_; }
     label nDeposit() const { return depId_.size(); }
+    //- The deposit as a wall layer (deposit model wallLayer), or nullptr.
+    const wallLayer* layer() const { return layer_.get(); }
     const labelList& cells() const { return cell_; }
     const List<vector>& force() const { return F_; }
     const List<vector>& torque() const { return T_; }
