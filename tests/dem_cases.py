@@ -16,7 +16,8 @@ case = sys.argv[1]
 P = st.parse_args(dict(out="case.json", e=0.5, E=1e8, r=10e-6, rho=2795.0, v=0.1, f_adh=0.0,
                        range_pp=5e-6, range_pw=20e-6, mu_s=0.7, mu_d=0.7, pull=0.0, gap=0.0,
                        tan_ratio=1.0, steps=0, n=0, dt_frac=1e-3, seed=1, vz=0.2, freeze=False,
-                       rest_duration=1e-4, rest_fraction=0.05, vx=0.5, e_wall=0.0, mu_r=0.0, mu_f=1e-2, shear_ratio=1.0), sys.argv[2:])
+                       rest_duration=1e-4, rest_fraction=0.05, vx=0.5, e_wall=0.0, mu_r=0.0, mu_f=1e-2, shear_ratio=1.0,
+                       angle=0.0, model="full"), sys.argv[2:])
 R = {}
 
 
@@ -142,6 +143,138 @@ def passing():
     O.run(int(T / O.dt), True)
     R.update(z=O.bodies[s].state.pos[2] - r, vz=O.bodies[s].state.vel[2],
              in_contact=O.interactions.has(f, s) and O.interactions[f, s].geom.penetrationDepth > 0)
+
+
+def capture_wall():
+    """Capture model: a sphere flying at (vx, 0, -vz) towards a facet from a gap of 3 ranges,
+    no gravity, no fluid: it is captured where its straight path enters the wall range, moved
+    onto the wall and stays there. With vz = 0 it flies parallel at `gap` (captured only within
+    the range)."""
+    mat = material()
+    r, rng = P["r"], P["range_pw"]
+    L = 400 * r
+    O.bodies.append(utils.facet([(-L, -L, 0), (L, -L, 0), (0, L, 0)], material=mat, fixed=True))
+    z0 = r + (P["gap"] if P["vz"] == 0 else 3 * rng)
+    s = O.bodies.append(utils.sphere((-L / 4, 0, z0), r, material=mat))
+    O.bodies[s].state.vel = (P["vx"], 0, -P["vz"])
+    O.engines = st.dem_engines(range_factor=1.0, wall_range=rng, contact_model="capture", verlet_dist=0.2 * r)
+    O.dt = P["dt_frac"] * rng / max(P["vx"], P["vz"])
+    O.run(int((L / 4) / P["vx"] / O.dt), True)
+    b = O.bodies[s]
+    # the path enters the range at z = r + rng
+    x_enter = -L / 4 + (P["vx"] * (z0 - r - rng) / P["vz"] if P["vz"] > 0 else 0.0)
+    R.update(z=b.state.pos[2] - r, x=b.state.pos[0], x_enter=x_enter, dynamic=b.dynamic, v=b.state.vel.norm(),
+             step_path=math.hypot(P["vx"], P["vz"]) * O.dt, n_captured=O.engines[-2].nCaptured,
+             sizes={str(k): v for k, v in O.engines[-2].capturedSizes().items()})
+
+
+def capture_pair():
+    """Capture model: two spheres (radii r and 1.5 r) approaching head-on along x with an offset
+    in y, no gravity: they join when their gap falls to the range, keep the pair's momentum,
+    then move as one under permanent forces F on the first and -F/2 on the second, and are
+    captured together by a facet at x = x_wall."""
+    mat = material()
+    r, rng = P["r"], P["range_pp"]
+    a = O.bodies.append(utils.sphere((0, 0, 0), r, material=mat))
+    b = O.bodies.append(utils.sphere((2.5 * r + 3 * rng, 0.3 * r, 0), 1.5 * r, material=mat))
+    O.bodies[a].state.vel = (P["v"], 0.2 * P["v"], 0)
+    O.bodies[b].state.vel = (-P["v"], 0, 0.1 * P["v"])
+    ma, mb = O.bodies[a].state.mass, O.bodies[b].state.mass
+    p0 = [ma * O.bodies[a].state.vel[k] + mb * O.bodies[b].state.vel[k] for k in range(3)]
+    O.engines = st.dem_engines(range_factor=1 + rng / (2.5 * r), wall_range=P["range_pw"], contact_model="capture",
+                               verlet_dist=0.2 * r)
+    cap = O.engines[-2]
+    O.dt = P["dt_frac"] * rng / P["v"]
+    n = 0
+    while cap.nJoins == 0 and n < 10 ** 6:
+        O.step()
+        n += 1
+    A, B = O.bodies[a].state, O.bodies[b].state
+    R.update(joined_after=n, gap_joined=(A.pos - B.pos).norm() - 2.5 * r, groups=[list(g) for g in cap.groups()],
+             p_joined=[ma * A.vel[k] + mb * B.vel[k] for k in range(3)], p0=p0, v_a=list(A.vel), v_b=list(B.vel))
+    # forces on the members: the pair accelerates as one at (F - F/2)/(ma + mb), without spin
+    F = P["pull"]
+    O.forces.setPermF(a, (F, 0, 0))
+    O.forces.setPermF(b, (-F / 2, 0, 0))
+    O.forces.setPermT(a, (0, 0, F * r))
+    t = 200 * O.dt
+    v1 = [A.vel[k] for k in range(3)]
+    rel = A.pos - B.pos
+    O.run(200, True)
+    R.update(dv_a=[A.vel[k] - v1[k] for k in range(3)], dv_b=[B.vel[k] - v1[k] for k in range(3)],
+             dv_ref=(F / 2) / (ma + mb) * t, rel_drift=(A.pos - B.pos - rel).norm(), spin=[A.angVel.norm(), B.angVel.norm()])
+    # a wall across the pair's path, 2 ranges ahead of its leading surface
+    O.forces.setPermF(a, (0, 0, 0))
+    O.forces.setPermF(b, (0, 0, 0))
+    O.forces.setPermT(a, (0, 0, 0))
+    vx = A.vel[0]
+    lead = max(A.pos[0] + r, B.pos[0] + 1.5 * r) if vx > 0 else min(A.pos[0] - r, B.pos[0] - 1.5 * r)
+    xw = lead + math.copysign(2 * P["range_pw"], vx)
+    L = 100 * r
+    O.bodies.append(utils.facet([(xw, -L, -L), (xw, L, -L), (xw, 0, L)], material=mat, fixed=True))
+    O.run(int(4 * P["range_pw"] / abs(vx) / O.dt) + 10, True)
+    R.update(dynamic=[O.bodies[a].dynamic, O.bodies[b].dynamic], n_captured=cap.nCaptured,
+             sizes={str(k): v for k, v in cap.capturedSizes().items()},
+             wall_gap=min(abs(A.pos[0] - xw) - r, abs(B.pos[0] - xw) - 1.5 * r))
+    # an erased member leaves the agglomerate; a new crystal taking its id is not a member
+    c = O.bodies.append(utils.sphere((0, 10 * L, 0), r, material=mat))
+    d = O.bodies.append(utils.sphere((2.5 * r, 10 * L, 0), 1.5 * r, material=mat))
+    O.bodies[c].state.vel = (P["v"], 0, 0)
+    O.step()
+    before = [list(g) for g in cap.groups()]
+    O.bodies.erase(d)
+    e = O.bodies.append(utils.sphere((0, -10 * L, 0), r, material=mat))
+    O.step()
+    R.update(groups_before_erase=before, groups_after_erase=[list(g) for g in cap.groups()], reused_id=e == d)
+
+
+def approach():
+    """Full law (or `model`): a chain of n touching crystals along the wall normal, the lowest at
+    the wall range's edge, all moving at speed v towards a facet at angle `angle` (degrees) from
+    the normal, no gravity, no fluid. Writes how many are adhered at the end (within the wall
+    range, or within the particle range of an adhered one) and the steps run."""
+    mat = material()
+    r, rpw, rpp = P["r"], P["range_pw"], P["range_pp"]
+    L = 1e3 * r
+    O.bodies.append(utils.facet([(-L, -L, 0), (L, -L, 0), (0, L, 0)], material=mat, fixed=True))
+    n = max(1, int(P["n"]))
+    ids = [O.bodies.append(utils.sphere((0, 0, r + rpw + 2 * r * k), r, material=mat)) for k in range(n)]
+    th = math.radians(P["angle"])
+    for i in ids:
+        O.bodies[i].state.vel = (P["v"] * math.sin(th), 0, -P["v"] * math.cos(th))
+    model = P["model"]
+    O.engines = st.dem_engines(range_factor=1 + rpp / (2 * r), wall_range=rpw, contact_model=model, verlet_dist=0.2 * r)
+    m = O.bodies[ids[0]].state.mass
+    tc = contact_time(m, P["E"] * r, P["e"])
+    vn = max(P["v"] * math.cos(th), 1e-3)
+    O.dt = P["dt_frac"] * tc if model == "full" else 0.1 * min(rpp, rpw) / P["v"]
+    steps = int((3 * rpw / vn + 50 * tc * n) / O.dt) + 100
+    O.run(steps, True)
+    z = {i: O.bodies[i].state.pos[2] - r for i in ids}
+    held = {i for i in ids if z[i] <= rpw}
+    grow = True
+    while grow:
+        grow = False
+        for i in ids:
+            if i not in held and any((O.bodies[i].state.pos - O.bodies[j].state.pos).norm() - 2 * r <= rpp for j in held):
+                held.add(i)
+                grow = True
+    R.update(adhered=len(held), n=n, steps=steps, vz=[O.bodies[i].state.vel[2] for i in ids], z=list(z.values()))
+
+
+def capture_dt():
+    """Capture model: a step long enough for a crystal to cross its capture surface is refused."""
+    mat = material()
+    r = P["r"]
+    O.bodies.append(utils.sphere((0, 0, 0), r, material=mat))
+    O.bodies[0].state.vel = (P["v"], 0, 0)
+    O.engines = st.dem_engines(range_factor=1.0, wall_range=P["range_pw"], contact_model="capture")
+    O.dt = P["dt_frac"] * min(P["range_pp"], P["range_pw"]) / P["v"]
+    try:
+        O.run(2, True)
+        R.update(error="")
+    except Exception as ex:  # YADE raises the engine's runtime_error as RuntimeError
+        R.update(error=str(ex))
 
 
 def tilt_and_hold(s, th):
@@ -386,5 +519,6 @@ def ledger():
 {"ledger": ledger, "impact_pp": lambda: impact(False), "impact_pw": lambda: impact(True), "pull_off": pull_off,
  "passing": passing, "incline": incline, "energy_box": energy_box, "robustness": robustness,
  "dt_check": dt_check, "critical_step": critical_step, "pull_off_pp": pull_off_pp, "passing_pp": passing_pp, "rolling": rolling, "shear_roll": shear_roll,
- "inject_profile": inject_profile}[case]()
+ "inject_profile": inject_profile, "capture_wall": capture_wall, "capture_pair": capture_pair,
+ "capture_dt": capture_dt, "approach": approach}[case]()
 st.write_json(P["out"], R)

@@ -196,3 +196,60 @@ def test_injector_brings_crystals_as_the_poiseuille_flux_does(inner, tmp_path):
     s_in, s_out = (r["r_in"] / R) ** 2, (r["r_out"] / R) ** 2
     assert stats.kstest(s, lambda x: (x - s_in) / (s_out - s_in)).pvalue < 0.01, "cannot tell the flux from uniform"
 
+
+
+# --- the capture model (contact model "capture", yade_plugin/Capture.hpp) ----------------------
+
+@pytest.mark.parametrize("vz", [0.02, 0.2])
+def test_capture_where_the_path_enters_the_wall_range(vz, tmp_path):
+    """A crystal flying towards a wall (no gravity, no fluid) is captured where its straight
+    path enters the wall range (within one step's path), moved onto the wall (gap 0 to
+    round-off) and left there at rest, one capture event of one crystal. Without the capture
+    it would fly on (x far beyond), with the full law it would bounce and oscillate."""
+    rng = 20e-6
+    r = case("capture_wall", tmp_path, f_adh=1e3, range_pw=rng, vx=0.1, vz=vz, dt_frac=0.05)
+    assert abs(r["x"] - r["x_enter"]) <= r["step_path"], r
+    assert abs(r["z"]) < 1e-15, r
+    assert r["dynamic"] is False and r["v"] == 0.0, r
+    assert r["n_captured"] == 1 and r["sizes"] == {"1": 1}, r
+
+
+@pytest.mark.parametrize("ratio,captured", [(0.9, True), (1.1, False)])
+def test_capture_only_within_the_wall_range(ratio, captured, tmp_path):
+    """Flying parallel to the wall at a gap of 0.9 / 1.1 wall ranges: captured / never."""
+    rng = 20e-6
+    r = case("capture_wall", tmp_path, f_adh=1e3, range_pw=rng, vx=0.1, vz=0.0, gap=ratio * rng, dt_frac=0.05)
+    assert (r["n_captured"] == 1) == captured and r["dynamic"] is not captured, r
+    if captured:
+        assert abs(r["z"]) < 1e-15, r
+    else:
+        assert abs(r["z"] - ratio * rng) < 1e-15, r
+
+
+def test_capture_pair_joins_moves_as_one_and_is_captured_together(tmp_path):
+    """Two crystals in flight (r and 1.5 r) join when their gap falls to the particle range:
+    the gap is closed (to round-off), the pair's momentum kept (to 1e-12); under forces F and
+    -F/2 on the members (and a torque) both accelerate as one at (F/2)/(m_a + m_b) (1e-9), keep
+    their relative position (1e-15 m) and do not spin; a wall across their path captures both
+    in one event of two. An erased member (a crystal leaving at the outlet) leaves the
+    agglomerate, which dissolves. Breaking the force sharing fails the acceleration check."""
+    rpp, rpw = 5e-6, 20e-6
+    r = case("capture_pair", tmp_path, f_adh=1e3, range_pp=rpp, range_pw=rpw, v=0.05, dt_frac=0.05, pull=1e-9)
+    assert len(r["groups"]) == 1 and len(r["groups"][0]) == 2, r
+    assert abs(r["gap_joined"]) < 1e-15, r
+    scale = max(abs(x) for x in r["p0"])
+    assert all(abs(a - b) < 1e-12 * scale for a, b in zip(r["p_joined"], r["p0"])), r
+    assert r["v_a"] == r["v_b"], r
+    for dv in (r["dv_a"], r["dv_b"]):
+        assert abs(dv[0] - r["dv_ref"]) < 1e-9 * abs(r["dv_ref"]) and abs(dv[1]) < 1e-20 and abs(dv[2]) < 1e-20, r
+    assert r["rel_drift"] < 1e-15 and r["spin"] == [0.0, 0.0], r
+    assert r["dynamic"] == [False, False] and r["n_captured"] == 2 and r["sizes"] == {"2": 1}, r
+    assert abs(r["wall_gap"]) < 1e-15, r
+    assert len(r["groups_before_erase"]) == 1 and r["groups_after_erase"] == [], r
+
+
+def test_capture_step_that_could_cross_a_capture_surface_is_refused(tmp_path):
+    """A step in which a crystal in flight could cross its capture surface (2 v dt above half
+    the smallest range) stops the run with a message naming O.dt and its limit."""
+    r = case("capture_dt", tmp_path, f_adh=1e3, range_pp=5e-6, range_pw=20e-6, v=1.0, dt_frac=0.5)
+    assert "O.dt" in r["error"] and "must be below" in r["error"], r

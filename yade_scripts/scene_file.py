@@ -35,6 +35,9 @@ FLOW_UNITS = {"mL/min": lambda v: v * 1e-6 / 60, "m3/s": lambda v: v, "m3/h": la
               "m3/day": lambda v: v / 86400.0}
 READINGS = ("per_m3_solution", "per_m3_tube_day")
 FLOW_MODELS = ("laminar", "realizableKE")
+# "full": springs, hysteresis, friction and adhesion at every contact (the reference);
+# "capture": entering the adhesive range is capture, agglomerates in flight, no springs
+CONTACT_MODELS = ("full", "capture")
 
 SHARED = {
     "fluid": {"rho": POSITIVE, "mu": POSITIVE, "flow_rate": NON_NEGATIVE, "flow_rate_unit": one_of(*FLOW_UNITS)},
@@ -42,7 +45,8 @@ SHARED = {
     "crystals": {"rho": POSITIVE, "d": POSITIVE, "f_adh": NON_NEGATIVE, "solid_rate": NON_NEGATIVE,
                  "solid_rate_reading": one_of(*READINGS)},
     "contact": {"E": POSITIVE, "e_pp": FRACTION, "e_pw": FRACTION, "mu_s": NON_NEGATIVE, "mu_d": NON_NEGATIVE,
-                "mu_r": NON_NEGATIVE, "range_pp": NON_NEGATIVE, "range_pw": NON_NEGATIVE},
+                "mu_r": NON_NEGATIVE, "range_pp": NON_NEGATIVE, "range_pw": NON_NEGATIVE,
+                "model": one_of(*CONTACT_MODELS)},
     "forces": {"drag": one_of("MorsiAlexanderDrag", "SchillerNaumannDrag"),
                "voidage": one_of("none", "DiFelice", "Gidaspow"),
                "wall_correction": one_of("none", "FaxenBrenner"), "wall_min_gap": POSITIVE,
@@ -56,7 +60,7 @@ SHARED = {
                  "overlap_limit": POSITIVE, "displacement_continuity": FLAG},
 }
 # keys that may be left out (the flow's turbulence only matters for realizableKE)
-OPTIONAL = {"flow": {"turbulence_intensity", "turbulence_length"}}
+OPTIONAL = {"flow": {"turbulence_intensity", "turbulence_length"}, "contact": {"model"}}
 GEOMETRIES = {
     "coil": {"inner_diameter": POSITIVE, "coil_diameter": POSITIVE, "pitch": POSITIVE, "length": POSITIVE,
              "n_core": COUNT, "n_ring": COUNT, "cell_length": POSITIVE, "segments": COUNT},
@@ -175,6 +179,11 @@ def flow_rate(S):
 
 def gravity(S):
     return tuple(float(x) for x in S["gravity"])
+
+
+def contact_model(S):
+    """The scene's contact model ([contact] model, default "full")."""
+    return S["contact"].get("model", "full")
 
 
 def crystal_mass(S):

@@ -75,17 +75,24 @@ def add_spheres(centres, radius, material):
     return O.bodies.append([utils.sphere(tuple(c), radius, material=material) for c in np.asarray(centres)])
 
 
-def dem_engines(coupling_engine=None, gravity=(0, 0, 0), range_factor=1.0, wall_range=0.0, extra=(), verlet_dist=-0.5):
+def dem_engines(coupling_engine=None, gravity=(0, 0, 0), range_factor=1.0, wall_range=0.0, extra=(), verlet_dist=-0.5,
+                contact_model="full"):
     """The DEM loop with our contact law. range_factor > 1 widens sphere-sphere detection so pairs
     within the particle-particle adhesive range interact before touching (1 + range_pp/d for
     equal spheres); wall_range grows only the facets' boxes, for the particle-wall range.
     verlet_dist: the collider's sweep distance (negative: that fraction of the smallest sphere
     radius; give a length when spheres are injected later, as YADE cannot derive it then).
-    Order: contacts, wall adhesion (once per particle), coupling forces, extras, integration."""
+    contact_model: "full" (Law2_ScGeom_AdhesivePhys_ConstantAdhesion) or "capture" (no springs:
+    Law2_ScGeom_AdhesivePhys_Capture, and CaptureEngine, labelled 'capture', last before the
+    integrator, after the fluid's forces).
+    Order: contacts, wall adhesion (once per particle), coupling forces, extras, capture, integration."""
     from yade import (ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, Bo1_Facet_RangeAabb,
                       Bo1_FluidDomainBbox_Aabb, InteractionLoop, Ig2_Sphere_Sphere_ScGeom,
                       Ig2_Facet_Sphere_RangeScGeom, Ip2_AdhesiveFrictMat_AdhesiveFrictMat_AdhesivePhys,
-                      Law2_ScGeom_AdhesivePhys_ConstantAdhesion, NearestWallAdhesion, NewtonIntegrator)
+                      Law2_ScGeom_AdhesivePhys_ConstantAdhesion, Law2_ScGeom_AdhesivePhys_Capture, CaptureEngine,
+                      NearestWallAdhesion, NewtonIntegrator)
+    if contact_model not in ("full", "capture"):
+        raise ValueError(f"dem_engines: contact_model must be 'full' or 'capture', got {contact_model!r}")
     if range_factor < 1 or wall_range < 0:
         raise ValueError(f"dem_engines: range_factor must be >= 1 and wall_range >= 0, got {range_factor}, {wall_range}")
     engines = [
@@ -95,12 +102,15 @@ def dem_engines(coupling_engine=None, gravity=(0, 0, 0), range_factor=1.0, wall_
         InteractionLoop([Ig2_Sphere_Sphere_ScGeom(interactionDetectionFactor=range_factor),
                          Ig2_Facet_Sphere_RangeScGeom(range=wall_range)],
                         [Ip2_AdhesiveFrictMat_AdhesiveFrictMat_AdhesivePhys()],
-                        [Law2_ScGeom_AdhesivePhys_ConstantAdhesion()], label="interactions"),
+                        [Law2_ScGeom_AdhesivePhys_ConstantAdhesion() if contact_model == "full"
+                         else Law2_ScGeom_AdhesivePhys_Capture()], label="interactions"),
         NearestWallAdhesion(label="wallAdhesion"),
     ]
     if coupling_engine is not None:
         engines.append(coupling_engine)  # after the contact forces, before integration
     engines += list(extra)
+    if contact_model == "capture":
+        engines.append(CaptureEngine(label="capture"))
     engines.append(NewtonIntegrator(damping=0.0, gravity=tuple(gravity), label="newton"))
     return engines
 

@@ -27,7 +27,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from coupling import yadefoam  # noqa: E402
-from yade_scripts import scene_file  # noqa: E402
+from yade_scripts import capture_validity, scene_file  # noqa: E402
 from yade_scripts import scene_tools as st  # noqa: E402
 
 
@@ -140,6 +140,9 @@ class StudyError(SystemExit):
     pass
 
 
+CAPTURE_SWEPT = 0.5   # CaptureEngine.sweptFraction (its default)
+
+
 class Study:
     """One study run of scene kind `kind` (the scene file's `scene`); see the module doc."""
 
@@ -179,6 +182,7 @@ class Study:
         self.gravity = scene_file.gravity(S)
         self.fluid_dt = R["fluid_dt"]
         self.fluid_state = yadefoam.flow_state(S["flow"]["model"]) + ("alphaf",)   # what a restart needs
+        self.contact_model = scene_file.contact_model(S)
 
     # --- set-up ---------------------------------------------------------------------------------
     def _materials(self):
@@ -192,7 +196,7 @@ class Study:
         # constant adhesion pulls a crystal over the whole wall range: it arrives at
         # v = sqrt(2 F_adh delta_pw / m) and stops within sqrt(2 F_adh delta_pw / K1), K1 = E r
         overlap = math.sqrt(2 * scene_file.adhesion_force(S) * k["range_pw"] / (k["E"] / R["soften"] * d / 2))
-        if overlap > N["overlap_limit"] * d:
+        if self.contact_model == "full" and overlap > N["overlap_limit"] * d:
             raise StudyError(f"{self.kind}: [scales.{self.params['scale']}] soften = {R['soften']:g} is too soft: a crystal "
                              f"pulled over the wall range hits the wall with an overlap of {overlap / d:.2f} d (limit "
                              f"[numerics] overlap_limit = {N['overlap_limit']:g} d); use soften <= "
@@ -220,8 +224,20 @@ class Study:
         for i in probe:
             O.bodies.erase(i)
         self.sub = max(1, math.ceil(self.fluid_dt / (self.numerics["safety"] * self.dt_crit)))
+        if self.contact_model == "capture":
+            # no springs: the step only has to resolve the flight (safety x the relaxation time)
+            # and keep every crystal from crossing a capture surface within one step, at twice
+            # the peak Poiseuille velocity (CaptureEngine checks the real speeds each step)
+            S, k = self.scene, self.scene["contact"]
+            ranges = [x for x in (k["range_pp"], k["range_pw"]) if x > 0]
+            if not ranges:
+                raise StudyError(f"{self.kind}: [contact] model = \"capture\" needs range_pp or range_pw > 0")
+            tau = S["crystals"]["rho"] * d ** 2 / (18 * S["fluid"]["mu"])
+            self.dt_capture = min(self.numerics["safety"] * tau, CAPTURE_SWEPT * min(ranges) / (2 * 4 * geo.mean_velocity))
+            self.sub = max(1, math.ceil(self.fluid_dt / self.dt_capture))
         O.dt = self.fluid_dt / self.sub
-        self.tracker = DepositTracker(freeze=bool(self.scale["freeze"]), iterPeriod=self.numerics["freeze_check"] * self.sub,
+        # captured crystals are deposit (non-dynamic) already: nothing to freeze
+        self.tracker = DepositTracker(freeze=bool(self.scale["freeze"]) and self.contact_model == "full", iterPeriod=self.numerics["freeze_check"] * self.sub,
                                       restDuration=self.numerics["rest_window"] * self.fluid_dt, label="deposits")
         for r in self.regions:
             ids = [wid for wid, rn in zip(self.wall_ids, region_of) if rn == r]
@@ -315,6 +331,8 @@ class Study:
             extra.append((I.phys.maxOverlap, float(I.phys.sliding)))
             roll.append(tuple(I.phys.rollMoment))
         frozen_ids, frozen_force = self.tracker.frozenState()
+        cap = [e for e in O.engines if e.label == "capture"]
+        groups = [(index[i], g) for g, members in enumerate(cap[0].groups() if cap else []) for i in members if i in index]
         rest_ids, rest_t, rest_x, since_check = self.tracker.restState()
         rest = [(index[i], t, x) for i, t, x in zip(rest_ids, rest_t, rest_x) if i in index]
         return dict(
@@ -327,6 +345,8 @@ class Study:
             angVel=np.array([b.state.angVel for b in bs]).reshape(-1, 3), radius=np.array([b.shape.radius for b in bs]),
             frozen=np.array([index[i] for i in frozen_ids if i in index], int),
             frozen_force=np.array([f for i, f in zip(frozen_ids, frozen_force) if i in index]).reshape(-1, 3),
+            static=np.array([index[b.id] for b in bs if not b.dynamic], int),
+            group_index=np.array([k for k, _ in groups], int), group_number=np.array([g for _, g in groups], int),
             contact_pairs=np.array(pairs, int).reshape(-1, 2), contact_shear=np.array(shear).reshape(-1, 3),
             contact_state=np.array(extra).reshape(-1, 2), contact_roll=np.array(roll).reshape(-1, 3))
 
@@ -370,6 +390,14 @@ class Study:
         self.n_of = {key: max(1, int(round(R[key + "_dt"] / dt))) for key in ("output", "vtk", "checkpoint")}
         self._materials()
         self._walls_and_step(geo)
+        self.validity = {}
+        if self.contact_model == "capture":
+            m = capture_validity.a_priori(S, geo.mean_velocity, 2 * geo.inlet.radius)
+            self.validity = {"a_priori": m}
+            try:
+                capture_validity.check(S, m, "for this scene (a priori)")
+            except ValueError as e:
+                raise StudyError(f"{self.kind}: {e}")
         self.ledger = MassLedger()
         t0, arr = 0.0, None
         self.capture = {}   # body id -> position where it was first seen adhered
@@ -381,8 +409,8 @@ class Study:
             if meta["scene_data"] != S or meta["scale"] != P["scale"]:
                 raise StudyError(f"{self.kind}: RESUME with scene {P['scene']} / scale {P['scale']}, but the checkpoint "
                                  f"in {self.out_dir} was written for {meta['scene']} / {meta['scale']} with other values")
-            missing = [k for k in ("ids", "rest_index", "injector_rng", "injector_debt", "contact_roll", "capture_index")
-                       if k not in arr]
+            missing = [k for k in ("ids", "rest_index", "injector_rng", "injector_debt", "contact_roll", "capture_index",
+                                   "static", "group_index") if k not in arr]
             if missing:
                 raise StudyError(f"{self.kind}: RESUME: the checkpoint in {self.out_dir} was written by an older version "
                                  f"(no {', '.join(missing)}); start the run again without resume")
@@ -422,8 +450,9 @@ class Study:
                                 domainMin=tuple(lo - margin), domainMax=tuple(hi + margin), ledger=self.ledger,
                                 coupling=fc, label="remover")
         O.engines = st.dem_engines(fc, gravity=self.gravity, range_factor=1 + k["range_pp"] / d, wall_range=k["range_pw"],
-                                   extra=[injector, remover, self.tracker, AdhesiveTimeStep(automatic=False, interval=10000)],
-                                   verlet_dist=N["verlet_dist"] * d)
+                                   extra=[injector, remover, self.tracker] + (
+                                       [AdhesiveTimeStep(automatic=False, interval=10000)] if self.contact_model == "full" else []),
+                                   verlet_dist=N["verlet_dist"] * d, contact_model=self.contact_model)
         if arr is not None:
             self._restore_contacts(arr, restored)
             self.tracker.restoreFrozen([restored[i] for i in arr["frozen"]], [tuple(f) for f in arr["frozen_force"]])
@@ -433,6 +462,13 @@ class Study:
             injector.restoreState(str(arr["injector_rng"]), restored)
             injector.massDebt = float(arr["injector_debt"])
             self.capture = {restored[k]: np.array(x) for k, x in zip(arr["capture_index"], arr["capture_pos"])}
+            if self.contact_model == "capture":
+                for k in arr["static"]:
+                    O.bodies[restored[k]].dynamic = False
+                members = {}
+                for k, g in zip(arr["group_index"], arr["group_number"]):
+                    members.setdefault(int(g), []).append(restored[k])
+                O.engines[[e.label for e in O.engines].index("capture")].setGroups(list(members.values()))
             back = set(restored)
             n_contacts = sum(1 for I in O.interactions if I.isReal and (I.id1 in back or I.id2 in back))
             print(f"{self.kind}: resumed at t = {t0:.6g} s: restored {len(restored)} crystals, {self.tracker.nFrozen} frozen, "
@@ -455,6 +491,8 @@ class Study:
             tr.update()
             last = n_done == n_total
             if n_done % self.n_of["output"] == 0 or last:
+                if self.contact_model == "capture":
+                    self._check_capture(t)
                 travel, speed = self._post_capture()
                 out.row("series", dict(t=t, dp_Pa=self.last_dp(), adhered_mass_kg=tr.adheredMass,
                                        adhered_count=tr.adheredCount, injected_mass_kg=L.injectedMass,
@@ -493,6 +531,37 @@ class Study:
         speed = [float(O.bodies[i].state.vel.norm()) for i in ids]
         return travel, speed
 
+    def _check_capture(self, t):
+        """The capture model's margins with what the run measured so far: the fastest crystal in
+        flight, the heaviest agglomerate, the largest fluid force and torque on a deposit crystal.
+        A run that leaves the model's validity stops (its outputs so far are kept)."""
+        from yade import O
+        c = O.engines[[e.label for e in O.engines].index("capture")]
+        drag = torque = 0.0
+        for b in self.crystals():
+            if not b.dynamic:
+                drag = max(drag, O.forces.permF(b.id).norm())
+                torque = max(torque, O.forces.permT(b.id).norm())
+        m = capture_validity.margins(self.scene, c.maxSpeedSeen, max(c.largestMassSeen, scene_file.crystal_mass(self.scene)),
+                                     drag, torque)
+        m.update(t=t, max_speed_m_s=c.maxSpeedSeen, largest_mass_kg=c.largestMassSeen, max_drag_N=drag, max_torque_Nm=torque)
+        self.validity["measured"] = m
+        try:
+            capture_validity.check(self.scene, m, f"at t = {t:.6g} s (measured)")
+        except ValueError as e:
+            raise StudyError(f"{self.kind}: {e}")
+
+    def _capture_summary(self):
+        """The capture model's counters (empty for the full law)."""
+        from yade import O
+        if self.contact_model != "capture":
+            return {}
+        c = O.engines[[e.label for e in O.engines].index("capture")]
+        return dict(captured=c.nCaptured, capture_events=c.nCaptureEvents, joins=c.nJoins,
+                    captured_sizes={str(k): v for k, v in sorted(c.capturedSizes().items())},
+                    agglomerates_in_flight=len(c.groups()), largest_in_flight=c.largestGroup,
+                    max_speed_m_s=c.maxSpeedSeen, dem_dt_limit_s=self.dt_capture, validity=self.validity)
+
     def _finish(self, geo, fc, t0, rate, info):
         from yade import O
         wall = time.time() - self.wall0
@@ -502,11 +571,14 @@ class Study:
         st.write_json(os.path.join(self.out_dir, "run.json"), dict(
             scene=os.path.abspath(P["scene"]), scene_data=S, scale_name=P["scale"], scale=R, numerics=self.numerics,
             params=P, title=S["title"],
-            accelerations={"softer contacts (E divided by)": R["soften"], "injection rate multiplied by": R["injection"],
+            accelerations={"contact model": self.contact_model,
+                           "softer contacts (E divided by)": R["soften"] if self.contact_model == "full" else "none (no springs)",
+                           "injection rate multiplied by": R["injection"],
                            "length simulated / full length": R["length"] / full,
                            "frozen deposits": bool(R["freeze"]),
                            "fluid displaced by crystals in continuity (displacementContinuity)":
                                "on" if self.numerics["displacement_continuity"] else "off (spikes otherwise)"},
+            contact_model=self.contact_model, capture=self._capture_summary(),
             dem_dt=O.dt, dem_dt_crit=self.dt_crit, dem_steps_per_fluid_step=self.sub, fluid_dt=self.fluid_dt,
             mass_rate_kg_s=rate, mean_velocity=geo.mean_velocity, cells=geo.n_cells, regions=self.regions,
             region_area_m2=self.region_area, tube_volume_m3=geo.volume, simulated_length_m=R["length"],

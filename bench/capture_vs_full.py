@@ -1,0 +1,139 @@
+"""The capture model against the full contact law (issue 12, item 4). Writes
+bench/capture_vs_full.json; resumes from it if interrupted (finished parts are kept).
+    /usr/bin/python3 bench/capture_vs_full.py [parts=sticking,dtb] [seeds=1,2,3] [t_end=2e-3]
+
+sticking: the full law (DTB case I crystals and contacts, softening 1, no fluid, no gravity):
+  chains of n = 1, 2, 4, 8 touching crystals moving at speed v towards a wall from the wall
+  range's edge, along the normal and at 60 degrees; sticking = all n adhered at the end. Speeds
+  in units of the energy criterion's edge for the chain (yade_scripts/capture_validity.py
+  sticking_edge with the wall range and the chain's mass): capture is valid where all stick.
+dtb: the DTB case I scene (yade_scripts/scenes/dtb_case_I.toml, scale default, mu_r = 0.1 for
+  both: the capture model needs a rolling limit, capture_validity) with the full law at
+  softening 4 and with the capture model, the same seeds: adhered fraction, mass per region,
+  landing positions along the coil (two-sample Kolmogorov-Smirnov on the pooled landings),
+  pressure rise per adhered mass, captured agglomerate sizes, loop wall time."""
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, REPO)
+from bench.stats import spread  # noqa: E402
+from postproc.foam_fields import read_csv  # noqa: E402
+from yade_scripts import capture_validity, scene_file  # noqa: E402
+from yade_scripts.scene_tools import parse_args  # noqa: E402
+
+P = parse_args(dict(parts="sticking,dtb", seeds="1,2,3", t_end=2e-3), sys.argv[1:])
+OUT = os.path.join(REPO, "bench", "capture_vs_full.json")
+SCENE = os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml")
+S = scene_file.load(SCENE)
+work = tempfile.mkdtemp(prefix="capture_vs_full_")
+done = json.load(open(OUT)) if os.path.exists(OUT) else {}
+done["command"] = "/usr/bin/python3 bench/capture_vs_full.py " + " ".join(f"{k}={v}" for k, v in P.items())
+
+
+def save():
+    done["date"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
+    with open(OUT + ".tmp", "w") as fh:
+        json.dump(done, fh, indent=1)
+    os.replace(OUT + ".tmp", OUT)
+
+
+def yade(script, args):
+    cmd = [os.path.join(REPO, "bin", "yade"), "-n", "-x", os.path.join(REPO, script), *args]
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    if p.returncode != 0:
+        raise SystemExit(f"{' '.join(cmd)} failed:\n{p.stdout[-3000:]}")
+
+
+def sticking():
+    c, k = S["crystals"], S["contact"]
+    m, F = scene_file.crystal_mass(S), scene_file.adhesion_force(S)
+    e = min(k["e_pp"], k["e_pw"])
+    rows = done.setdefault("sticking", {}).setdefault("rows", [])
+    seen = {(r["n"], r["angle"], r["v_over_edge"]) for r in rows}
+    for n in (1, 2, 4, 8):
+        edge = capture_validity.sticking_edge(F, k["range_pw"], n * m, e)
+        for angle in (0, 60):
+            for ratio in (0.1, 0.3, 0.5, 0.7, 1.0, 1.4, 2.0):
+                if (n, angle, ratio) in seen:
+                    continue
+                v = ratio * edge / math.cos(math.radians(angle))   # the normal component is ratio x edge
+                out = os.path.join(work, f"approach_{n}_{angle}_{ratio}.json")
+                yade("tests/dem_cases.py", ["approach", f"out={out}", f"n={n}", f"v={v}", f"angle={angle}",
+                                            f"r={c['d'] / 2}", f"rho={c['rho']}", f"E={k['E']}", f"e={e}",
+                                            f"f_adh={c['f_adh']}", f"range_pp={k['range_pp']}", f"range_pw={k['range_pw']}",
+                                            f"mu_s={k['mu_s']}", f"mu_d={k['mu_d']}", "dt_frac=0.02"])
+                r = json.load(open(out))
+                rows.append(dict(n=n, angle=angle, v_over_edge=ratio, v_m_s=v, edge_m_s=edge, adhered=r["adhered"],
+                                 sticks=r["adhered"] == n))
+                print("sticking", rows[-1], flush=True)
+                save()
+    # the edge per chain: the smallest speed ratio at which some chain does not stick
+    edges = {}
+    for n in (1, 2, 4, 8):
+        bad = [r["v_over_edge"] for r in rows if r["n"] == n and not r["sticks"]]
+        good = [r["v_over_edge"] for r in rows if r["n"] == n and r["sticks"]]
+        edges[str(n)] = dict(first_not_sticking=min(bad) if bad else None, all_stick_below=max(
+            [g for g in good if not bad or g < min(bad)], default=None))
+    done["sticking"]["measured_edge_over_criterion"] = edges
+    save()
+
+
+def dtb_run(model, seed):
+    out = os.path.join(work, f"dtb_{model}_{seed}")
+    args = [f"scene={SCENE}", "scale=default", f"out={out}", f"seed={seed}", f"t_end={P['t_end']}",
+            "contact.mu_r=0.1", f"contact.model={model}"] + (["soften=4"] if model == "full" else [])
+    yade("yade_scripts/dtb.py", args)
+    s = read_csv(os.path.join(out, "series.csv"))
+    dp = read_csv(os.path.join(out, "case", "postProcessing", "pressureDrop.csv"))["dp_Pa"]
+    reg = read_csv(os.path.join(out, "regions.csv"))
+    run = json.load(open(os.path.join(out, "run.json")))
+    arr = np.load(os.path.join(out, "checkpoint.npz"))
+    from geometry.coil import coil
+    tube = coil(S["geometry"]["coil"], scene_file.flow_rate(S), length=run["simulated_length_m"])
+    sland = tube.section_coordinates(arr["capture_pos"])[0] if len(arr["capture_index"]) else np.zeros(0)
+    adh = float(s["adhered_mass_kg"][-1])
+    inj = float(s["injected_mass_kg"][-1])
+    return dict(wall_s=float(run["wall_seconds_this_run"]), adhered_fraction=adh / inj, adhered_ug=1e9 * adh,
+                dp_rise_Pa_per_ug=float((dp[-5:].mean() - dp[0]) / (1e9 * adh)) if adh > 0 else None,
+                regions_ug={kk: 1e9 * float(v[-1]) for kk, v in reg.items() if kk != "t"},
+                landings_s_m=[float(x) for x in sland], dem_steps_per_fluid_step=run["dem_steps_per_fluid_step"],
+                capture=run.get("capture", {}), lost_kg=run["ledger"]["lostMasses"])
+
+
+def dtb():
+    from scipy.stats import ks_2samp
+    seeds = [int(x) for x in str(P["seeds"]).split(",")]
+    runs = done.setdefault("dtb", {}).setdefault("runs", {})
+    for seed in seeds:
+        for model in ("full", "capture"):
+            key = f"{model} {seed}"
+            if key not in runs:
+                runs[key] = dtb_run(model, seed)
+                print(key, {k: v for k, v in runs[key].items() if k != "landings_s_m"}, flush=True)
+                save()
+    summary = {}
+    for model in ("full", "capture"):
+        rs = [runs[f"{model} {s}"] for s in seeds]
+        summary[model] = {k: spread([r[k] for r in rs]) for k in ("wall_s", "adhered_fraction", "dp_rise_Pa_per_ug",
+                                                                  "dem_steps_per_fluid_step")}
+        summary[model]["landings"] = sum(len(r["landings_s_m"]) for r in rs)
+        summary[model]["regions_ug"] = {reg: spread([r["regions_ug"][reg] for r in rs]) for reg in rs[0]["regions_ug"]}
+    land = {m: np.concatenate([runs[f"{m} {s}"]["landings_s_m"] for s in seeds]) for m in ("full", "capture")}
+    ks = ks_2samp(land["full"], land["capture"])
+    summary["landing_ks"] = dict(D=float(ks.statistic), p=float(ks.pvalue), target_D_below=0.1)
+    summary["speedup_wall"] = spread([runs[f"full {s}"]["wall_s"] / runs[f"capture {s}"]["wall_s"] for s in seeds])
+    done["dtb"]["summary"] = summary
+    save()
+    print(json.dumps(summary, indent=1))
+
+
+for part in str(P["parts"]).split(","):
+    {"sticking": sticking, "dtb": dtb}[part]()

@@ -1,0 +1,276 @@
+#include "Capture.hpp"
+#include <core/Scene.hpp>
+#include <pkg/common/Sphere.hpp>
+#include <sstream>
+
+namespace yade {
+
+YADE_PLUGIN((Law2_ScGeom_AdhesivePhys_Capture)(CaptureEngine));
+CREATE_LOGGER(CaptureEngine);
+
+bool Law2_ScGeom_AdhesivePhys_Capture::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction*)
+{
+	auto* g = static_cast<ScGeom*>(ig.get());
+	auto* p = static_cast<AdhesivePhys*>(ip.get());
+	if (-g->penetrationDepth > p->adhRange) return false; // beyond the adhesive range: erase
+	p->adhering    = !p->withWall && p->adhForce > 0;    // wall pairs: NearestWallAdhesion flags the nearest
+	p->normalForce = Vector3r::Zero();
+	p->shearForce  = Vector3r::Zero();
+	return true;
+}
+
+namespace {
+	bool isSphere(const Body* b) { return b && b->shape && b->shape->getClassIndex() == Sphere::getClassIndexStatic(); }
+	std::string fmt(Real x)
+	{
+		std::ostringstream o;
+		o.precision(4);
+		o << x;
+		return o.str();
+	}
+}
+
+std::vector<Body::id_t> CaptureEngine::groupOf(Body::id_t id) const
+{
+	const int g = id < (Body::id_t)group.size() ? group[id] : -1;
+	return g >= 0 ? members[g] : std::vector<Body::id_t>(1, id);
+}
+
+void CaptureEngine::translate(const std::vector<Body::id_t>& ids, const Vector3r& dx)
+{
+	for (Body::id_t i : ids)
+		Body::byId(i, scene)->state->pos += dx;
+}
+
+void CaptureEngine::prune()
+{
+	who.resize(members.size());
+	for (size_t g = 0; g < members.size(); ++g) {
+		auto& G = members[g];
+		auto& W = who[g];
+		if (G.empty()) continue;
+		W.resize(G.size());
+		std::vector<Body::id_t>           keep;
+		std::vector<boost::weak_ptr<Body>> keepW;
+		for (size_t k = 0; k < G.size(); ++k) {
+			const shared_ptr<Body> now = (G[k] < (Body::id_t)scene->bodies->size()) ? (*scene->bodies)[G[k]] : shared_ptr<Body>();
+			const shared_ptr<Body> was = W[k].lock();
+			if (now && (!was || was == now)) {
+				keep.push_back(G[k]);
+				keepW.push_back(now);
+			} else if (G[k] < (Body::id_t)group.size())
+				group[G[k]] = -1; // erased (its id may already be another crystal's)
+		}
+		if (keep.size() < 2) {
+			for (Body::id_t i : keep)
+				group[i] = -1;
+			keep.clear();
+			keepW.clear();
+		}
+		G = keep;
+		W = keepW;
+	}
+}
+
+void CaptureEngine::capture(Body::id_t id, const Vector3r& dx)
+{
+	const std::vector<Body::id_t> ids = groupOf(id);
+	translate(ids, dx);
+	const int g = group[id];
+	for (Body::id_t i : ids) {
+		const shared_ptr<Body>& b = Body::byId(i, scene);
+		b->setDynamic(false);
+		b->state->vel    = Vector3r::Zero();
+		b->state->angVel = Vector3r::Zero();
+		group[i]         = -1;
+	}
+	if (g >= 0) members[g].clear();
+	nCaptured += ids.size();
+	nCaptureEvents += 1;
+	capturedSize[int(ids.size())] += 1;
+}
+
+void CaptureEngine::join(Body::id_t a, Body::id_t b, const Vector3r& nab, Real gap)
+{
+	const std::vector<Body::id_t> A = groupOf(a), B = groupOf(b);
+	Real                          ma = 0, mb = 0;
+	Vector3r                      pa = Vector3r::Zero(), pb = Vector3r::Zero();
+	for (Body::id_t i : A) {
+		const State* s = Body::byId(i, scene)->state.get();
+		ma += s->mass;
+		pa += s->mass * s->vel;
+	}
+	for (Body::id_t i : B) {
+		const State* s = Body::byId(i, scene)->state.get();
+		mb += s->mass;
+		pb += s->mass * s->vel;
+	}
+	// close the gap about the centre of mass; one velocity that keeps the momentum
+	translate(A, nab * gap * mb / (ma + mb));
+	translate(B, -nab * gap * ma / (ma + mb));
+	const Vector3r v = (pa + pb) / (ma + mb);
+	int            g = group[a] >= 0 ? group[a] : group[b];
+	if (g < 0) {
+		g = int(members.size());
+		for (size_t k = 0; k < members.size(); ++k)
+			if (members[k].empty()) {
+				g = int(k);
+				break;
+			}
+		if (g == int(members.size())) members.emplace_back();
+	}
+	const int ga = group[a], gb = group[b];
+	std::vector<Body::id_t> all(A);
+	all.insert(all.end(), B.begin(), B.end());
+	if (ga >= 0 && ga != g) members[ga].clear();
+	if (gb >= 0 && gb != g) members[gb].clear();
+	members[g] = all;
+	who.resize(members.size());
+	who[g].clear();
+	for (Body::id_t i : all)
+		who[g].push_back(Body::byId(i, scene));
+	for (Body::id_t i : all) {
+		group[i]         = g;
+		State* s         = Body::byId(i, scene)->state.get();
+		s->vel           = v;
+		s->angVel        = Vector3r::Zero();
+	}
+	nJoins += 1;
+}
+
+void CaptureEngine::action()
+{
+	const size_t nb = scene->bodies->size();
+	if (group.size() < nb) group.resize(nb, -1);
+	if (!(minRange > 0)) {
+		Real r = std::numeric_limits<Real>::infinity();
+		for (const auto& m : scene->materials) {
+			const auto* a = dynamic_cast<const AdhesiveFrictMat*>(m.get());
+			if (!a) continue;
+			if (a->adhRangePP > 0) r = math::min(r, a->adhRangePP);
+			if (a->adhRangePW > 0) r = math::min(r, a->adhRangePW);
+		}
+		if (!std::isfinite(r))
+			throw std::runtime_error("CaptureEngine: no AdhesiveFrictMat with an adhesive range > 0: the capture model needs adhRangePP or adhRangePW");
+		minRange = r;
+	}
+	prune();
+	const int adhesive = AdhesivePhys::getClassIndexStatic();
+	for (const auto& I : *scene->interactions) {
+		if (!I->isReal() || I->phys->getClassIndex() != adhesive) continue;
+		const auto* p   = static_cast<const AdhesivePhys*>(I->phys.get());
+		const auto* geo = static_cast<const ScGeom*>(I->geom.get());
+		const Real  gap = -geo->penetrationDepth;
+		if (gap > p->adhRange) continue;
+		const Body::id_t  id1 = I->getId1(), id2 = I->getId2();
+		const Body*       b1 = Body::byId(id1, scene).get();
+		const Body*       b2 = Body::byId(id2, scene).get();
+		const bool        s1 = isSphere(b1), s2 = isSphere(b2);
+		const bool        f1 = s1 && b1->isDynamic(), f2 = s2 && b2->isDynamic(); // in flight
+		const Vector3r&   n  = geo->normal;                                         // from 1 to 2
+		const Real        close = math::max(gap, Real(0));
+		if (f1 && f2) {
+			if (group[id1] >= 0 && group[id1] == group[id2]) continue;
+			join(id1, id2, n, close);
+		} else if (f1) // towards a wall or a deposit crystal
+			capture(id1, n * close);
+		else if (f2)
+			capture(id2, -n * close);
+	}
+	// agglomerates: one acceleration for all members, no spin (read every force first: an
+	// addForce unsyncs the container)
+	scene->forces.sync();
+	largestGroup     = 1;
+	largestGroupMass = 0;
+	std::vector<Body::id_t> ids;
+	std::vector<Vector3r>   dF, dT;
+	for (const auto& G : members) {
+		if (G.size() < 2) continue;
+		Vector3r F = Vector3r::Zero();
+		Real     M = 0;
+		for (Body::id_t i : G) {
+			F += scene->forces.getForce(i);
+			M += Body::byId(i, scene)->state->mass;
+		}
+		for (Body::id_t i : G) {
+			ids.push_back(i);
+			dF.push_back(Body::byId(i, scene)->state->mass / M * F - scene->forces.getForce(i));
+			dT.push_back(-scene->forces.getTorque(i));
+			Body::byId(i, scene)->state->angVel = Vector3r::Zero();
+		}
+		if ((int)G.size() > largestGroup) largestGroup = int(G.size());
+		largestGroupMass = math::max(largestGroupMass, M);
+	}
+	for (size_t k = 0; k < ids.size(); ++k) {
+		scene->forces.addForce(ids[k], dF[k]);
+		scene->forces.addTorque(ids[k], dT[k]);
+	}
+	// the swept test: no crystal may cross a capture surface within one step
+	Real vmax = 0;
+	for (const auto& b : *scene->bodies) {
+		if (!isSphere(b.get()) || !b->isDynamic()) continue;
+		vmax = math::max(vmax, b->state->vel.norm());
+		if (b->id < (Body::id_t)group.size() && group[b->id] < 0) largestGroupMass = math::max(largestGroupMass, b->state->mass);
+	}
+	maxSpeed        = vmax;
+	maxSpeedSeen    = math::max(maxSpeedSeen, vmax);
+	largestMassSeen = math::max(largestMassSeen, largestGroupMass);
+	if (2 * vmax * scene->dt > sweptFraction * minRange)
+		throw std::runtime_error(
+		        "CaptureEngine: a crystal in flight moves at " + fmt(vmax) + " m/s: with O.dt = " + fmt(scene->dt)
+		        + " s a pair could cross its capture surface (adhesive range " + fmt(minRange) + " m) within one step; O.dt must be below "
+		        + fmt(sweptFraction * minRange / (2 * vmax)) + " s (CaptureEngine.sweptFraction = " + fmt(sweptFraction) + ")");
+}
+
+boost::python::list CaptureEngine::groupsPy() const
+{
+	boost::python::list out;
+	for (const auto& G : members) {
+		if (G.size() < 2) continue;
+		boost::python::list g;
+		for (Body::id_t i : G)
+			g.append(i);
+		out.append(g);
+	}
+	return out;
+}
+
+void CaptureEngine::setGroups(const boost::python::list& groups)
+{
+	members.clear();
+	who.clear();
+	std::fill(group.begin(), group.end(), -1);
+	for (int k = 0; k < boost::python::len(groups); ++k) {
+		const boost::python::list gl = boost::python::extract<boost::python::list>(groups[k]);
+		std::vector<Body::id_t>   G;
+		Real                      M = 0;
+		Vector3r                  P = Vector3r::Zero();
+		for (int j = 0; j < boost::python::len(gl); ++j) {
+			const Body::id_t i = boost::python::extract<Body::id_t>(gl[j]);
+			const shared_ptr<Body>& b = Body::byId(i, scene);
+			if (!b || !isSphere(b.get())) throw std::invalid_argument("CaptureEngine.setGroups: no sphere with id " + std::to_string(i));
+			if ((Body::id_t)group.size() <= i) group.resize(i + 1, -1);
+			if (group[i] >= 0) throw std::invalid_argument("CaptureEngine.setGroups: body " + std::to_string(i) + " is in two agglomerates");
+			group[i] = int(members.size());
+			G.push_back(i);
+			M += b->state->mass;
+			P += b->state->mass * b->state->vel;
+		}
+		for (Body::id_t i : G)
+			Body::byId(i, scene)->state->vel = P / M;
+		members.push_back(G);
+		who.emplace_back();
+		for (Body::id_t i : G)
+			who.back().push_back(Body::byId(i, scene));
+	}
+}
+
+boost::python::dict CaptureEngine::capturedSizesPy() const
+{
+	boost::python::dict d;
+	for (const auto& kv : capturedSize)
+		d[kv.first] = kv.second;
+	return d;
+}
+
+} // namespace yade

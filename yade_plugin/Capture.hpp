@@ -1,0 +1,77 @@
+// Capture model (contact model "capture"): where adhesion dominates, a crystal whose gap to a
+// wall or a deposit falls to delta_adh is captured, and two crystals in flight within delta_pp
+// join into an agglomerate; no contact springs, so the DEM step is not set by the stiffness.
+#pragma once
+
+#include <core/Dispatching.hpp>
+#include <core/GlobalEngine.hpp>
+#include <pkg/dem/ScGeom.hpp>
+#include "ConstantAdhesion.hpp"
+#include <boost/weak_ptr.hpp>
+
+namespace yade {
+
+class Law2_ScGeom_AdhesivePhys_Capture : public LawFunctor {
+public:
+	bool go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I) override;
+	FUNCTOR2D(ScGeom, AdhesivePhys);
+	// clang-format off
+	YADE_CLASS_BASE_DOC(Law2_ScGeom_AdhesivePhys_Capture, LawFunctor,
+		"The interactions of the capture model: no force. A pair lives while its surface gap is at most the adhesive "
+		"range (then :yref:`CaptureEngine` acts on it) and particle-particle pairs within range are flagged "
+		":yref:`AdhesivePhys::adhering`, as the full law flags them, for :yref:`DepositTracker`.");
+	// clang-format on
+};
+REGISTER_SERIALIZABLE(Law2_ScGeom_AdhesivePhys_Capture);
+
+class CaptureEngine : public GlobalEngine {
+public:
+	void action() override;
+	boost::python::list groupsPy() const;
+	void                setGroups(const boost::python::list& groups);
+	boost::python::dict capturedSizesPy() const;
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS_INIT_CTOR_PY(CaptureEngine, GlobalEngine,
+		"Capture events of the capture model, run after the fluid coupling and before the integrator. Each step, over "
+		"the interactions within their adhesive range (:yref:`Law2_ScGeom_AdhesivePhys_Capture`):\\n\\n"
+		"- a crystal in flight (or any member of an agglomerate) within range of a wall or of a deposit crystal (a "
+		"non-dynamic sphere) is captured: its agglomerate is moved along the pair's normal until that gap is closed "
+		"(where the full law's adhesion would bring it; the post-capture travel, median 3 um in the DTB with the "
+		"full law, bench/rolling_travel.json, is neglected) and becomes deposit: non-dynamic, at rest;\\n"
+		"- two crystals in flight within range join into one agglomerate: the gap is closed about their centre of "
+		"mass and both take the momentum-conserving velocity.\\n\\n"
+		"An agglomerate moves as one rigid body without rotation: each member gets m_i/M of the members' total force "
+		"(the sum of their drags, shielding neglected, and contact-free; gravity is per mass in the integrator) and "
+		"no torque or spin. No detachment: a deposit never moves again. The step is checked: a crystal moving "
+		"faster than sweptFraction*minRange/dt relative to a capture surface could cross it within one step, an error.",
+		((Real, sweptFraction, 0.5, , "Largest fraction of the smallest adhesive range a crystal may move in one step, at twice the fastest crystal's speed (a pair approaching head-on)."))
+		((Real, minRange, 0, Attr::readonly, "Smallest adhesive range of the crystals' materials [m] (set on the first step)."))
+		((Real, maxSpeed, 0, Attr::readonly, "Fastest crystal in flight at the last step [m/s]."))
+		((long, nCaptured, 0, Attr::readonly, "Crystals captured so far (members of captured agglomerates included)."))
+		((long, nCaptureEvents, 0, Attr::readonly, "Capture events (one per captured agglomerate or lone crystal)."))
+		((long, nJoins, 0, Attr::readonly, "Joins of crystals or agglomerates in flight."))
+		((int, largestGroup, 1, Attr::readonly, "Members of the largest agglomerate in flight at the last step."))
+		((Real, largestGroupMass, 0, Attr::readonly, "Mass of the largest agglomerate (or lone crystal) in flight at the last step [kg]."))
+		((Real, maxSpeedSeen, 0, , "Largest maxSpeed since it was last reset (set it to 0 to restart) [m/s]."))
+		((Real, largestMassSeen, 0, , "Largest largestGroupMass since it was last reset [kg].")),
+		/*init*/,
+		/*ctor*/,
+		.def("groups", &CaptureEngine::groupsPy, "Agglomerates in flight: a list of member-id lists (two or more members each), for a checkpoint.")
+		.def("setGroups", &CaptureEngine::setGroups, (boost::python::arg("groups")), "Restores the agglomerates of groups() (with the crystals' new ids); members take their common velocity at the next step.")
+		.def("capturedSizes", &CaptureEngine::capturedSizesPy, "{members: count} of the capture events so far (1: a lone crystal).")
+	);
+	// clang-format on
+	DECLARE_LOGGER;
+	std::vector<int>                     group;   // by body id: index in members, -1 for a lone crystal
+	std::vector<std::vector<Body::id_t>> members; // agglomerates in flight (emptied when captured or merged)
+	std::vector<std::vector<boost::weak_ptr<Body>>> who; // the same members: an erased one (outlet) is dropped, a reused id is not taken for it
+	void                                 prune();
+	std::map<int, long>                  capturedSize;
+	void                                 translate(const std::vector<Body::id_t>& ids, const Vector3r& dx);
+	std::vector<Body::id_t>              groupOf(Body::id_t id) const;
+	void                                 capture(Body::id_t id, const Vector3r& dx);
+	void                                 join(Body::id_t a, Body::id_t b, const Vector3r& nab, Real gap);
+};
+REGISTER_SERIALIZABLE(CaptureEngine);
+
+} // namespace yade
