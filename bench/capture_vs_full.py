@@ -7,9 +7,12 @@ sticking: the full law (DTB case I crystals and contacts, softening 1, no fluid,
   range's edge, along the normal and at 60 degrees; sticking = all n adhered at the end. Speeds
   in units of the energy criterion's edge for the chain (yade_scripts/capture_validity.py
   sticking_edge with the wall range and the chain's mass): capture is valid where all stick.
-dtb: the DTB case I scene (yade_scripts/scenes/dtb_case_I.toml, scale default, mu_r = 0.1 for
-  both: the capture model needs a rolling limit, capture_validity) with the full law at
-  softening 4 and with the capture model, the same seeds: adhered fraction, mass per region,
+dtb: the validation set-up: the DTB case I scene (yade_scripts/scenes/dtb_case_I.toml, scale
+  default but the crystal rate unscaled (injection 1: at the default 5x, crystals in flight
+  agglomerate and the capture model is refused, dtb_injection_5 in the JSON) and 4 ms; mu_r = 0.1
+  for both: the capture model needs a rolling limit, capture_validity; the deposit stays below
+  1% of the piece's volume) with the full law at softening 4 and with the capture model, the same
+  seeds: adhered fraction, mass per region,
   landing positions along the coil (two-sample Kolmogorov-Smirnov on the pooled landings),
   pressure rise per adhered mass, captured agglomerate sizes, loop wall time."""
 import json
@@ -29,11 +32,11 @@ from postproc.foam_fields import read_csv  # noqa: E402
 from yade_scripts import capture_validity, scene_file  # noqa: E402
 from yade_scripts.scene_tools import parse_args  # noqa: E402
 
-P = parse_args(dict(parts="sticking,dtb", seeds="1,2,3", t_end=2e-3), sys.argv[1:])
+P = parse_args(dict(parts="sticking,dtb", seeds="1,2,3", t_end=4e-3, injection=1.0, work=""), sys.argv[1:])
 OUT = os.path.join(REPO, "bench", "capture_vs_full.json")
 SCENE = os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml")
 S = scene_file.load(SCENE)
-work = tempfile.mkdtemp(prefix="capture_vs_full_")
+work = P["work"] or tempfile.mkdtemp(prefix="capture_vs_full_")   # work=DIR: the run folders of an earlier bench
 done = json.load(open(OUT)) if os.path.exists(OUT) else {}
 done["command"] = "/usr/bin/python3 bench/capture_vs_full.py " + " ".join(f"{k}={v}" for k, v in P.items())
 
@@ -88,7 +91,7 @@ def sticking():
 
 def dtb_run(model, seed):
     out = os.path.join(work, f"dtb_{model}_{seed}")
-    args = [f"scene={SCENE}", "scale=default", f"out={out}", f"seed={seed}", f"t_end={P['t_end']}",
+    args = [f"scene={SCENE}", "scale=default", f"out={out}", f"seed={seed}", f"t_end={P['t_end']}", f"injection={P['injection']}",
             "contact.mu_r=0.1", f"contact.model={model}"] + (["soften=4"] if model == "full" else [])
     yade("yade_scripts/dtb.py", args)
     s = read_csv(os.path.join(out, "series.csv"))
@@ -105,7 +108,41 @@ def dtb_run(model, seed):
                 dp_rise_Pa_per_ug=float((dp[-5:].mean() - dp[0]) / (1e9 * adh)) if adh > 0 else None,
                 regions_ug={kk: 1e9 * float(v[-1]) for kk, v in reg.items() if kk != "t"},
                 landings_s_m=[float(x) for x in sland], dem_steps_per_fluid_step=run["dem_steps_per_fluid_step"],
-                capture=run.get("capture", {}), lost_kg=run["ledger"]["lostMasses"])
+                capture=run.get("capture", {}), lost_kg=run["ledger"]["lostMasses"], flight_clusters=flight_clusters(out))
+
+
+def flight_clusters(out):
+    """Sizes of the clusters in flight at the end of a run, one rule for both models: crystals
+    joined by particle pairs within the particle range (connected components), in flight when no
+    member is within the wall range of the (polygonal) wall."""
+    from geometry.coil import coil
+    run = json.load(open(os.path.join(out, "run.json")))
+    arr = np.load(os.path.join(out, "checkpoint.npz"))
+    g, k = S["geometry"]["coil"], S["contact"]
+    tube = coil(g, scene_file.flow_rate(S), length=run["simulated_length_m"])
+    _, x1, x2, _ = tube.section_coordinates(arr["pos"])
+    N = 4 * g["n_core"]
+    apothem = g["inner_diameter"] / 2 * math.sqrt(math.pi / (N * math.tan(math.pi / N)))   # the equal-area polygon's
+    wall_gap = apothem - np.hypot(x1, x2) - arr["radius"]
+    n = len(arr["radius"])
+    parent = list(range(n))
+
+    def find(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+    pp = arr["contact_pairs"]
+    pp = pp[(pp[:, 0] >= 0) & (pp[:, 1] >= 0)]
+    gap = np.linalg.norm(arr["pos"][pp[:, 0]] - arr["pos"][pp[:, 1]], axis=1) - arr["radius"][pp[:, 0]] - arr["radius"][pp[:, 1]]
+    for a, b in pp[gap <= k["range_pp"]]:
+        parent[find(a)] = find(b)
+    members = {}
+    for i in range(n):
+        members.setdefault(find(i), []).append(i)
+    sizes = [len(m) for m in members.values() if all(wall_gap[i] > k["range_pw"] for i in m)]
+    return dict(n_in_flight=int(sum(sizes)), clusters={str(s): sizes.count(s) for s in sorted(set(sizes))},
+                fraction_in_clusters=float(sum(s for s in sizes if s > 1) / max(1, sum(sizes))))
 
 
 def dtb():
@@ -135,5 +172,17 @@ def dtb():
     print(json.dumps(summary, indent=1))
 
 
+def clusters():
+    """Clusters in flight of the dtb part's runs (work=DIR of that bench), added to the JSON."""
+    seeds = [int(x) for x in str(P["seeds"]).split(",")]
+    runs = done["dtb"]["runs"]
+    for seed in seeds:
+        for model in ("full", "capture"):
+            runs[f"{model} {seed}"]["flight_clusters"] = flight_clusters(os.path.join(work, f"dtb_{model}_{seed}"))
+    done["dtb"]["summary"]["fraction_in_flight_clusters"] = {
+        m: spread([runs[f"{m} {s}"]["flight_clusters"]["fraction_in_clusters"] for s in seeds]) for m in ("full", "capture")}
+    save()
+
+
 for part in str(P["parts"]).split(","):
-    {"sticking": sticking, "dtb": dtb}[part]()
+    {"sticking": sticking, "dtb": dtb, "clusters": clusters}[part]()

@@ -67,7 +67,8 @@ def analyse(folder):
     res["budget"] = mass_budget.budget(run, series, regions, rise=(res["seed_relative_rise"], T)) \
         if "region_area_m2" in run else None   # runs before the budget's run.json entries have none
     res["landing"] = landing_of(S, run, folder)
-    res["physics"] = dict(forces=S["forces"], mu_r=S["contact"].get("mu_r", 0.0))
+    res["physics"] = dict(forces=S["forces"], mu_r=S["contact"].get("mu_r", 0.0),
+                          contact_model=run.get("contact_model", "full"), capture=run.get("capture", {}))
     return res, t, dp, series, regions, names
 
 
@@ -88,13 +89,29 @@ def physics_text(ph):
             f"wall correction of the drag: {f.get('wall_correction', 'none')}"
             + (f" (floor at a gap of {f.get('wall_min_gap')} a)" if f.get("wall_correction", "none") != "none" else "")]
     used += [m for m in ("pressureGradient", "virtualMass", "SaffmanMeiLift", "rotationalDrag") if f.get(m)]
+    if ph.get("contact_model", "full") == "capture":
+        c = ph["capture"]
+        m = c.get("validity", {}).get("measured", {})
+        margins = ", ".join(f"{k} {m[k]:.3g}" for k in ("energy", "force", "moment") if k in m)
+        contact = (f"Contact model: **capture** (no springs; yade_plugin/Capture.hpp), rolling friction mu_r = "
+                   f"{ph['mu_r']}. {c.get('captured', 0)} crystals captured in {c.get('capture_events', 0)} events "
+                   f"(sizes {c.get('captured_sizes', {})}), {c.get('joins', 0)} joins in flight; validity margins "
+                   f"measured (yade_scripts/capture_validity.py): {margins}.\n\n"
+                   "Limits of the capture model: no detachment at all (the seed's auto-cleaning cannot appear, "
+                   "and a deposit never moves again); no post-capture travel (the full law's, 3 um median, is "
+                   "neglected); no rebound (valid only while the energy margin holds); agglomerates in flight "
+                   "are rigid, do not spin and do not break; their drag is the sum of the members' (shielding "
+                   "neglected); crystals in flight never collide without joining (no springs).")
+    else:
+        contact = (f"Contact: full law, rolling friction mu_r = {ph['mu_r']}. Detachment by the flow (the seed's "
+                   "auto-cleaning) is in the model but does not happen here: the adhesion is about 1000 times the "
+                   "drag on a crystal at the wall.")
     return f"""
 ## Physics of this run, and what is not modelled
 
-Fluid forces on a crystal: {'; '.join(used)}. Contact: rolling friction mu_r = {ph['mu_r']}.
+Fluid forces on a crystal: {'; '.join(used)}. {contact}
 
-Detachment by the flow (the seed's auto-cleaning) is in the model but does not happen here: the
-adhesion is about 1000 times the drag on a crystal at the wall. Not modelled: lift induced by the
+Not modelled: lift induced by the
 wall itself (Saffman-Mei is the unbounded shear lift), lubrication closer than the wall
 correction's floor, crystal growth and nucleation at the wall (crystals arrive formed), and the
 crystals' shape (spheres).

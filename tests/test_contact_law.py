@@ -253,3 +253,25 @@ def test_capture_step_that_could_cross_a_capture_surface_is_refused(tmp_path):
     the smallest range) stops the run with a message naming O.dt and its limit."""
     r = case("capture_dt", tmp_path, f_adh=1e3, range_pp=5e-6, range_pw=20e-6, v=1.0, dt_frac=0.5)
     assert "O.dt" in r["error"] and "must be below" in r["error"], r
+
+
+@pytest.mark.parametrize("ratio,sticks", [(0.8, True), (1.6, False)])
+def test_full_law_sticks_below_the_energy_edge_and_bounces_out_above(ratio, sticks, tmp_path):
+    """The edge of the capture model's energy criterion, against the full law: a crystal reaching
+    the wall range's edge at v0 along the normal is pulled in over delta (v^2 = v0^2 + v_esc^2,
+    v_esc^2 = 2 F_adh delta/m), rebounds with e v and escapes iff (e v)^2 > v_esc^2, i.e. above
+    v0 = v_esc sqrt(1 - e^2)/e. The full law (DTB case I crystal, E 1e8, e 0.3) sticks at 0.8 of
+    it and bounces out at 1.6 (the edge is measured between 1.0 and 1.4, bench/capture_vs_full.json;
+    adhesion acting during the contact moves it a little)."""
+    import math
+    import sys
+    sys.path.insert(0, REPO)
+    from yade_scripts.capture_validity import sticking_edge
+    r, rho, E, e, f_adh, rpw = 12.5e-6, 2795.0, 1e8, 0.3, 1e5, 86.8e-6
+    m = rho * 4 / 3 * math.pi * r ** 3
+    F = f_adh * 9.81 * m
+    edge = math.sqrt(2 * F * rpw / m) * math.sqrt(1 - e * e) / e
+    assert abs(sticking_edge(F, rpw, m, e) / edge - 1) < 1e-12
+    res = case("approach", tmp_path, n=1, v=ratio * edge, r=r, rho=rho, E=E, e=e, f_adh=f_adh, range_pp=17.3e-6,
+               range_pw=rpw, dt_frac=0.02)
+    assert (res["adhered"] == 1) == sticks, res

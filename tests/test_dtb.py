@@ -70,3 +70,41 @@ def test_dtb_resume_without_a_checkpoint_says_so(tmp_path):
     rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"),
                           [f"scene={SCENE}", f"out={tmp_path / 'none'}", "resume=1"], 120)
     assert rc != 0 and "no checkpoint" in log, log[-2000:]
+
+
+def test_dtb_with_the_capture_model_balances_resumes_and_keeps_its_deposits(tmp_path):
+    """The DTB scene with [contact] model = "capture" (mu_r = 0.1, the crystal rate unscaled, where
+    capture is valid): the ledger balances exactly, every adhered crystal is a non-dynamic deposit,
+    and a resume (1 -> 2 ms) brings back the
+    deposits (non-dynamic) and the agglomerates in flight (same members), so no deposit moves or
+    is counted twice: the captured count only grows, and the adhered mass at 0.4 ms is unchanged."""
+    import json
+    out = str(tmp_path / "cap")
+    args = [f"scene={SCENE}", "scale=default", f"out={out}", "contact.model=capture", "contact.mu_r=0.1", "injection=1"]
+    rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"), args + ["t_end=1e-3"], 600)
+    assert rc == 0, log[-4000:]
+    s1 = read_csv(os.path.join(out, "series.csv"))
+    r1 = json.load(open(os.path.join(out, "run.json")))
+    cap1 = r1["capture"]
+    assert cap1["captured"] > 0 and r1["dem_steps_per_fluid_step"] < 50, cap1
+    arr = np.load(os.path.join(out, "checkpoint.npz"))
+    assert len(arr["static"]) >= s1["adhered_count"][-1] > 0, (len(arr["static"]), s1["adhered_count"][-1])
+    groups1 = sorted(np.bincount(arr["group_number"]).tolist()) if len(arr["group_number"]) else []
+    rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"), args + ["t_end=2e-3", "resume=1"], 600)
+    assert rc == 0, log[-4000:]
+    s2 = read_csv(os.path.join(out, "series.csv"))
+    bal = s2["injected_mass_kg"] - s2["present_mass_kg"] - s2["removed_mass_kg"] - s2["lost_mass_kg"]
+    assert np.abs(bal).max() < 1e-12 * s2["injected_mass_kg"][-1], bal
+    n1 = len(s1["t"])
+    assert np.allclose(s2["adhered_mass_kg"][:n1], s1["adhered_mass_kg"]) and np.all(np.diff(s2["adhered_mass_kg"]) >= 0)
+    r2 = json.load(open(os.path.join(out, "run.json")))["capture"]
+    assert r2["captured"] >= cap1["captured"] and r2["captured"] == sum(int(k) * v for k, v in r2["captured_sizes"].items()), r2
+    assert groups1 == sorted(len(g) for g in json.load(open(os.path.join(out, "run.json")))["capture"]["resumed_groups"]), groups1
+
+
+def test_dtb_refuses_the_capture_model_where_it_is_not_valid(tmp_path):
+    """Without rolling resistance a held crystal rolls with the flow, which capture cannot do:
+    refused before the run, naming the moment margin and mu_r."""
+    rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"),
+                          [f"scene={SCENE}", f"out={tmp_path / 'o'}", "contact.model=capture", "contact.mu_r=0"], 120)
+    assert rc != 0 and "moment margin" in log and "mu_r" in log, log[-2000:]

@@ -182,6 +182,7 @@ void CaptureEngine::action()
 	scene->forces.sync();
 	largestGroup     = 1;
 	largestGroupMass = 0;
+	Real vsm         = 0;
 	std::vector<Body::id_t> ids;
 	std::vector<Vector3r>   dF, dT;
 	for (const auto& G : members) {
@@ -199,6 +200,7 @@ void CaptureEngine::action()
 			Body::byId(i, scene)->state->angVel = Vector3r::Zero();
 		}
 		if ((int)G.size() > largestGroup) largestGroup = int(G.size());
+		vsm = math::max(vsm, Body::byId(G[0], scene)->state->vel.norm() * std::sqrt(M));
 		largestGroupMass = math::max(largestGroupMass, M);
 	}
 	for (size_t k = 0; k < ids.size(); ++k) {
@@ -210,9 +212,14 @@ void CaptureEngine::action()
 	for (const auto& b : *scene->bodies) {
 		if (!isSphere(b.get()) || !b->isDynamic()) continue;
 		vmax = math::max(vmax, b->state->vel.norm());
-		if (b->id < (Body::id_t)group.size() && group[b->id] < 0) largestGroupMass = math::max(largestGroupMass, b->state->mass);
+		if (b->id < (Body::id_t)group.size() && group[b->id] < 0) {
+			largestGroupMass = math::max(largestGroupMass, b->state->mass);
+			vsm              = math::max(vsm, b->state->vel.norm() * std::sqrt(b->state->mass));
+		}
 	}
-	maxSpeed        = vmax;
+	maxSpeed          = vmax;
+	speedSqrtMass     = vsm;
+	speedSqrtMassSeen = math::max(speedSqrtMassSeen, vsm);
 	maxSpeedSeen    = math::max(maxSpeedSeen, vmax);
 	largestMassSeen = math::max(largestMassSeen, largestGroupMass);
 	if (2 * vmax * scene->dt > sweptFraction * minRange)
@@ -262,6 +269,16 @@ void CaptureEngine::setGroups(const boost::python::list& groups)
 		who.emplace_back();
 		for (Body::id_t i : G)
 			who.back().push_back(Body::byId(i, scene));
+	}
+}
+
+void CaptureEngine::setCapturedSizes(const boost::python::dict& sizes)
+{
+	capturedSize.clear();
+	const boost::python::list keys = sizes.keys();
+	for (int k = 0; k < boost::python::len(keys); ++k) {
+		const int n              = boost::python::extract<int>(keys[k]);
+		capturedSize[n] = boost::python::extract<long>(sizes[keys[k]]);
 	}
 }
 

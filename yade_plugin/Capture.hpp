@@ -30,6 +30,7 @@ public:
 	boost::python::list groupsPy() const;
 	void                setGroups(const boost::python::list& groups);
 	boost::python::dict capturedSizesPy() const;
+	void                setCapturedSizes(const boost::python::dict& sizes);
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS_INIT_CTOR_PY(CaptureEngine, GlobalEngine,
 		"Capture events of the capture model, run after the fluid coupling and before the integrator. Each step, over "
@@ -47,18 +48,21 @@ public:
 		((Real, sweptFraction, 0.5, , "Largest fraction of the smallest adhesive range a crystal may move in one step, at twice the fastest crystal's speed (a pair approaching head-on)."))
 		((Real, minRange, 0, Attr::readonly, "Smallest adhesive range of the crystals' materials [m] (set on the first step)."))
 		((Real, maxSpeed, 0, Attr::readonly, "Fastest crystal in flight at the last step [m/s]."))
-		((long, nCaptured, 0, Attr::readonly, "Crystals captured so far (members of captured agglomerates included)."))
-		((long, nCaptureEvents, 0, Attr::readonly, "Capture events (one per captured agglomerate or lone crystal)."))
-		((long, nJoins, 0, Attr::readonly, "Joins of crystals or agglomerates in flight."))
+		((long, nCaptured, 0, , "Crystals captured so far (members of captured agglomerates included); set on resume."))
+		((long, nCaptureEvents, 0, , "Capture events (one per captured agglomerate or lone crystal); set on resume."))
+		((long, nJoins, 0, , "Joins of crystals or agglomerates in flight; set on resume."))
 		((int, largestGroup, 1, Attr::readonly, "Members of the largest agglomerate in flight at the last step."))
 		((Real, largestGroupMass, 0, Attr::readonly, "Mass of the largest agglomerate (or lone crystal) in flight at the last step [kg]."))
 		((Real, maxSpeedSeen, 0, , "Largest maxSpeed since it was last reset (set it to 0 to restart) [m/s]."))
+		((Real, speedSqrtMass, 0, Attr::readonly, "Largest v sqrt(M) over the agglomerates and lone crystals in flight at the last step [m/s kg^0.5]: the escape speed of a body held by one contact falls as 1/sqrt(M), so this is what the energy margin compares (yade_scripts/capture_validity.py)."))
+		((Real, speedSqrtMassSeen, 0, , "Largest speedSqrtMass since it was last reset."))
 		((Real, largestMassSeen, 0, , "Largest largestGroupMass since it was last reset [kg].")),
 		/*init*/,
 		/*ctor*/,
 		.def("groups", &CaptureEngine::groupsPy, "Agglomerates in flight: a list of member-id lists (two or more members each), for a checkpoint.")
 		.def("setGroups", &CaptureEngine::setGroups, (boost::python::arg("groups")), "Restores the agglomerates of groups() (with the crystals' new ids); members take their common velocity at the next step.")
 		.def("capturedSizes", &CaptureEngine::capturedSizesPy, "{members: count} of the capture events so far (1: a lone crystal).")
+		.def("setCapturedSizes", &CaptureEngine::setCapturedSizes, (boost::python::arg("sizes")), "Restores capturedSizes() (a checkpoint's).")
 	);
 	// clang-format on
 	DECLARE_LOGGER;

@@ -401,6 +401,7 @@ class Study:
         self.ledger = MassLedger()
         t0, arr = 0.0, None
         self.capture = {}   # body id -> position where it was first seen adhered
+        self.resumed_groups = []
         if P["resume"]:
             try:
                 meta, arr = out.load_checkpoint()
@@ -468,7 +469,14 @@ class Study:
                 members = {}
                 for k, g in zip(arr["group_index"], arr["group_number"]):
                     members.setdefault(int(g), []).append(restored[k])
-                O.engines[[e.label for e in O.engines].index("capture")].setGroups(list(members.values()))
+                self.resumed_groups = list(members.values())
+                cap = O.engines[[e.label for e in O.engines].index("capture")]
+                cap.setGroups(self.resumed_groups)
+                for key, v in meta.get("capture", {}).items():
+                    if key == "sizes":
+                        cap.setCapturedSizes({int(n): int(c) for n, c in v.items()})
+                    else:
+                        setattr(cap, key, v)
             back = set(restored)
             n_contacts = sum(1 for I in O.interactions if I.isReal and (I.id1 in back or I.id2 in back))
             print(f"{self.kind}: resumed at t = {t0:.6g} s: restored {len(restored)} crystals, {self.tracker.nFrozen} frozen, "
@@ -514,7 +522,7 @@ class Study:
                     self._fluid_written(t)   # a checkpoint never gets ahead of the fluid state it resumes with
                 out.save_checkpoint(t, self._state(), dict(
                     scene=os.path.abspath(self.params["scene"]), scene_data=self.scene, scale=self.params["scale"],
-                    n_procs=self.params["n_procs"], ledger=self.ledger_state()))
+                    n_procs=self.params["n_procs"], ledger=self.ledger_state(), capture=self._capture_counters()))
             progress.show(t, f"crystals {L.presentCount()}  adhered {tr.adheredCount}")
         progress.done()
         self.t_end = n_done * dt
@@ -532,24 +540,45 @@ class Study:
         return travel, speed
 
     def _check_capture(self, t):
-        """The capture model's margins with what the run measured so far: the fastest crystal in
-        flight, the heaviest agglomerate, the largest fluid force and torque on a deposit crystal.
-        A run that leaves the model's validity stops (its outputs so far are kept)."""
+        """The capture model's margins with what the run measured so far: the largest v sqrt(M) in
+        flight, the largest fluid force and torque on a deposit crystal held by one contact (a
+        crystal with more is held by its neighbours too). A run that leaves the model's validity
+        stops (its outputs so far are kept)."""
         from yade import O
         c = O.engines[[e.label for e in O.engines].index("capture")]
+        walls, contacts, on_wall = set(self.wall_ids), {}, set()
+        for I in O.interactions:
+            if I.isReal and -I.geom.penetrationDepth <= I.phys.adhRange:
+                if I.id1 in walls or I.id2 in walls:   # one wall, however many facets
+                    on_wall.add(I.id2 if I.id1 in walls else I.id1)
+                    continue
+                contacts[I.id1] = contacts.get(I.id1, 0) + 1
+                contacts[I.id2] = contacts.get(I.id2, 0) + 1
+        for i in on_wall:
+            contacts[i] = contacts.get(i, 0) + 1
         drag = torque = 0.0
         for b in self.crystals():
-            if not b.dynamic:
+            if not b.dynamic and contacts.get(b.id, 0) <= 1:
                 drag = max(drag, O.forces.permF(b.id).norm())
                 torque = max(torque, O.forces.permT(b.id).norm())
-        m = capture_validity.margins(self.scene, c.maxSpeedSeen, max(c.largestMassSeen, scene_file.crystal_mass(self.scene)),
-                                     drag, torque)
-        m.update(t=t, max_speed_m_s=c.maxSpeedSeen, largest_mass_kg=c.largestMassSeen, max_drag_N=drag, max_torque_Nm=torque)
+        m = capture_validity.margins(self.scene, c.speedSqrtMassSeen, drag, torque)
+        m.update(t=t, max_speed_m_s=c.maxSpeedSeen, largest_mass_kg=c.largestMassSeen, speed_sqrt_mass=c.speedSqrtMassSeen,
+                 max_drag_N=drag, max_torque_Nm=torque)
         self.validity["measured"] = m
         try:
             capture_validity.check(self.scene, m, f"at t = {t:.6g} s (measured)")
         except ValueError as e:
             raise StudyError(f"{self.kind}: {e}")
+
+    def _capture_counters(self):
+        """The capture engine's counters, for a checkpoint (empty for the full law)."""
+        from yade import O
+        if self.contact_model != "capture":
+            return {}
+        c = O.engines[[e.label for e in O.engines].index("capture")]
+        return dict(nCaptured=c.nCaptured, nCaptureEvents=c.nCaptureEvents, nJoins=c.nJoins, maxSpeedSeen=c.maxSpeedSeen,
+                    speedSqrtMassSeen=c.speedSqrtMassSeen, largestMassSeen=c.largestMassSeen,
+                    sizes={str(k): v for k, v in c.capturedSizes().items()})
 
     def _capture_summary(self):
         """The capture model's counters (empty for the full law)."""
@@ -560,7 +589,8 @@ class Study:
         return dict(captured=c.nCaptured, capture_events=c.nCaptureEvents, joins=c.nJoins,
                     captured_sizes={str(k): v for k, v in sorted(c.capturedSizes().items())},
                     agglomerates_in_flight=len(c.groups()), largest_in_flight=c.largestGroup,
-                    max_speed_m_s=c.maxSpeedSeen, dem_dt_limit_s=self.dt_capture, validity=self.validity)
+                    max_speed_m_s=c.maxSpeedSeen, dem_dt_limit_s=self.dt_capture, validity=self.validity,
+                    resumed_groups=[list(g) for g in self.resumed_groups])
 
     def _finish(self, geo, fc, t0, rate, info):
         from yade import O
