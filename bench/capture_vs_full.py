@@ -98,10 +98,7 @@ def dtb_run(model, seed):
     dp = read_csv(os.path.join(out, "case", "postProcessing", "pressureDrop.csv"))["dp_Pa"]
     reg = read_csv(os.path.join(out, "regions.csv"))
     run = json.load(open(os.path.join(out, "run.json")))
-    arr = np.load(os.path.join(out, "checkpoint.npz"))
-    from geometry.coil import coil
-    tube = coil(S["geometry"]["coil"], scene_file.flow_rate(S), length=run["simulated_length_m"])
-    sland = tube.section_coordinates(arr["capture_pos"])[0] if len(arr["capture_index"]) else np.zeros(0)
+    sland = landings(out, run)
     adh = float(s["adhered_mass_kg"][-1])
     inj = float(s["injected_mass_kg"][-1])
     return dict(wall_s=float(run["wall_seconds_this_run"]), adhered_fraction=adh / inj, adhered_ug=1e9 * adh,
@@ -109,6 +106,26 @@ def dtb_run(model, seed):
                 regions_ug={kk: 1e9 * float(v[-1]) for kk, v in reg.items() if kk != "t"},
                 landings_s_m=[float(x) for x in sland], dem_steps_per_fluid_step=run["dem_steps_per_fluid_step"],
                 capture=run.get("capture", {}), lost_kg=run["ledger"]["lostMasses"], flight_clusters=flight_clusters(out))
+
+
+def landings(out, run):
+    """Arc length of every capture position [m], on a 2.5 um grid (the default 25 um grid ties
+    half the landings, which a Kolmogorov-Smirnov test cannot take)."""
+    from geometry.coil import coil
+    arr = np.load(os.path.join(out, "checkpoint.npz"))
+    tube = coil(S["geometry"]["coil"], scene_file.flow_rate(S), length=run["simulated_length_m"])
+    if not len(arr["capture_index"]):
+        return np.zeros(0)
+    return tube.section_coordinates(arr["capture_pos"], per_cell=40)[0]
+
+
+def ks_landings(runs, seeds):
+    from scipy.stats import ks_2samp
+    land = {m: np.concatenate([runs[f"{m} {s}"]["landings_s_m"] for s in seeds]) for m in ("full", "capture")}
+    ks = ks_2samp(land["full"], land["capture"])
+    return dict(D=float(ks.statistic), p=float(ks.pvalue), target_D_below=0.1,
+                first_0_1mm={m: float((land[m] < 1e-4).mean()) for m in land},
+                quantiles_mm={m: [float(x) for x in np.percentile(land[m] * 1e3, [10, 25, 50, 75, 90])] for m in land})
 
 
 def flight_clusters(out):
@@ -146,7 +163,6 @@ def flight_clusters(out):
 
 
 def dtb():
-    from scipy.stats import ks_2samp
     seeds = [int(x) for x in str(P["seeds"]).split(",")]
     runs = done.setdefault("dtb", {}).setdefault("runs", {})
     for seed in seeds:
@@ -163,9 +179,7 @@ def dtb():
                                                                   "dem_steps_per_fluid_step")}
         summary[model]["landings"] = sum(len(r["landings_s_m"]) for r in rs)
         summary[model]["regions_ug"] = {reg: spread([r["regions_ug"][reg] for r in rs]) for reg in rs[0]["regions_ug"]}
-    land = {m: np.concatenate([runs[f"{m} {s}"]["landings_s_m"] for s in seeds]) for m in ("full", "capture")}
-    ks = ks_2samp(land["full"], land["capture"])
-    summary["landing_ks"] = dict(D=float(ks.statistic), p=float(ks.pvalue), target_D_below=0.1)
+    summary["landing_ks"] = ks_landings(runs, seeds)
     summary["speedup_wall"] = spread([runs[f"full {s}"]["wall_s"] / runs[f"capture {s}"]["wall_s"] for s in seeds])
     done["dtb"]["summary"] = summary
     save()
@@ -173,12 +187,16 @@ def dtb():
 
 
 def clusters():
-    """Clusters in flight of the dtb part's runs (work=DIR of that bench), added to the JSON."""
+    """Clusters in flight and landings (2.5 um grid) of the dtb part's runs (work=DIR of that
+    bench), into the JSON."""
     seeds = [int(x) for x in str(P["seeds"]).split(",")]
     runs = done["dtb"]["runs"]
     for seed in seeds:
         for model in ("full", "capture"):
-            runs[f"{model} {seed}"]["flight_clusters"] = flight_clusters(os.path.join(work, f"dtb_{model}_{seed}"))
+            out = os.path.join(work, f"dtb_{model}_{seed}")
+            runs[f"{model} {seed}"]["flight_clusters"] = flight_clusters(out)
+            runs[f"{model} {seed}"]["landings_s_m"] = [float(x) for x in landings(out, json.load(open(os.path.join(out, "run.json"))))]
+    done["dtb"]["summary"]["landing_ks"] = ks_landings(runs, seeds)
     done["dtb"]["summary"]["fraction_in_flight_clusters"] = {
         m: spread([runs[f"{m} {s}"]["flight_clusters"]["fraction_in_clusters"] for s in seeds]) for m in ("full", "capture")}
     save()

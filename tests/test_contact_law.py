@@ -203,12 +203,17 @@ def test_injector_brings_crystals_as_the_poiseuille_flux_does(inner, tmp_path):
 @pytest.mark.parametrize("vz", [0.02, 0.2])
 def test_capture_where_the_path_enters_the_wall_range(vz, tmp_path):
     """A crystal flying towards a wall (no gravity, no fluid) is captured where its straight
-    path enters the wall range (within one step's path), moved onto the wall (gap 0 to
-    round-off) and left there at rest, one capture event of one crystal. Without the capture
-    it would fly on (x far beyond), with the full law it would bounce and oscillate."""
-    rng = 20e-6
-    r = case("capture_wall", tmp_path, f_adh=1e3, range_pw=rng, vx=0.1, vz=vz, dt_frac=0.05)
-    assert abs(r["x"] - r["x_enter"]) <= r["step_path"], r
+    path enters the wall range and lands where the full law's adhesion would bring it: pulled
+    across the range at a = f_adh g from the normal speed vz, t = (sqrt(vz^2 + 2 a delta) -
+    vz)/a, it moves vx t along the wall (within one step's path); it is moved onto the wall (gap
+    0 to round-off) and left there at rest, one capture event of one crystal. Without the
+    capture it would fly on; landing straight below (no pull-in travel) is 6.2 and 4.7 um short."""
+    import math
+    rng, f_adh, vx = 20e-6, 1e3, 0.1
+    r = case("capture_wall", tmp_path, f_adh=f_adh, range_pw=rng, vx=vx, vz=vz, dt_frac=0.05)
+    a = f_adh * 9.81
+    t = (math.sqrt(vz * vz + 2 * a * rng) - vz) / a
+    assert abs(r["x"] - (r["x_enter"] + vx * t)) <= r["step_path"], (r, vx * t)
     assert abs(r["z"]) < 1e-15, r
     assert r["dynamic"] is False and r["v"] == 0.0, r
     assert r["n_captured"] == 1 and r["sizes"] == {"1": 1}, r

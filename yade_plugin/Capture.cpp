@@ -72,6 +72,27 @@ void CaptureEngine::prune()
 	}
 }
 
+Vector3r CaptureEngine::pullIn(Body::id_t id, const Vector3r& towards, Real gap, Real adhForce) const
+{
+	// the full law's pull-in: from the range's edge the adhesive force closes the gap in
+	// t = (sqrt(v_n^2 + 2 a gap) - v_n)/a, a = F_adh/M, while the body keeps its velocity along the
+	// surface (the drag over t ~ 1e-5 s changes it little): it lands that much downstream
+	const std::vector<Body::id_t> G = groupOf(id);
+	Real                          M = 0;
+	for (Body::id_t i : G)
+		M += Body::byId(i, scene)->state->mass;
+	const Vector3r& v  = Body::byId(id, scene)->state->vel;
+	const Real      vn = v.dot(towards);
+	const Vector3r  vt = v - vn * towards;
+	Real            t  = 0;
+	if (adhForce > 0 && gap > 0) {
+		const Real a = adhForce / M;
+		t            = (std::sqrt(math::max(vn * vn + 2 * a * gap, Real(0))) - vn) / a;
+	} else if (vn > 0)
+		t = gap / vn;
+	return pullInTravel ? Vector3r(towards * gap + vt * t) : Vector3r(towards * gap);
+}
+
 void CaptureEngine::capture(Body::id_t id, const Vector3r& dx)
 {
 	const std::vector<Body::id_t> ids = groupOf(id);
@@ -172,10 +193,10 @@ void CaptureEngine::action()
 		if (f1 && f2) {
 			if (group[id1] >= 0 && group[id1] == group[id2]) continue;
 			join(id1, id2, n, close);
-		} else if (f1) // towards a wall or a deposit crystal
-			capture(id1, n * close);
+		} else if (f1) // towards a wall (pulled in along it) or a deposit crystal (straight onto it)
+			capture(id1, s2 ? Vector3r(n * close) : pullIn(id1, n, close, p->adhForce));
 		else if (f2)
-			capture(id2, -n * close);
+			capture(id2, s1 ? Vector3r(-n * close) : pullIn(id2, -n, close, p->adhForce));
 	}
 	// agglomerates: one acceleration for all members, no spin (read every force first: an
 	// addForce unsyncs the container)

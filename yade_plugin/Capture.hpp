@@ -37,14 +37,16 @@ public:
 		"the interactions within their adhesive range (:yref:`Law2_ScGeom_AdhesivePhys_Capture`):\\n\\n"
 		"- a crystal in flight (or any member of an agglomerate) within range of a wall or of a deposit crystal (a "
 		"non-dynamic sphere) is captured: its agglomerate is moved along the pair's normal until that gap is closed "
-		"(where the full law's adhesion would bring it; the post-capture travel, median 3 um in the DTB with the "
-		"full law, bench/rolling_travel.json, is neglected) and becomes deposit: non-dynamic, at rest;\\n"
+		"and along the surface by what it travels while the full law's adhesion pulls it in (pullInTravel; the "
+		"post-capture travel on the surface, median 3.6 um in the DTB with the full law at mu_r = 0.1, "
+		"bench/rolling_travel.json, is neglected) and becomes deposit: non-dynamic, at rest;\\n"
 		"- two crystals in flight within range join into one agglomerate: the gap is closed about their centre of "
 		"mass and both take the momentum-conserving velocity.\\n\\n"
 		"An agglomerate moves as one rigid body without rotation: each member gets m_i/M of the members' total force "
 		"(the sum of their drags, shielding neglected, and contact-free; gravity is per mass in the integrator) and "
 		"no torque or spin. No detachment: a deposit never moves again. The step is checked: a crystal moving "
 		"faster than sweptFraction*minRange/dt relative to a capture surface could cross it within one step, an error.",
+		((bool, pullInTravel, true, , "Land a body captured by a wall where the full law's adhesion would bring it: moved along the wall by its tangential velocity times the pull-in time t = (sqrt(v_n^2 + 2 a gap) - v_n)/a, a = F_adh/M (false: straight onto the wall). Onto a deposit crystal it always lands straight: a translation along a sphere's tangent would leave it hanging off the sphere."))
 		((Real, sweptFraction, 0.5, , "Largest fraction of the smallest adhesive range a crystal may move in one step, at twice the fastest crystal's speed (a pair approaching head-on)."))
 		((Real, minRange, 0, Attr::readonly, "Smallest adhesive range of the crystals' materials [m] (set on the first step)."))
 		((Real, maxSpeed, 0, Attr::readonly, "Fastest crystal in flight at the last step [m/s]."))
@@ -74,6 +76,7 @@ public:
 	void                                 translate(const std::vector<Body::id_t>& ids, const Vector3r& dx);
 	std::vector<Body::id_t>              groupOf(Body::id_t id) const;
 	void                                 capture(Body::id_t id, const Vector3r& dx);
+	Vector3r                             pullIn(Body::id_t id, const Vector3r& towards, Real gap, Real adhForce) const;
 	void                                 join(Body::id_t a, Body::id_t b, const Vector3r& nab, Real gap);
 };
 REGISTER_SERIALIZABLE(CaptureEngine);
