@@ -91,8 +91,9 @@ def dem_engines(coupling_engine=None, gravity=(0, 0, 0), range_factor=1.0, wall_
                       Ig2_Facet_Sphere_RangeScGeom, Ip2_AdhesiveFrictMat_AdhesiveFrictMat_AdhesivePhys,
                       Law2_ScGeom_AdhesivePhys_ConstantAdhesion, Law2_ScGeom_AdhesivePhys_Capture, CaptureEngine,
                       NearestWallAdhesion, NewtonIntegrator)
-    if contact_model not in ("full", "capture"):
-        raise ValueError(f"dem_engines: contact_model must be 'full' or 'capture', got {contact_model!r}")
+    from yade_scripts.scene_file import CONTACT_MODELS
+    if contact_model not in CONTACT_MODELS:
+        raise ValueError(f"dem_engines: contact_model must be one of {CONTACT_MODELS}, got {contact_model!r}")
     if range_factor < 1 or wall_range < 0:
         raise ValueError(f"dem_engines: range_factor must be >= 1 and wall_range >= 0, got {range_factor}, {wall_range}")
     engines = [

@@ -331,8 +331,8 @@ class Study:
             extra.append((I.phys.maxOverlap, float(I.phys.sliding)))
             roll.append(tuple(I.phys.rollMoment))
         frozen_ids, frozen_force = self.tracker.frozenState()
-        cap = [e for e in O.engines if e.label == "capture"]
-        groups = [(index[i], g) for g, members in enumerate(cap[0].groups() if cap else []) for i in members if i in index]
+        cap = self._capture_engine()
+        groups = [(index[i], g) for g, members in enumerate(cap.groups() if cap else []) for i in members if i in index]
         rest_ids, rest_t, rest_x, since_check = self.tracker.restState()
         rest = [(index[i], t, x) for i, t, x in zip(rest_ids, rest_t, rest_x) if i in index]
         return dict(
@@ -470,7 +470,7 @@ class Study:
                 for k, g in zip(arr["group_index"], arr["group_number"]):
                     members.setdefault(int(g), []).append(restored[k])
                 self.resumed_groups = list(members.values())
-                cap = O.engines[[e.label for e in O.engines].index("capture")]
+                cap = self._capture_engine()
                 cap.setGroups(self.resumed_groups)
                 for key, v in meta.get("capture", {}).items():
                     if key == "sizes":
@@ -539,13 +539,18 @@ class Study:
         speed = [float(O.bodies[i].state.vel.norm()) for i in ids]
         return travel, speed
 
+    def _capture_engine(self):
+        """The CaptureEngine of the engine list (scene_tools.dem_engines labels it), or None."""
+        from yade import O
+        return next((e for e in O.engines if e.label == "capture"), None)
+
     def _check_capture(self, t):
         """The capture model's margins with what the run measured so far: the largest v sqrt(M) in
         flight, the largest fluid force and torque on a deposit crystal held by one contact (a
         crystal with more is held by its neighbours too). A run that leaves the model's validity
         stops (its outputs so far are kept)."""
         from yade import O
-        c = O.engines[[e.label for e in O.engines].index("capture")]
+        c = self._capture_engine()
         walls, contacts, on_wall = set(self.wall_ids), {}, set()
         for I in O.interactions:
             if I.isReal and -I.geom.penetrationDepth <= I.phys.adhRange:
@@ -575,7 +580,7 @@ class Study:
         from yade import O
         if self.contact_model != "capture":
             return {}
-        c = O.engines[[e.label for e in O.engines].index("capture")]
+        c = self._capture_engine()
         return dict(nCaptured=c.nCaptured, nCaptureEvents=c.nCaptureEvents, nJoins=c.nJoins, maxSpeedSeen=c.maxSpeedSeen,
                     speedSqrtMassSeen=c.speedSqrtMassSeen, largestMassSeen=c.largestMassSeen,
                     sizes={str(k): v for k, v in c.capturedSizes().items()})
@@ -585,7 +590,7 @@ class Study:
         from yade import O
         if self.contact_model != "capture":
             return {}
-        c = O.engines[[e.label for e in O.engines].index("capture")]
+        c = self._capture_engine()
         return dict(captured=c.nCaptured, capture_events=c.nCaptureEvents, joins=c.nJoins,
                     captured_sizes={str(k): v for k, v in sorted(c.capturedSizes().items())},
                     agglomerates_in_flight=len(c.groups()), largest_in_flight=c.largestGroup,
