@@ -1,6 +1,7 @@
 """The capture model against the full contact law (issue 12, item 4). Writes
 bench/capture_vs_full.json; resumes from it if interrupted (finished parts are kept).
-    /usr/bin/python3 bench/capture_vs_full.py [parts=sticking,dtb] [seeds=1,2,3] [t_end=2e-3]
+    /usr/bin/python3 bench/capture_vs_full.py [parts=sticking,dtb,softening] [seeds=1,2,3] [t_end=4e-3]
+    (parts=clusters work=DIR: clusters in flight and landings again from an earlier bench's runs)
 
 sticking: the full law (DTB case I crystals and contacts, softening 1, no fluid, no gravity):
   chains of n = 1, 2, 4, 8 touching crystals moving at speed v towards a wall from the wall
@@ -14,7 +15,8 @@ dtb: the validation set-up: the DTB case I scene (yade_scripts/scenes/dtb_case_I
   1% of the piece's volume) with the full law at softening 4 and with the capture model, the same
   seeds: adhered fraction, mass per region,
   landing positions along the coil (two-sample Kolmogorov-Smirnov on the pooled landings),
-  pressure rise per adhered mass, captured agglomerate sizes, loop wall time."""
+  pressure rise per adhered mass, captured agglomerate sizes, loop wall time.
+softening: the reference's own softening: the full law at 1 and 4 over 1 ms, same set-up."""
 import json
 import math
 import os
@@ -32,7 +34,7 @@ from postproc.foam_fields import read_csv  # noqa: E402
 from yade_scripts import capture_validity, scene_file  # noqa: E402
 from yade_scripts.scene_tools import parse_args  # noqa: E402
 
-P = parse_args(dict(parts="sticking,dtb", seeds="1,2,3", t_end=4e-3, injection=1.0, work=""), sys.argv[1:])
+P = parse_args(dict(parts="sticking,dtb,softening", seeds="1,2,3", t_end=4e-3, injection=1.0, work=""), sys.argv[1:])
 OUT = os.path.join(REPO, "bench", "capture_vs_full.json")
 SCENE = os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml")
 S = scene_file.load(SCENE)
@@ -89,10 +91,11 @@ def sticking():
     save()
 
 
-def dtb_run(model, seed):
-    out = os.path.join(work, f"dtb_{model}_{seed}")
-    args = [f"scene={SCENE}", "scale=default", f"out={out}", f"seed={seed}", f"t_end={P['t_end']}", f"injection={P['injection']}",
-            "contact.mu_r=0.1", f"contact.model={model}"] + (["soften=4"] if model == "full" else [])
+def dtb_run(model, seed, soften=4, t_end=None):
+    out = os.path.join(work, f"dtb_{model}_{seed}" + (f"_soften{soften}" if t_end else ""))
+    args = [f"scene={SCENE}", "scale=default", f"out={out}", f"seed={seed}", f"t_end={t_end or P['t_end']}",
+            f"injection={P['injection']}", "contact.mu_r=0.1", f"contact.model={model}"] + (
+                [f"soften={soften}"] if model == "full" else [])
     yade("yade_scripts/dtb.py", args)
     s = read_csv(os.path.join(out, "series.csv"))
     dp = read_csv(os.path.join(out, "case", "postProcessing", "pressureDrop.csv"))["dp_Pa"]
@@ -186,6 +189,28 @@ def dtb():
     print(json.dumps(summary, indent=1))
 
 
+def softening():
+    """The reference itself: the full law at softening 1 against 4 over a short window (1 ms),
+    the same seeds and set-up as the dtb part."""
+    seeds = [int(x) for x in str(P["seeds"]).split(",")]
+    runs = done.setdefault("softening", {}).setdefault("runs", {})
+    for seed in seeds:
+        for soften in (1, 4):
+            key = f"soften {soften} {seed}"
+            if key not in runs:
+                r = dtb_run("full", seed, soften=soften, t_end=1e-3)
+                r.pop("landings_s_m")
+                runs[key] = r
+                print(key, r["adhered_fraction"], r["wall_s"], flush=True)
+                save()
+    done["softening"]["summary"] = {f"soften {k}": {q: spread([runs[f"soften {k} {s}"][q] for s in seeds])
+                                                    for q in ("adhered_fraction", "wall_s", "dem_steps_per_fluid_step")}
+                                    for k in (1, 4)}
+    done["softening"]["summary"]["adhered_4_over_1"] = spread(
+        [runs[f"soften 4 {s}"]["adhered_fraction"] / runs[f"soften 1 {s}"]["adhered_fraction"] for s in seeds])
+    save()
+
+
 def clusters():
     """Clusters in flight and landings (2.5 um grid) of the dtb part's runs (work=DIR of that
     bench), into the JSON."""
@@ -203,4 +228,4 @@ def clusters():
 
 
 for part in str(P["parts"]).split(","):
-    {"sticking": sticking, "dtb": dtb, "clusters": clusters}[part]()
+    {"sticking": sticking, "dtb": dtb, "clusters": clusters, "softening": softening}[part]()
