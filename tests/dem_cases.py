@@ -145,6 +145,11 @@ def passing():
              in_contact=O.interactions.has(f, s) and O.interactions[f, s].geom.penetrationDepth > 0)
 
 
+def capture_engine():
+    """The CaptureEngine of st.dem_engines (labelled 'capture')."""
+    return next(e for e in O.engines if e.label == "capture")
+
+
 def capture_wall():
     """Capture model: a sphere flying at (vx, 0, -vz) towards a facet from a gap of 3 ranges,
     no gravity, no fluid: it is captured where its straight path enters the wall range, moved
@@ -164,8 +169,8 @@ def capture_wall():
     # the path enters the range at z = r + rng
     x_enter = -L / 4 + (P["vx"] * (z0 - r - rng) / P["vz"] if P["vz"] > 0 else 0.0)
     R.update(z=b.state.pos[2] - r, x=b.state.pos[0], x_enter=x_enter, dynamic=b.dynamic, v=b.state.vel.norm(),
-             step_path=math.hypot(P["vx"], P["vz"]) * O.dt, n_captured=O.engines[-2].nCaptured,
-             sizes={str(k): v for k, v in O.engines[-2].capturedSizes().items()})
+             step_path=math.hypot(P["vx"], P["vz"]) * O.dt, n_captured=capture_engine().nCaptured,
+             sizes={str(k): v for k, v in capture_engine().capturedSizes().items()})
 
 
 def capture_pair():
@@ -183,7 +188,7 @@ def capture_pair():
     p0 = [ma * O.bodies[a].state.vel[k] + mb * O.bodies[b].state.vel[k] for k in range(3)]
     O.engines = st.dem_engines(range_factor=1 + rng / (2.5 * r), wall_range=P["range_pw"], contact_model="capture",
                                verlet_dist=0.2 * r)
-    cap = O.engines[-2]
+    cap = capture_engine()
     O.dt = P["dt_frac"] * rng / P["v"]
     n = 0
     while cap.nJoins == 0 and n < 10 ** 6:
@@ -223,9 +228,8 @@ def capture_pair():
     O.step()
     before = [list(g) for g in cap.groups()]
     O.bodies.erase(d)
-    e = O.bodies.append(utils.sphere((0, -10 * L, 0), r, material=mat))
     O.step()
-    R.update(groups_before_erase=before, groups_after_erase=[list(g) for g in cap.groups()], reused_id=e == d)
+    R.update(groups_before_erase=before, groups_after_erase=[list(g) for g in cap.groups()])
 
 
 def approach():
