@@ -1,7 +1,8 @@
 """The capture model against the full contact law (issue 12, item 4). Writes
 bench/capture_vs_full.json; resumes from it if interrupted (finished parts are kept).
     /usr/bin/python3 bench/capture_vs_full.py [parts=sticking,dtb,softening] [seeds=1,2,3] [t_end=4e-3]
-    (parts=clusters work=DIR: clusters in flight and landings again from an earlier bench's runs)
+    (parts=clusters work=DIR: clusters in flight and landings again from an earlier bench's runs;
+     runs=capture: only these of the dtb part's runs full, full1, capture)
 
 sticking: the full law (DTB case I crystals and contacts, softening 1, no fluid, no gravity):
   chains of n = 1, 2, 4, 8 touching crystals moving at speed v towards a wall from the wall
@@ -34,7 +35,8 @@ from postproc.foam_fields import read_csv  # noqa: E402
 from yade_scripts import capture_validity, scene_file  # noqa: E402
 from yade_scripts.scene_tools import parse_args  # noqa: E402
 
-P = parse_args(dict(parts="sticking,dtb,softening", seeds="1,2,3", t_end=4e-3, injection=1.0, work=""), sys.argv[1:])
+P = parse_args(dict(parts="sticking,dtb,softening", seeds="1,2,3", t_end=4e-3, injection=1.0, work="", runs="full,full1,capture"),
+               sys.argv[1:])
 OUT = os.path.join(REPO, "bench", "capture_vs_full.json")
 SCENE = os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml")
 S = scene_file.load(SCENE)
@@ -91,8 +93,13 @@ def sticking():
     save()
 
 
-def dtb_run(model, seed, soften=4, t_end=None):
-    out = os.path.join(work, f"dtb_{model}_{seed}" + (f"_soften{soften}" if t_end else ""))
+# the dtb part's runs: the reference at softening 4 and 1, and the capture model
+RUNS = {"full": ("full", 4), "full1": ("full", 1), "capture": ("capture", None)}
+
+
+def dtb_run(name, seed, soften=None, t_end=None):
+    model, soften = RUNS[name][0], soften or RUNS[name][1]
+    out = os.path.join(work, f"dtb_{name}_{seed}" + (f"_soften{soften}" if t_end else ""))
     args = [f"scene={SCENE}", "scale=default", f"out={out}", f"seed={seed}", f"t_end={t_end or P['t_end']}",
             f"injection={P['injection']}", "contact.mu_r=0.1", f"contact.model={model}"] + (
                 [f"soften={soften}"] if model == "full" else [])
@@ -108,7 +115,17 @@ def dtb_run(model, seed, soften=4, t_end=None):
                 dp_rise_Pa_per_ug=float((dp[-5:].mean() - dp[0]) / (1e9 * adh)) if adh > 0 else None,
                 regions_ug={kk: 1e9 * float(v[-1]) for kk, v in reg.items() if kk != "t"},
                 landings_s_m=[float(x) for x in sland], dem_steps_per_fluid_step=run["dem_steps_per_fluid_step"],
-                capture=run.get("capture", {}), lost_kg=run["ledger"]["lostMasses"], flight_clusters=flight_clusters(out))
+                capture=run.get("capture", {}), lost_kg=run["ledger"]["lostMasses"], flight_clusters=flight_clusters(out),
+                structure=structure(out, run))
+
+
+def structure(out, run):
+    """Wall-gap classes of the adhered crystals and overlapping pairs at the end (postproc/deposit_structure)."""
+    from geometry.coil import coil
+    from postproc.deposit_structure import structure as measure
+    arr = np.load(os.path.join(out, "checkpoint.npz"))
+    tube = coil(S["geometry"]["coil"], scene_file.flow_rate(S), length=run["simulated_length_m"])
+    return measure(arr["pos"][arr["capture_index"]], arr["pos"], S["crystals"]["d"], tube.wall_triangles()[0])
 
 
 def landings(out, run):
@@ -122,10 +139,10 @@ def landings(out, run):
     return tube.section_coordinates(arr["capture_pos"], per_cell=40)[0]
 
 
-def ks_landings(runs, seeds):
+def ks_landings(runs, seeds, a="full", b="capture"):
     from scipy.stats import ks_2samp
-    land = {m: np.concatenate([runs[f"{m} {s}"]["landings_s_m"] for s in seeds]) for m in ("full", "capture")}
-    ks = ks_2samp(land["full"], land["capture"])
+    land = {m: np.concatenate([runs[f"{m} {s}"]["landings_s_m"] for s in seeds]) for m in (a, b)}
+    ks = ks_2samp(land[a], land[b])
     return dict(D=float(ks.statistic), p=float(ks.pvalue), target_D_below=0.1,
                 first_0_1mm={m: float((land[m] < 1e-4).mean()) for m in land},
                 quantiles_mm={m: [float(x) for x in np.percentile(land[m] * 1e3, [10, 25, 50, 75, 90])] for m in land})
@@ -169,20 +186,30 @@ def dtb():
     seeds = [int(x) for x in str(P["seeds"]).split(",")]
     runs = done.setdefault("dtb", {}).setdefault("runs", {})
     for seed in seeds:
-        for model in ("full", "capture"):
+        for model in RUNS:
             key = f"{model} {seed}"
-            if key not in runs:
+            if key not in runs and model in str(P["runs"]).split(","):
                 runs[key] = dtb_run(model, seed)
                 print(key, {k: v for k, v in runs[key].items() if k != "landings_s_m"}, flush=True)
                 save()
     summary = {}
-    for model in ("full", "capture"):
+    if any(f"{m} {s}" not in runs for m in RUNS for s in seeds):
+        return    # the other runs= still to come
+    for model in RUNS:
         rs = [runs[f"{model} {s}"] for s in seeds]
         summary[model] = {k: spread([r[k] for r in rs]) for k in ("wall_s", "adhered_fraction", "dp_rise_Pa_per_ug",
                                                                   "dem_steps_per_fluid_step")}
         summary[model]["landings"] = sum(len(r["landings_s_m"]) for r in rs)
         summary[model]["regions_ug"] = {reg: spread([r["regions_ug"][reg] for r in rs]) for reg in rs[0]["regions_ug"]}
+        if all("structure" in r for r in rs):
+            summary[model]["structure_3_seeds"] = {
+                part: {k: sum(r["structure"][part][k] for r in rs) for k in rs[0]["structure"][part]}
+                for part in rs[0]["structure"]}
     summary["landing_ks"] = ks_landings(runs, seeds)
+    summary["landing_ks_vs_softening_1"] = ks_landings(runs, seeds, "full1", "capture")
+    summary["landing_ks_softening_1_vs_4"] = ks_landings(runs, seeds, "full1", "full")
+    summary["fraction_in_flight_clusters"] = {
+        m: spread([runs[f"{m} {s}"]["flight_clusters"]["fraction_in_clusters"] for s in seeds]) for m in RUNS}
     summary["speedup_wall"] = spread([runs[f"full {s}"]["wall_s"] / runs[f"capture {s}"]["wall_s"] for s in seeds])
     done["dtb"]["summary"] = summary
     save()
@@ -212,19 +239,18 @@ def softening():
 
 
 def clusters():
-    """Clusters in flight and landings (2.5 um grid) of the dtb part's runs (work=DIR of that
-    bench), into the JSON."""
+    """Clusters in flight, landings (2.5 um grid) and deposit structure of the dtb part's runs
+    (work=DIR of that bench), into the JSON; then the dtb summary again."""
     seeds = [int(x) for x in str(P["seeds"]).split(",")]
     runs = done["dtb"]["runs"]
     for seed in seeds:
-        for model in ("full", "capture"):
+        for model in RUNS:
             out = os.path.join(work, f"dtb_{model}_{seed}")
+            run = json.load(open(os.path.join(out, "run.json")))
             runs[f"{model} {seed}"]["flight_clusters"] = flight_clusters(out)
-            runs[f"{model} {seed}"]["landings_s_m"] = [float(x) for x in landings(out, json.load(open(os.path.join(out, "run.json"))))]
-    done["dtb"]["summary"]["landing_ks"] = ks_landings(runs, seeds)
-    done["dtb"]["summary"]["fraction_in_flight_clusters"] = {
-        m: spread([runs[f"{m} {s}"]["flight_clusters"]["fraction_in_clusters"] for s in seeds]) for m in ("full", "capture")}
-    save()
+            runs[f"{model} {seed}"]["landings_s_m"] = [float(x) for x in landings(out, run)]
+            runs[f"{model} {seed}"]["structure"] = structure(out, run)
+    dtb()
 
 
 for part in str(P["parts"]).split(","):

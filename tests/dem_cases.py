@@ -17,7 +17,7 @@ P = st.parse_args(dict(out="case.json", e=0.5, E=1e8, r=10e-6, rho=2795.0, v=0.1
                        range_pp=5e-6, range_pw=20e-6, mu_s=0.7, mu_d=0.7, pull=0.0, gap=0.0,
                        tan_ratio=1.0, steps=0, n=0, dt_frac=1e-3, seed=1, vz=0.2, freeze=False,
                        rest_duration=1e-4, rest_fraction=0.05, vx=0.5, e_wall=0.0, mu_r=0.0, mu_f=1e-2, shear_ratio=1.0,
-                       angle=0.0, model="full"), sys.argv[2:])
+                       angle=0.0, model="full", ring=1.2, ox=0.5, roll_time=0.0, block=0.0), sys.argv[2:])
 R = {}
 
 
@@ -154,7 +154,8 @@ def capture_wall():
     """Capture model: a sphere flying at (vx, 0, -vz) towards a facet from a gap of 3 ranges,
     no gravity, no fluid: it is captured where its straight path enters the wall range, moved
     onto the wall and stays there. With vz = 0 it flies parallel at `gap` (captured only within
-    the range)."""
+    the range). roll_time: CaptureEngine.rollTime; block > 0: a deposit crystal (fixed) sits on
+    the wall `block` radii beyond where the pull-in alone lands it."""
     mat = material()
     r, rng = P["r"], P["range_pw"]
     L = 400 * r
@@ -162,7 +163,13 @@ def capture_wall():
     z0 = r + (P["gap"] if P["vz"] == 0 else 3 * rng)
     s = O.bodies.append(utils.sphere((-L / 4, 0, z0), r, material=mat))
     O.bodies[s].state.vel = (P["vx"], 0, -P["vz"])
-    O.engines = st.dem_engines(range_factor=1.0, wall_range=rng, contact_model="capture", verlet_dist=0.2 * r)
+    a = P["f_adh"] * G
+    x_land = -L / 4 + (P["vx"] * (z0 - r - rng) / P["vz"] if P["vz"] > 0 else 0.0) + P["vx"] * (
+        math.sqrt(P["vz"] ** 2 + 2 * a * rng) - P["vz"]) / a
+    blocker = O.bodies.append(utils.sphere((x_land + P["block"] * r, 0, r), r, material=mat, fixed=True)) if P["block"] > 0 else None
+    O.engines = st.dem_engines(range_factor=1 + P["range_pp"] / (2 * r), wall_range=rng, contact_model="capture",
+                               verlet_dist=0.2 * r)
+    capture_engine().rollTime = P["roll_time"]
     O.dt = P["dt_frac"] * rng / max(P["vx"], P["vz"])
     O.run(int((L / 4) / P["vx"] / O.dt), True)
     b = O.bodies[s]
@@ -170,7 +177,8 @@ def capture_wall():
     x_enter = -L / 4 + (P["vx"] * (z0 - r - rng) / P["vz"] if P["vz"] > 0 else 0.0)
     R.update(z=b.state.pos[2] - r, x=b.state.pos[0], x_enter=x_enter, dynamic=b.dynamic, v=b.state.vel.norm(),
              step_path=math.hypot(P["vx"], P["vz"]) * O.dt, n_captured=capture_engine().nCaptured,
-             sizes={str(k): v for k, v in capture_engine().capturedSizes().items()})
+             sizes={str(k): v for k, v in capture_engine().capturedSizes().items()},
+             blocker_gap=(b.state.pos - O.bodies[blocker].state.pos).norm() - 2 * r if blocker is not None else None)
 
 
 def capture_pair():
@@ -263,7 +271,39 @@ def approach():
             if i not in held and any((O.bodies[i].state.pos - O.bodies[j].state.pos).norm() - 2 * r <= rpp for j in held):
                 held.add(i)
                 grow = True
-    R.update(adhered=len(held), n=n, steps=steps, vz=[O.bodies[i].state.vel[2] for i in ids], z=list(z.values()))
+    R.update(adhered=len(held), n=n, steps=steps, vz=[O.bodies[i].state.vel[2] for i in ids], z=list(z.values()),
+             x=[O.bodies[i].state.pos[0] for i in ids])
+
+
+def settle():
+    """Full law or capture model: n deposit crystals (fixed spheres) on a flat facet, centres on
+    a ring of radius `ring` r about the origin (n = 1: at the origin), and one crystal coming
+    down on them from the wall range's edge at speed v, offset (ox, 0) r from the origin; no
+    gravity, no fluid. Writes where it rests and its gaps to the wall and to each support."""
+    mat = material()
+    r, rpw, rpp = P["r"], P["range_pw"], P["range_pp"]
+    L = 1e3 * r
+    O.bodies.append(utils.facet([(-L, -L, 0), (L, -L, 0), (0, L, 0)], material=mat, fixed=True))
+    n = max(1, int(P["n"]))
+    ring = P["ring"] * r if n > 1 else 0.0
+    sup = [O.bodies.append(utils.sphere((ring * math.cos(2 * math.pi * k / n), ring * math.sin(2 * math.pi * k / n), r),
+                                        r, material=mat, fixed=True)) for k in range(n)]
+    s = O.bodies.append(utils.sphere((P["ox"] * r, 0, r + 0.999 * rpw), r, material=mat))
+    O.bodies[s].state.vel = (0, 0, -P["v"])
+    model = P["model"]
+    O.engines = st.dem_engines(range_factor=1 + rpp / (2 * r), wall_range=rpw, contact_model=model, verlet_dist=0.2 * r)
+    m = O.bodies[s].state.mass
+    tc = contact_time(m, P["E"] * r, P["e"])
+    O.dt = P["dt_frac"] * tc if model == "full" else 0.1 * min(rpp, rpw) / P["v"]
+    b = O.bodies[s].state
+    quiet, n_run = 0, 0
+    while quiet < 2000 and n_run < int(P["steps"]):   # at rest: 2000 steps under 1e-4 m/s
+        O.step()
+        n_run += 1
+        quiet = quiet + 1 if b.vel.norm() < 1e-4 else 0
+    R.update(pos=[b.pos[k] / r for k in range(3)], wall_gap=(b.pos[2] - r) / r, steps=n_run,
+             support_gaps=[((b.pos - O.bodies[j].state.pos).norm() - 2 * r) / r for j in sup], speed=b.vel.norm(),
+             settled=capture_engine().nSettled if model == "capture" else None)
 
 
 def capture_dt():
@@ -524,5 +564,5 @@ def ledger():
  "passing": passing, "incline": incline, "energy_box": energy_box, "robustness": robustness,
  "dt_check": dt_check, "critical_step": critical_step, "pull_off_pp": pull_off_pp, "passing_pp": passing_pp, "rolling": rolling, "shear_roll": shear_roll,
  "inject_profile": inject_profile, "capture_wall": capture_wall, "capture_pair": capture_pair,
- "capture_dt": capture_dt, "approach": approach}[case]()
+ "capture_dt": capture_dt, "approach": approach, "settle": settle}[case]()
 st.write_json(P["out"], R)

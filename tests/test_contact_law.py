@@ -253,6 +253,51 @@ def test_capture_pair_joins_moves_as_one_and_is_captured_together(tmp_path):
     assert len(r["groups_before_erase"]) == 1 and r["groups_after_erase"] == [], r
 
 
+def test_capture_rolls_after_landing_by_v_t_times_roll_time(tmp_path):
+    """With CaptureEngine.rollTime the crystal that lands on the wall rolls on along it by
+    vx rollTime (the full law's roll, yade_scripts/capture_roll.py) beyond the pull-in landing
+    x_enter + vx t (within one step's path); without the roll it would stop 2 radii short."""
+    import math
+    rng, f_adh, vx, vz, roll = 20e-6, 1e3, 0.1, 0.2, 2e-4
+    r = case("capture_wall", tmp_path, f_adh=f_adh, range_pw=rng, vx=vx, vz=vz, dt_frac=0.05, roll_time=roll)
+    a = f_adh * 9.81
+    t = (math.sqrt(vz * vz + 2 * a * rng) - vz) / a
+    assert abs(r["x"] - (r["x_enter"] + vx * (t + roll))) <= r["step_path"], (r, vx * roll)
+    assert abs(r["z"]) < 1e-15 and r["dynamic"] is False, r
+
+
+def test_capture_roll_stops_at_the_deposit_crystal_in_its_way(tmp_path):
+    """A deposit crystal on the wall 3 radii beyond the pull-in landing, in the way of a 2-radius
+    roll: the crystal stops touching it (gap 0 to 1e-9 r) and stays on the wall, never
+    passing through it (the landing is swept against the deposit)."""
+    rad = 10e-6
+    r = case("capture_wall", tmp_path, f_adh=1e3, range_pw=20e-6, vx=0.1, vz=0.2, dt_frac=0.05, roll_time=2e-4,
+             block=3.0, r=rad)
+    assert abs(r["blocker_gap"]) < 1e-9 * rad and abs(r["z"]) < 1e-12 * rad, r
+
+
+@pytest.mark.parametrize("config", [dict(n=1, ox=0.5), dict(n=1, ox=1.0), dict(n=2, ring=1.2, ox=0.3)],
+                         ids=["beside-one", "beside-one-wide", "groove-of-two"])
+def test_capture_lands_where_the_full_law_brings_a_crystal_to_rest(config, tmp_path):
+    """A DTB case I crystal coming down on fixed deposit crystals from the wall range's edge: off
+    one crystal it rolls down beside it onto the wall; between two 0.4 r apart it stays in the
+    groove on top. The capture model (swept landing, then settling under the adhesive pulls)
+    puts it where the full law (softening 1) brings it to rest, within the full law's own
+    departure from touching spheres: the overlap of the impact at the speed the wall's pull gives
+    over its range, v = sqrt(2 a delta), delta_max = v sqrt(m/K1) (0.14 r). Landing where it
+    touched (no settling) is 0.36-2.4 r off, pulled straight through the deposit (no swept
+    landing) 1.0-1.6 r."""
+    import math
+    p = dict(r=12.5e-6, E=1e8, e=0.3, f_adh=1e5, range_pp=17.3e-6, range_pw=86.8e-6, mu_r=0.1, v=0.1, dt_frac=0.02,
+             steps=100000, **config)
+    res = {m: case("settle", tmp_path, model=m, **p) for m in ("full", "capture")}
+    m = 2795.0 * 4 / 3 * math.pi * p["r"] ** 3
+    tol = math.sqrt(2 * p["f_adh"] * 9.81 * p["range_pw"]) * math.sqrt(m / (p["E"] * p["r"])) / p["r"]
+    off = math.dist(res["full"]["pos"], res["capture"]["pos"])
+    assert off < tol, (off, tol, res)
+    assert res["capture"]["settled"] == 1 and min(res["capture"]["support_gaps"]) > -1e-9, res
+
+
 def test_capture_step_that_could_cross_a_capture_surface_is_refused(tmp_path):
     """A step in which a crystal in flight could cross its capture surface (2 v dt above half
     the smallest range) stops the run with a message naming O.dt and its limit."""

@@ -75,6 +75,10 @@ def test_dtb_resume_without_a_checkpoint_says_so(tmp_path):
 def test_dtb_with_the_capture_model_balances_resumes_and_keeps_its_deposits(tmp_path):
     """The DTB scene with [contact] model = "capture" (mu_r = 0.1, the crystal rate unscaled, where
     capture is valid): the ledger balances exactly, every adhered crystal is a non-dynamic deposit,
+    no two crystals overlap (a capture lands a crystal on the deposit in its way, never through
+    it: without the swept landing 600-840 pairs overlapped in 4 ms, bench/capture_vs_full.json),
+    the roll after landing is the full law's (rollTime measured, linear in v_t within 10%: at the
+    DTB's near-wall 0.5 m/s that is 2 um of an 18 um roll, below the 2.5 um landing grid),
     and a resume (1 -> 2 ms) brings back the
     deposits (non-dynamic) and the agglomerates in flight (same members), so no deposit moves or
     is counted twice: the captured count only grows, and the adhered mass at 0.4 ms is unchanged."""
@@ -90,6 +94,12 @@ def test_dtb_with_the_capture_model_balances_resumes_and_keeps_its_deposits(tmp_
     arr = np.load(os.path.join(out, "checkpoint.npz"))
     assert len(arr["static"]) >= s1["adhered_count"][-1] > 0, (len(arr["static"]), s1["adhered_count"][-1])
     groups1 = sorted(np.bincount(arr["group_number"]).tolist()) if len(arr["group_number"]) else []
+    from scipy.spatial import cKDTree
+    pos, rad = arr["pos"], arr["radius"]
+    pairs = cKDTree(pos).query_pairs(2 * rad.max(), output_type="ndarray")
+    gaps = np.linalg.norm(pos[pairs[:, 0]] - pos[pairs[:, 1]], axis=1) - rad[pairs[:, 0]] - rad[pairs[:, 1]]
+    assert len(gaps) and gaps.min() > -1e-9 * rad.max(), np.sort(gaps)[:5]
+    assert cap1["roll_time_s"] > 0 and cap1["roll_time_linearity"] < 0.1 and cap1["settled"] > 0, cap1
     rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"), args + ["t_end=2e-3", "resume=1"], 600)
     assert rc == 0, log[-4000:]
     s2 = read_csv(os.path.join(out, "series.csv"))

@@ -1,6 +1,8 @@
 #include "Capture.hpp"
 #include <core/Scene.hpp>
+#include <pkg/common/Facet.hpp>
 #include <pkg/common/Sphere.hpp>
+#include <algorithm>
 #include <sstream>
 
 namespace yade {
@@ -93,10 +95,186 @@ Vector3r CaptureEngine::pullIn(Body::id_t id, const Vector3r& towards, Real gap,
 	return pullInTravel ? Vector3r(towards * gap + vt * t) : Vector3r(towards * gap);
 }
 
-void CaptureEngine::capture(Body::id_t id, const Vector3r& dx)
+const std::vector<Body::id_t>& CaptureEngine::deposits()
+{
+	if (!depositKnown) {
+		deposit.clear();
+		for (const auto& b : *scene->bodies)
+			if (isSphere(b.get()) && !b->isDynamic()) deposit.push_back(b->id);
+		depositKnown = true;
+	}
+	return deposit;
+}
+
+Real CaptureEngine::sweep(const std::vector<Body::id_t>& ids, const Vector3r& dx)
+{
+	// first fraction of dx at which a moving member touches a deposit crystal: |d + t dx| = r_i + r_j
+	const Real aa = dx.squaredNorm();
+	if (!(aa > 0)) return 0;
+	Real tMin = 1;
+	for (Body::id_t i : ids) {
+		const Body*    bi = Body::byId(i, scene).get();
+		const Real     ri = static_cast<const Sphere*>(bi->shape.get())->radius;
+		const Vector3r pi = bi->state->pos;
+		for (Body::id_t j : deposits()) {
+			const Body*    bj = Body::byId(j, scene).get();
+			const Real     R  = ri + static_cast<const Sphere*>(bj->shape.get())->radius;
+			const Vector3r d  = pi - bj->state->pos;
+			const Real     b  = 2 * d.dot(dx);
+			if (b >= 0) continue; // not moving towards it
+			const Real c = d.squaredNorm() - R * R;
+			if (c <= 0) return 0; // touching already
+			const Real disc = b * b - 4 * aa * c;
+			if (disc < 0) continue;
+			const Real t = (-b - std::sqrt(disc)) / (2 * aa);
+			if (t < tMin) tMin = math::max(t, Real(0));
+		}
+	}
+	return tMin;
+}
+
+namespace {
+	struct Pull { // an adhesive partner of a settling crystal: a deposit sphere or a wall plane
+		bool     wall;
+		Vector3r c;      // sphere centre, or a point of the plane
+		Vector3r w;      // plane: unit normal towards the wall
+		Real     reach;  // sphere: r + r_j (contact distance); plane: r
+		Real     range;  // adhesive range (surface gap)
+		Real     force;  // F_adh
+		Real     rollR;  // R* of the contact
+		Real     gap(const Vector3r& x) const { return wall ? w.dot(c - x) - reach : (c - x).norm() - reach; }
+		Vector3r towards(const Vector3r& x) const { return wall ? w : Vector3r((c - x).normalized()); }
+	};
+	const AdhesiveFrictMat* adhMat(const Body* b) { return dynamic_cast<const AdhesiveFrictMat*>(b->material.get()); }
+}
+
+void CaptureEngine::settleCrystal(Body::id_t id)
+{
+	// quasi-static rolling of a captured crystal down its adhesive pulls (see the class doc)
+	const shared_ptr<Body>& b   = Body::byId(id, scene);
+	const auto*             mat = adhMat(b.get());
+	if (!mat) return;
+	const Real r = static_cast<const Sphere*>(b->shape.get())->radius, m = b->state->mass;
+	const Real maxTravel = maxSettleTravel * 2 * r;
+	Vector3r   x         = b->state->pos;
+	std::vector<Pull> P;
+	Real       muR = mat->rollingFriction;
+	for (const auto& kv : b->intrs) { // wall planes of the facets the collider pairs it with
+		const Interaction* I = kv.second.get();
+		if (!I->isReal()) continue;
+		const Body* o = Body::byId(kv.first, scene).get();
+		if (!o || !o->shape || o->shape->getClassIndex() != Facet::getClassIndexStatic()) continue;
+		const auto* f  = static_cast<const Facet*>(o->shape.get());
+		const auto* om = adhMat(o);
+		const auto* p  = dynamic_cast<const AdhesivePhys*>(I->phys.get());
+		if (!om || !p) continue;
+		const Vector3r nw = o->state->ori * f->normal, p0 = o->state->pos + o->state->ori * f->vertices[0];
+		const Vector3r w  = nw.dot(x - p0) > 0 ? Vector3r(-nw) : nw;
+		P.push_back(Pull { true, p0, w, r, p->adhRange, p->adhForce, r });
+		muR = math::min(muR, om->rollingFriction);
+	}
+	const size_t nWall = P.size();
+	for (Body::id_t j : deposits()) {
+		if (j == id) continue;
+		const Body* o  = Body::byId(j, scene).get();
+		const auto* om = adhMat(o);
+		if (!om) continue;
+		const Real rj = static_cast<const Sphere*>(o->shape.get())->radius;
+		const Real rg = math::min(mat->adhRangePP, om->adhRangePP);
+		if ((o->state->pos - x).norm() > r + rj + rg + maxTravel) continue;
+		const Real F = (mat->fAdh < om->fAdh ? mat : om)->adhesion(math::min(m, o->state->mass));
+		P.push_back(Pull { false, o->state->pos, Vector3r::Zero(), r + rj, rg, F, r * rj / (r + rj) });
+		muR = math::min(muR, om->rollingFriction);
+	}
+	const Real       tol = 1e-6 * r;
+	std::vector<int> on; // the contacts
+	for (size_t k = 0; k < P.size(); ++k)
+		if (P[k].gap(x) <= tol) on.push_back(int(k));
+	auto project = [&](Vector3r y) {
+		for (int it = 0; it < 20; ++it)
+			for (int k : on)
+				y += P[k].gap(y) * P[k].towards(y);
+		return y;
+	};
+	auto nearestWall = [&](const Vector3r& y) {
+		int best = -1;
+		for (size_t k = 0; k < nWall; ++k)
+			if (best < 0 || P[k].gap(y) < P[best].gap(y)) best = int(k);
+		return best;
+	};
+	Real travel = 0;
+	for (int iter = 0; !on.empty() && iter < 100 + int(10 * maxTravel / (settleStep * r)); ++iter) {
+		// the pulls: the nearest wall element within range, each deposit crystal within range
+		Vector3r  G  = Vector3r::Zero();
+		const int kw = nearestWall(x);
+		if (kw >= 0 && P[kw].gap(x) <= P[kw].range) G += P[kw].force * P[kw].w;
+		for (size_t k = nWall; k < P.size(); ++k)
+			if (P[k].gap(x) <= P[k].range) G += P[k].force * P[k].towards(x);
+		// a contact the pulls lift it off is left (one of two or more)
+		if (on.size() > 1)
+			on.erase(std::remove_if(on.begin(), on.end(), [&](int k) { return G.dot(P[k].towards(x)) < 0; }), on.end());
+		if (on.size() > 2 || G.dot(P[on[0]].towards(x)) < 0) break;
+		Vector3r t;
+		if (on.size() == 1) {
+			const Vector3r n = P[on[0]].towards(x);
+			t                = G - G.dot(n) * n;
+		} else {
+			Vector3r d = P[on[0]].towards(x).cross(P[on[1]].towards(x));
+			if (d.norm() < 1e-12) break;
+			d.normalize();
+			t = G.dot(d) * d;
+		}
+		Real rollR = P[on[0]].rollR;
+		for (int k : on)
+			rollR = math::min(rollR, P[k].rollR);
+		if (t.norm() * r <= muR * rollR * (G - t).norm() || t.norm() <= 1e-12 * G.norm()) break;
+		const Vector3r xn = project(x + settleStep * r * t.normalized());
+		// a new contact within the step: bisect to it
+		auto touches = [&](const Vector3r& y) {
+			for (size_t k = 0; k < P.size(); ++k)
+				if (std::find(on.begin(), on.end(), int(k)) == on.end() && P[k].gap(y) < 0) return true;
+			return false;
+		};
+		Vector3r next = xn;
+		if (touches(xn)) {
+			Real lo = 0, hi = 1;
+			for (int it = 0; it < 40; ++it) {
+				const Real mid = 0.5 * (lo + hi);
+				(touches(project(x + mid * (xn - x))) ? hi : lo) = mid;
+			}
+			next = project(x + lo * (xn - x));
+			for (size_t k = 0; k < P.size(); ++k)
+				if (std::find(on.begin(), on.end(), int(k)) == on.end() && P[k].gap(next) <= tol) on.push_back(int(k));
+		}
+		travel += (next - x).norm();
+		x = next;
+		if (travel > maxTravel) {
+			nSettleTruncated += 1;
+			break;
+		}
+	}
+	if (travel > 0) {
+		nSettled += 1;
+		settleTravel += travel;
+		b->state->pos = x;
+	}
+}
+
+Vector3r CaptureEngine::roll(Body::id_t id, const Vector3r& towards) const
+{
+	// the full law's roll along the wall after the impact: v_t x rollTime (a lone crystal)
+	if (groupOf(id).size() > 1) return Vector3r::Zero();
+	const Vector3r& v = Body::byId(id, scene)->state->vel;
+	return (v - v.dot(towards) * towards) * rollTime;
+}
+
+void CaptureEngine::capture(Body::id_t id, const Vector3r& dx, const Vector3r& rollDx)
 {
 	const std::vector<Body::id_t> ids = groupOf(id);
-	translate(ids, dx);
+	deposits(); // gathered before these join them
+	const Real t = sweep(ids, dx);
+	translate(ids, t * dx);
+	if (t == 1 && rollDx.squaredNorm() > 0) translate(ids, sweep(ids, rollDx) * rollDx);
 	const int g = group[id];
 	for (Body::id_t i : ids) {
 		const shared_ptr<Body>& b = Body::byId(i, scene);
@@ -106,6 +284,17 @@ void CaptureEngine::capture(Body::id_t id, const Vector3r& dx)
 		group[i]         = -1;
 	}
 	if (g >= 0) members[g].clear();
+	// a lone crystal settles; of an agglomerate, the member that touched stays and the others
+	// settle from it outwards (each sees those settled before it)
+	std::vector<Body::id_t> order(ids);
+	const Vector3r          x0 = Body::byId(id, scene)->state->pos;
+	std::sort(order.begin(), order.end(), [&](Body::id_t a, Body::id_t c) {
+		return (Body::byId(a, scene)->state->pos - x0).squaredNorm() < (Body::byId(c, scene)->state->pos - x0).squaredNorm();
+	});
+	for (Body::id_t i : order) {
+		if (settle && (ids.size() == 1 || i != id)) settleCrystal(i);
+		deposit.push_back(i);
+	}
 	nCaptured += ids.size();
 	nCaptureEvents += 1;
 	capturedSize[int(ids.size())] += 1;
@@ -176,6 +365,7 @@ void CaptureEngine::action()
 		minRange = r;
 	}
 	prune();
+	depositKnown       = false;
 	const int adhesive = AdhesivePhys::getClassIndexStatic();
 	for (const auto& I : *scene->interactions) {
 		if (!I->isReal() || I->phys->getClassIndex() != adhesive) continue;
@@ -194,9 +384,9 @@ void CaptureEngine::action()
 			if (group[id1] >= 0 && group[id1] == group[id2]) continue;
 			join(id1, id2, n, close);
 		} else if (f1) // towards a wall (pulled in along it) or a deposit crystal (straight onto it)
-			capture(id1, s2 ? Vector3r(n * close) : pullIn(id1, n, close, p->adhForce));
+			capture(id1, s2 ? Vector3r(n * close) : pullIn(id1, n, close, p->adhForce), s2 ? Vector3r::Zero() : roll(id1, n));
 		else if (f2)
-			capture(id2, s1 ? Vector3r(-n * close) : pullIn(id2, -n, close, p->adhForce));
+			capture(id2, s1 ? Vector3r(-n * close) : pullIn(id2, -n, close, p->adhForce), s1 ? Vector3r::Zero() : roll(id2, -n));
 	}
 	// agglomerates: one acceleration for all members, no spin (read every force first: an
 	// addForce unsyncs the container)

@@ -37,9 +37,20 @@ public:
 		"the interactions within their adhesive range (:yref:`Law2_ScGeom_AdhesivePhys_Capture`):\\n\\n"
 		"- a crystal in flight (or any member of an agglomerate) within range of a wall or of a deposit crystal (a "
 		"non-dynamic sphere) is captured: its agglomerate is moved along the pair's normal until that gap is closed "
-		"and along the surface by what it travels while the full law's adhesion pulls it in (pullInTravel; the "
-		"post-capture travel on the surface, median 3.6 um in the DTB with the full law at mu_r = 0.1, "
-		"bench/rolling_travel.json, is neglected) and becomes deposit: non-dynamic, at rest;\\n"
+		"and along the surface by what it travels while the full law's adhesion pulls it in (pullInTravel), a lone "
+		"crystal on a wall then by its roll after the impact (rollTime), stopping where a member first touches a "
+		"deposit crystal on the way (no crystal passes through the deposit), and becomes deposit: non-dynamic, at "
+		"rest;\\n"
+		"- a lone captured crystal then settles (settle): it rolls, quasi-statically and without slip, down the sum of "
+		"the adhesive pulls it feels (F_adh along the nearest wall's normal within the wall range, F_adh towards each "
+		"deposit crystal within the particle range), on one contact (sphere or wall) and then in the groove of two, "
+		"until it has three contacts or the drive along its free direction falls to the rolling limit mu_r R* over r "
+		"of the load. The full law does the same within microseconds (adhesion is 1e5 weights). Left out: drag and "
+		"gravity (below 1e-3 of the pulls in the DTB) and the impact's energy (the full law's crystal arrives at up to "
+		"sqrt(2 a delta) and may bounce over a shallow barrier, a pocket's rim, that the settling does not cross). Of a "
+		"captured agglomerate "
+		"the member that touched stays and the others settle as lone crystals, from it outwards (the full law pulls each "
+		"member to the wall on its own);\\n"
 		"- two crystals in flight within range join into one agglomerate: the gap is closed about their centre of "
 		"mass and both take the momentum-conserving velocity.\\n\\n"
 		"An agglomerate moves as one rigid body without rotation: each member gets m_i/M of the members' total force "
@@ -47,6 +58,13 @@ public:
 		"no torque or spin. No detachment: a deposit never moves again. The step is checked: a crystal moving "
 		"faster than sweptFraction*minRange/dt relative to a capture surface could cross it within one step, an error.",
 		((bool, pullInTravel, true, , "Land a body captured by a wall where the full law's adhesion would bring it: moved along the wall by its tangential velocity times the pull-in time t = (sqrt(v_n^2 + 2 a gap) - v_n)/a, a = F_adh/M (false: straight onto the wall). Onto a deposit crystal it always lands straight: a translation along a sphere's tangent would leave it hanging off the sphere."))
+		((Real, rollTime, 0, , "After landing on a wall, a lone crystal rolls along it by v_t rollTime (v_t its velocity along the wall at capture), up to the first deposit crystal in its way: the full law's roll after the impact, linear in v_t (yade_scripts/capture_roll.py measures rollTime with the full law; 0: no roll) [s]."))
+		((bool, settle, true, , "Let a lone captured crystal roll to rest under the adhesive pulls (false: it stays where it was captured)."))
+		((Real, settleStep, 0.02, , "Rolling step of the settling over the crystal's radius (a new contact within a step is found by bisection)."))
+		((Real, maxSettleTravel, 4, , "Largest settling travel over the crystal's diameter; a crystal still rolling there stops (counted in nSettleTruncated)."))
+		((long, nSettled, 0, , "Captured crystals that rolled while settling; set on resume."))
+		((long, nSettleTruncated, 0, , "Settlings stopped at maxSettleTravel; set on resume."))
+		((Real, settleTravel, 0, , "Summed settling travel of all captured crystals [m]; set on resume."))
 		((Real, sweptFraction, 0.5, , "Largest fraction of the smallest adhesive range a crystal may move in one step, at twice the fastest crystal's speed (a pair approaching head-on)."))
 		((Real, minRange, 0, Attr::readonly, "Smallest adhesive range of the crystals' materials [m] (set on the first step)."))
 		((Real, maxSpeed, 0, Attr::readonly, "Fastest crystal in flight at the last step [m/s]."))
@@ -75,9 +93,16 @@ public:
 	std::map<int, long>                  capturedSize;
 	void                                 translate(const std::vector<Body::id_t>& ids, const Vector3r& dx);
 	std::vector<Body::id_t>              groupOf(Body::id_t id) const;
-	void                                 capture(Body::id_t id, const Vector3r& dx);
+	void                                 capture(Body::id_t id, const Vector3r& dx, const Vector3r& rollDx);
+	Vector3r                             roll(Body::id_t id, const Vector3r& towards) const;
 	Vector3r                             pullIn(Body::id_t id, const Vector3r& towards, Real gap, Real adhForce) const;
 	void                                 join(Body::id_t a, Body::id_t b, const Vector3r& nab, Real gap);
+	// the deposit crystals (non-dynamic spheres), gathered at the step's first capture
+	std::vector<Body::id_t>              deposit;
+	bool                                 depositKnown = false;
+	const std::vector<Body::id_t>&       deposits();
+	Real                                 sweep(const std::vector<Body::id_t>& ids, const Vector3r& dx);
+	void                                 settleCrystal(Body::id_t id);
 };
 REGISTER_SERIALIZABLE(CaptureEngine);
 

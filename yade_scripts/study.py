@@ -27,7 +27,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from coupling import yadefoam  # noqa: E402
-from yade_scripts import capture_validity, scene_file  # noqa: E402
+from yade_scripts import capture_roll, capture_validity, scene_file  # noqa: E402
 from yade_scripts import scene_tools as st  # noqa: E402
 
 
@@ -396,7 +396,9 @@ class Study:
             self.validity = {"a_priori": m}
             try:
                 capture_validity.check(S, m, "for this scene (a priori)")
-            except ValueError as e:
+                # before MPI starts: the roll after landing, measured with the full law (cached)
+                self.roll_time, self.roll_measurement = capture_roll.roll_time(S)
+            except (ValueError, RuntimeError) as e:
                 raise StudyError(f"{self.kind}: {e}")
         self.ledger = MassLedger()
         t0, arr = 0.0, None
@@ -454,6 +456,8 @@ class Study:
                                    extra=[injector, remover, self.tracker] + (
                                        [AdhesiveTimeStep(automatic=False, interval=10000)] if self.contact_model == "full" else []),
                                    verlet_dist=N["verlet_dist"] * d, contact_model=self.contact_model)
+        if self.contact_model == "capture":
+            self._capture_engine().rollTime = self.roll_time
         if arr is not None:
             self._restore_contacts(arr, restored)
             self.tracker.restoreFrozen([restored[i] for i in arr["frozen"]], [tuple(f) for f in arr["frozen_force"]])
@@ -582,7 +586,8 @@ class Study:
             return {}
         c = self._capture_engine()
         return dict(nCaptured=c.nCaptured, nCaptureEvents=c.nCaptureEvents, nJoins=c.nJoins, maxSpeedSeen=c.maxSpeedSeen,
-                    speedSqrtMassSeen=c.speedSqrtMassSeen, largestMassSeen=c.largestMassSeen,
+                    speedSqrtMassSeen=c.speedSqrtMassSeen, largestMassSeen=c.largestMassSeen, nSettled=c.nSettled,
+                    nSettleTruncated=c.nSettleTruncated, settleTravel=c.settleTravel,
                     sizes={str(k): v for k, v in c.capturedSizes().items()})
 
     def _capture_summary(self):
@@ -594,7 +599,9 @@ class Study:
         return dict(captured=c.nCaptured, capture_events=c.nCaptureEvents, joins=c.nJoins,
                     captured_sizes={str(k): v for k, v in sorted(c.capturedSizes().items())},
                     agglomerates_in_flight=len(c.groups()), largest_in_flight=c.largestGroup,
-                    max_speed_m_s=c.maxSpeedSeen, dem_dt_limit_s=self.dt_capture, validity=self.validity,
+                    max_speed_m_s=c.maxSpeedSeen, roll_time_s=c.rollTime,
+                    roll_time_linearity=self.roll_measurement["linearity"], settled=c.nSettled, settle_truncated=c.nSettleTruncated,
+                    settle_travel_mean_m=c.settleTravel / max(c.nSettled, 1), dem_dt_limit_s=self.dt_capture, validity=self.validity,
                     resumed_groups=[list(g) for g in self.resumed_groups])
 
     def _finish(self, geo, fc, t0, rate, info):
