@@ -17,7 +17,10 @@ dtb: the validation set-up: the DTB case I scene (yade_scripts/scenes/dtb_case_I
   seeds: adhered fraction, mass per region,
   landing positions along the coil (two-sample Kolmogorov-Smirnov on the pooled landings),
   pressure rise per adhered mass, captured agglomerate sizes, loop wall time.
-softening: the reference's own softening: the full law at 1 and 4 over 1 ms, same set-up."""
+softening: the reference's own softening: the full law at 1 and 4 over 1 ms, same set-up.
+roll: the full law's roll along the wall after landing (yade_scripts/capture_roll.py, one DTB
+  case I crystal on a flat wall): roll time at v_t 0.1 and 1 m/s, with the normal speed 0.2 and
+  1 x v_t, mu_r 0.05/0.1/0.2, softening 1 and 4."""
 import json
 import math
 import os
@@ -210,6 +213,16 @@ def dtb():
     summary["landing_ks_softening_1_vs_4"] = ks_landings(runs, seeds, "full1", "full")
     summary["fraction_in_flight_clusters"] = {
         m: spread([runs[f"{m} {s}"]["flight_clusters"]["fraction_in_clusters"] for s in seeds]) for m in RUNS}
+    summary["flight_cluster_sizes_3_seeds"] = {m: {} for m in RUNS}
+    for m in RUNS:
+        for s in seeds:
+            for size, count in runs[f"{m} {s}"]["flight_clusters"]["clusters"].items():
+                pooled = summary["flight_cluster_sizes_3_seeds"][m]
+                pooled[size] = pooled.get(size, 0) + count
+    summary["capture_event_sizes_3_seeds"] = {}
+    for s in seeds:
+        for size, count in runs[f"capture {s}"]["capture"]["captured_sizes"].items():
+            summary["capture_event_sizes_3_seeds"][size] = summary["capture_event_sizes_3_seeds"].get(size, 0) + count
     summary["speedup_wall"] = spread([runs[f"full {s}"]["wall_s"] / runs[f"capture {s}"]["wall_s"] for s in seeds])
     done["dtb"]["summary"] = summary
     save()
@@ -238,6 +251,33 @@ def softening():
     save()
 
 
+def roll():
+    from yade_scripts import capture_roll
+    rows = done.setdefault("roll", {}).setdefault("rows", [])
+    seen = {(r["mu_r"], r["softening"], r["normal_ratio"]) for r in rows}
+    base = capture_roll.parameters(dict(S, contact=dict(S["contact"], mu_r=0.1)))
+    for mu_r in (0.05, 0.1, 0.2):
+        for soften in (1, 4):
+            for ratio in (0.2, 1.0):
+                if (mu_r, soften, ratio) in seen:
+                    continue
+                p = dict(base, mu_r=mu_r, E=base["E"] / soften)
+                out = os.path.join(work, f"roll_{mu_r}_{soften}_{ratio}.json")
+                try:
+                    yade("yade_scripts/capture_roll.py", [f"out={out}", f"normal_ratio={ratio}"] + [f"{k}={v}" for k, v in p.items()])
+                except SystemExit as e:   # it never stops (the full law at softening 4 and mu_r 0.05)
+                    rows.append(dict(mu_r=mu_r, softening=soften, normal_ratio=ratio, roll_time_s=None,
+                                     error=[ln for ln in str(e).splitlines() if "capture_roll:" in ln][-1:]))
+                    print("roll", rows[-1], flush=True)
+                    save()
+                    continue
+                m = json.load(open(out))
+                rows.append(dict(mu_r=mu_r, softening=soften, normal_ratio=ratio, roll_time_s=m["roll_time_s"],
+                                 linearity=m["linearity"], rows=m["rows"]))
+                print("roll", {k: v for k, v in rows[-1].items() if k != "rows"}, flush=True)
+                save()
+
+
 def clusters():
     """Clusters in flight, landings (2.5 um grid) and deposit structure of the dtb part's runs
     (work=DIR of that bench), into the JSON; then the dtb summary again."""
@@ -254,4 +294,4 @@ def clusters():
 
 
 for part in str(P["parts"]).split(","):
-    {"sticking": sticking, "dtb": dtb, "clusters": clusters, "softening": softening}[part]()
+    {"sticking": sticking, "dtb": dtb, "clusters": clusters, "softening": softening, "roll": roll}[part]()

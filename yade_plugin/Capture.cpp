@@ -268,7 +268,7 @@ Vector3r CaptureEngine::roll(Body::id_t id, const Vector3r& towards) const
 	return (v - v.dot(towards) * towards) * rollTime;
 }
 
-void CaptureEngine::capture(Body::id_t id, const Vector3r& dx, const Vector3r& rollDx)
+void CaptureEngine::capture(Body::id_t id, const Vector3r& dx, const Vector3r& rollDx, Body::id_t partner)
 {
 	const std::vector<Body::id_t> ids = groupOf(id);
 	deposits(); // gathered before these join them
@@ -295,9 +295,43 @@ void CaptureEngine::capture(Body::id_t id, const Vector3r& dx, const Vector3r& r
 		if (settle && (ids.size() == 1 || i != id)) settleCrystal(i);
 		deposit.push_back(i);
 	}
+	// the wall it rests on (for its region), and no more pairs with the deposit or the walls
+	const Body* pb = Body::byId(partner, scene).get();
+	Body::id_t  w  = isSphere(pb) ? (partner < (Body::id_t)anchor.size() ? anchor[partner] : -1) : partner;
+	for (Body::id_t i : ids) {
+		if ((Body::id_t)anchor.size() <= i) anchor.resize(i + 1, -1);
+		anchor[i] = w;
+		const shared_ptr<Body>& b = Body::byId(i, scene);
+		if (depositMask == 0) continue;
+		b->groupMask = depositMask;
+		for (const auto& kv : b->intrs) {
+			const Body* o = Body::byId(kv.first, scene).get();
+			if (o && !o->isDynamic()) toErase.emplace_back(i, kv.first);
+		}
+	}
 	nCaptured += ids.size();
 	nCaptureEvents += 1;
 	capturedSize[int(ids.size())] += 1;
+}
+
+boost::python::dict CaptureEngine::anchorsPy() const
+{
+	boost::python::dict d;
+	for (Body::id_t i = 0; i < (Body::id_t)anchor.size(); ++i) {
+		const Body* b = i < (Body::id_t)scene->bodies->size() ? (*scene->bodies)[i].get() : nullptr;
+		if (b && isSphere(b) && !b->isDynamic()) d[i] = anchor[i];
+	}
+	return d;
+}
+
+void CaptureEngine::setAnchors(const boost::python::dict& anchors)
+{
+	const boost::python::list keys = anchors.keys();
+	for (int k = 0; k < boost::python::len(keys); ++k) {
+		const Body::id_t i = boost::python::extract<Body::id_t>(keys[k]);
+		if ((Body::id_t)anchor.size() <= i) anchor.resize(i + 1, -1);
+		anchor[i] = boost::python::extract<Body::id_t>(anchors[keys[k]]);
+	}
 }
 
 void CaptureEngine::join(Body::id_t a, Body::id_t b, const Vector3r& nab, Real gap)
@@ -384,10 +418,15 @@ void CaptureEngine::action()
 			if (group[id1] >= 0 && group[id1] == group[id2]) continue;
 			join(id1, id2, n, close);
 		} else if (f1) // towards a wall (pulled in along it) or a deposit crystal (straight onto it)
-			capture(id1, s2 ? Vector3r(n * close) : pullIn(id1, n, close, p->adhForce), s2 ? Vector3r::Zero() : roll(id1, n));
+			capture(id1, s2 ? Vector3r(n * close) : pullIn(id1, n, close, p->adhForce), s2 ? Vector3r::Zero() : roll(id1, n), id2);
 		else if (f2)
-			capture(id2, s1 ? Vector3r(-n * close) : pullIn(id2, -n, close, p->adhForce), s1 ? Vector3r::Zero() : roll(id2, -n));
+			capture(id2, s1 ? Vector3r(-n * close) : pullIn(id2, -n, close, p->adhForce), s1 ? Vector3r::Zero() : roll(id2, -n), id1);
 	}
+	for (const auto& pr : toErase) {
+		const shared_ptr<Interaction> I = scene->interactions->find(pr.first, pr.second);
+		if (I) scene->interactions->erase(pr.first, pr.second, I->linIx);
+	}
+	toErase.clear();
 	// agglomerates: one acceleration for all members, no spin (read every force first: an
 	// addForce unsyncs the container)
 	scene->forces.sync();

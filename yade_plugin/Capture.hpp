@@ -65,6 +65,7 @@ public:
 		((long, nSettled, 0, , "Captured crystals that rolled while settling; set on resume."))
 		((long, nSettleTruncated, 0, , "Settlings stopped at maxSettleTravel; set on resume."))
 		((Real, settleTravel, 0, , "Summed settling travel of all captured crystals [m]; set on resume."))
+		((int, depositMask, 0, , "groupMask given to a crystal when it is captured (0: unchanged). With the walls' mask equal to it and sharing a bit with the collider's avoidSelfInteractionMask, deposit-deposit and deposit-wall pairs are never made: a captured crystal's own such pairs are erased at capture, so the deposit costs the collider nothing (SPEC.md section 4)."))
 		((Real, sweptFraction, 0.5, , "Largest fraction of the smallest adhesive range a crystal may move in one step, at twice the fastest crystal's speed (a pair approaching head-on)."))
 		((Real, minRange, 0, Attr::readonly, "Smallest adhesive range of the crystals' materials [m] (set on the first step)."))
 		((Real, maxSpeed, 0, Attr::readonly, "Fastest crystal in flight at the last step [m/s]."))
@@ -83,6 +84,8 @@ public:
 		.def("setGroups", &CaptureEngine::setGroups, (boost::python::arg("groups")), "Restores the agglomerates of groups() (with the crystals' new ids); members take their common velocity at the next step.")
 		.def("capturedSizes", &CaptureEngine::capturedSizesPy, "{members: count} of the capture events so far (1: a lone crystal).")
 		.def("setCapturedSizes", &CaptureEngine::setCapturedSizes, (boost::python::arg("sizes")), "Restores capturedSizes() (a checkpoint's).")
+		.def("anchors", &CaptureEngine::anchorsPy, "{crystal id: wall element id} of the captured crystals: the wall (facet) a crystal was captured on, or that of the deposit crystal it was captured on (-1 if that had none). A deposit's region is its anchor's.")
+		.def("setAnchors", &CaptureEngine::setAnchors, (boost::python::arg("anchors")), "Restores anchors() (a checkpoint's, with the crystals' new ids).")
 	);
 	// clang-format on
 	DECLARE_LOGGER;
@@ -93,7 +96,11 @@ public:
 	std::map<int, long>                  capturedSize;
 	void                                 translate(const std::vector<Body::id_t>& ids, const Vector3r& dx);
 	std::vector<Body::id_t>              groupOf(Body::id_t id) const;
-	void                                 capture(Body::id_t id, const Vector3r& dx, const Vector3r& rollDx);
+	void                                 capture(Body::id_t id, const Vector3r& dx, const Vector3r& rollDx, Body::id_t partner);
+	std::vector<Body::id_t>              anchor;  // by body id: the wall element it was captured on (-1: none)
+	std::vector<std::pair<Body::id_t, Body::id_t>> toErase; // deposit-deposit and deposit-wall pairs, erased after the loop
+	boost::python::dict                  anchorsPy() const;
+	void                                 setAnchors(const boost::python::dict& anchors);
 	Vector3r                             roll(Body::id_t id, const Vector3r& towards) const;
 	Vector3r                             pullIn(Body::id_t id, const Vector3r& towards, Real gap, Real adhForce) const;
 	void                                 join(Body::id_t a, Body::id_t b, const Vector3r& nab, Real gap);

@@ -53,8 +53,8 @@ def _script_hash():
         return hashlib.sha256(fh.read()).hexdigest()[:12]
 
 
-def measure(p, v_t):
-    """One crystal entering the wall range at (v_t, 0, -0.2 v_t) over a flat facet, full law,
+def measure(p, v_t, normal_ratio=NORMAL_OVER_TANGENTIAL):
+    """One crystal entering the wall range at (v_t, 0, -normal_ratio v_t) over a flat facet, full law,
     no gravity, no fluid, run until it has stopped. Returns its travel along the wall and the
     part the pull-in alone gives (v_t times the pull-in time)."""
     from yade import O, utils
@@ -67,7 +67,7 @@ def measure(p, v_t):
     L = 1e4 * r
     O.bodies.append(utils.facet([(-L, -L, 0), (L, -L, 0), (0, L, 0)], material=mat, fixed=True))
     s = O.bodies.append(utils.sphere((0, 0, r + 0.999 * rpw), r, material=mat))
-    v_n = NORMAL_OVER_TANGENTIAL * v_t
+    v_n = normal_ratio * v_t
     O.bodies[s].state.vel = (v_t, 0, -v_n)
     O.engines = st.dem_engines(range_factor=1 + p["range_pp"] / (2 * r), wall_range=rpw, contact_model="full",
                                verlet_dist=0.2 * r)
@@ -91,9 +91,9 @@ if __name__ == "__main__" and "yade" in sys.modules:
     sys.path.insert(0, REPO)
     from yade_scripts.scene_tools import parse_args
     P = parse_args(dict(out="roll.json", r=0.0, rho=0.0, E=0.0, e=0.0, mu_s=0.0, mu_d=0.0, mu_r=0.0, f_adh=0.0,
-                        range_pw=0.0, range_pp=0.0), sys.argv[1:])
-    out = P.pop("out")
-    rows = [measure(P, v) for v in SPEEDS]
+                        range_pw=0.0, range_pp=0.0, normal_ratio=NORMAL_OVER_TANGENTIAL), sys.argv[1:])
+    out, ratio = P.pop("out"), P.pop("normal_ratio")
+    rows = [measure(P, v, ratio) for v in SPEEDS]
     times = [row["roll_time_s"] for row in rows]
     result = dict(parameters=P, rows=rows, roll_time_s=sum(times) / len(times),
                   linearity=max(times) / min(times) - 1, softening=1)
