@@ -56,7 +56,8 @@ def analyse(folder):
         seed_relative_rise=float(power_time(T, 1.0, seed["B"])), t_extrapolate=T, seed=seed,
         adhered_mass_kg=float(series["adhered_mass_kg"][-1]), injected_mass_kg=float(series["injected_mass_kg"][-1]),
         ledger_error_kg=float(abs(series["injected_mass_kg"][-1] - series["present_mass_kg"][-1]
-                                  - series["removed_mass_kg"][-1] - series["lost_mass_kg"][-1])),
+                                  - series["removed_mass_kg"][-1] - series["lost_mass_kg"][-1]
+                                  - (series["archived_mass_kg"][-1] if "archived_mass_kg" in series else 0.0))),
         accelerations=run["accelerations"], dem_dt=run["dem_dt"], dem_dt_crit=run["dem_dt_crit"],
         dean_number=run["dean_number"], wall_seconds=float(series["wall_s"][-1]), clean_dp_correlation_Pa=clean_dp(S, run))
     mass_fit = np.polyfit(series["t"], series["adhered_mass_kg"], 1)

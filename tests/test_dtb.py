@@ -99,6 +99,17 @@ def test_dtb_with_the_capture_model_balances_resumes_and_keeps_its_deposits(tmp_
     pairs = cKDTree(pos).query_pairs(2 * rad.max(), output_type="ndarray")
     gaps = np.linalg.norm(pos[pairs[:, 0]] - pos[pairs[:, 1]], axis=1) - rad[pairs[:, 0]] - rad[pairs[:, 1]]
     assert len(gaps) and gaps.min() > -1e-9 * rad.max(), np.sort(gaps)[:5]
+    # and every deposit crystal inside the wall: within 2% of r, what the kink between the coil's
+    # facet rings (2e-3 rad per 0.1 mm) moves a facet's plane over a crystal's landing (before the
+    # landing took the planes of the wall elements near it, oriented from the crystal's side in
+    # flight, crystals were pushed through a polygon's corner: 3 of 72 outside the wall at 1 ms)
+    from geometry.coil import coil
+    from yade_scripts import scene_file
+    from yade_scripts.captured_deposit import WallDistance
+    S = scene_file.load(SCENE)
+    wall = WallDistance(coil(S["geometry"]["coil"], scene_file.flow_rate(S), length=r1["simulated_length_m"]).wall_triangles()[0])
+    dist = np.array([wall(pos[k:k + 1], rad[k])[0] / rad[k] for k in arr["static"]])
+    assert dist.min() > 0.98, np.sort(dist)[:5]
     assert cap1["roll_time_s"] > 0 and cap1["roll_time_linearity"] < 0.1 and cap1["settled"] > 0, cap1
     rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"), args + ["t_end=2e-3", "resume=1"], 600)
     assert rc == 0, log[-4000:]

@@ -106,9 +106,10 @@ const std::vector<Body::id_t>& CaptureEngine::deposits()
 	return deposit;
 }
 
-Real CaptureEngine::sweep(const std::vector<Body::id_t>& ids, const Vector3r& dx)
+Real CaptureEngine::sweep(const std::vector<Body::id_t>& ids, const Vector3r& dx, const std::map<Body::id_t, Vector3r>& inside)
 {
-	// first fraction of dx at which a moving member touches a deposit crystal: |d + t dx| = r_i + r_j
+	// first fraction of dx at which a moving member touches a deposit crystal, |d + t dx| = r_i + r_j,
+	// or a wall element's plane (a polygon's corner met before the wall it was captured on)
 	const Real aa = dx.squaredNorm();
 	if (!(aa > 0)) return 0;
 	Real tMin = 1;
@@ -116,6 +117,12 @@ Real CaptureEngine::sweep(const std::vector<Body::id_t>& ids, const Vector3r& dx
 		const Body*    bi = Body::byId(i, scene).get();
 		const Real     ri = static_cast<const Sphere*>(bi->shape.get())->radius;
 		const Vector3r pi = bi->state->pos;
+		for (const Plane& pl : wallPlanes(pi, inside.at(i), ri + std::sqrt(aa))) {
+			const Real toward = pl.w.dot(dx);
+			if (toward <= 1e-9 * std::sqrt(aa)) continue; // along the plane (a roll on it): round-off must not stop it
+			const Real t = (pl.w.dot(pl.p0 - pi) - ri) / toward;
+			if (t < tMin) tMin = math::max(t, Real(0));
+		}
 		for (Body::id_t j : deposits()) {
 			const Body*    bj = Body::byId(j, scene).get();
 			const Real     R  = ri + static_cast<const Sphere*>(bj->shape.get())->radius;
@@ -148,7 +155,35 @@ namespace {
 	const AdhesiveFrictMat* adhMat(const Body* b) { return dynamic_cast<const AdhesiveFrictMat*>(b->material.get()); }
 }
 
-void CaptureEngine::settleCrystal(Body::id_t id)
+const std::vector<Body::id_t>& CaptureEngine::facets()
+{
+	if (facetIds.empty())
+		for (const auto& b : *scene->bodies)
+			if (b && b->shape && b->shape->getClassIndex() == Facet::getClassIndexStatic()) facetIds.push_back(b->id);
+	return facetIds;
+}
+
+std::vector<CaptureEngine::Plane> CaptureEngine::wallPlanes(const Vector3r& x, const Vector3r& inside, Real reach)
+{
+	// the planes of the wall elements within reach of x (not only those the collider paired a
+	// crystal with: a landing may move it farther than the collider's sweep), each oriented
+	// towards the wall from `inside`, a point the crystal had in the fluid (in flight): the side a
+	// crossed plane is seen from would not tell
+	std::vector<Plane> out;
+	for (Body::id_t j : facets()) {
+		const Body* o = Body::byId(j, scene).get();
+		const auto* f = static_cast<const Facet*>(o->shape.get());
+		Real        R = 0;
+		for (const auto& v : f->vertices)
+			R = math::max(R, v.norm());
+		if ((o->state->pos - x).norm() > R + reach) continue;
+		const Vector3r nw = o->state->ori * f->normal, p0 = o->state->pos + o->state->ori * f->vertices[0];
+		out.push_back(Plane { j, p0, nw.dot(p0 - inside) < 0 ? Vector3r(-nw) : nw });
+	}
+	return out;
+}
+
+void CaptureEngine::settleCrystal(Body::id_t id, const Vector3r& inside)
 {
 	// quasi-static rolling of a captured crystal down its adhesive pulls (see the class doc)
 	const shared_ptr<Body>& b   = Body::byId(id, scene);
@@ -159,18 +194,11 @@ void CaptureEngine::settleCrystal(Body::id_t id)
 	Vector3r   x         = b->state->pos;
 	std::vector<Pull> P;
 	Real       muR = mat->rollingFriction;
-	for (const auto& kv : b->intrs) { // wall planes of the facets the collider pairs it with
-		const Interaction* I = kv.second.get();
-		if (!I->isReal()) continue;
-		const Body* o = Body::byId(kv.first, scene).get();
-		if (!o || !o->shape || o->shape->getClassIndex() != Facet::getClassIndexStatic()) continue;
-		const auto* f  = static_cast<const Facet*>(o->shape.get());
-		const auto* om = adhMat(o);
-		const auto* p  = dynamic_cast<const AdhesivePhys*>(I->phys.get());
-		if (!om || !p) continue;
-		const Vector3r nw = o->state->ori * f->normal, p0 = o->state->pos + o->state->ori * f->vertices[0];
-		const Vector3r w  = nw.dot(x - p0) > 0 ? Vector3r(-nw) : nw;
-		P.push_back(Pull { true, p0, w, r, p->adhRange, p->adhForce, r });
+	for (const Plane& pl : wallPlanes(x, inside, r + mat->adhRangePW + maxTravel)) {
+		const auto* om = adhMat(Body::byId(pl.id, scene).get());
+		if (!om) continue;
+		P.push_back(Pull { true, pl.p0, pl.w, r, math::min(mat->adhRangePW, om->adhRangePW),
+		                   (mat->fAdh < om->fAdh ? mat : om)->adhesion(m), r });
 		muR = math::min(muR, om->rollingFriction);
 	}
 	const size_t nWall = P.size();
@@ -196,6 +224,9 @@ void CaptureEngine::settleCrystal(Body::id_t id)
 				y += P[k].gap(y) * P[k].towards(y);
 		return y;
 	};
+	// start on the contacts: a landing moved along one wall element may have crossed the plane
+	// of the next (a polygon's corner)
+	x = project(x);
 	auto nearestWall = [&](const Vector3r& y) {
 		int best = -1;
 		for (size_t k = 0; k < nWall; ++k)
@@ -256,8 +287,8 @@ void CaptureEngine::settleCrystal(Body::id_t id)
 	if (travel > 0) {
 		nSettled += 1;
 		settleTravel += travel;
-		b->state->pos = x;
 	}
+	b->state->pos = x;
 }
 
 Vector3r CaptureEngine::roll(Body::id_t id, const Vector3r& towards) const
@@ -272,9 +303,12 @@ void CaptureEngine::capture(Body::id_t id, const Vector3r& dx, const Vector3r& r
 {
 	const std::vector<Body::id_t> ids = groupOf(id);
 	deposits(); // gathered before these join them
-	const Real t = sweep(ids, dx);
+	std::map<Body::id_t, Vector3r> inFlight; // where each was before the landing (inside the fluid)
+	for (Body::id_t i : ids)
+		inFlight[i] = Body::byId(i, scene)->state->pos;
+	const Real t = sweep(ids, dx, inFlight);
 	translate(ids, t * dx);
-	if (t == 1 && rollDx.squaredNorm() > 0) translate(ids, sweep(ids, rollDx) * rollDx);
+	if (t > 1 - 1e-9 && rollDx.squaredNorm() > 0) translate(ids, sweep(ids, rollDx, inFlight) * rollDx); // not stopped short (round-off aside)
 	const int g = group[id];
 	for (Body::id_t i : ids) {
 		const shared_ptr<Body>& b = Body::byId(i, scene);
@@ -284,22 +318,22 @@ void CaptureEngine::capture(Body::id_t id, const Vector3r& dx, const Vector3r& r
 		group[i]         = -1;
 	}
 	if (g >= 0) members[g].clear();
-	// a lone crystal settles; of an agglomerate, the member that touched stays and the others
-	// settle from it outwards (each sees those settled before it)
+	// a lone crystal settles; so do an agglomerate's members, from the one that touched outwards
+	// (each sees those settled before it)
 	std::vector<Body::id_t> order(ids);
 	const Vector3r          x0 = Body::byId(id, scene)->state->pos;
 	std::sort(order.begin(), order.end(), [&](Body::id_t a, Body::id_t c) {
 		return (Body::byId(a, scene)->state->pos - x0).squaredNorm() < (Body::byId(c, scene)->state->pos - x0).squaredNorm();
 	});
 	for (Body::id_t i : order) {
-		if (settle && (ids.size() == 1 || i != id)) settleCrystal(i);
+		if (settle) settleCrystal(i, inFlight[i]);
 		deposit.push_back(i);
 	}
 	// the wall it rests on (for its region), and no more pairs with the deposit or the walls
 	const Body* pb = Body::byId(partner, scene).get();
-	Body::id_t  w  = isSphere(pb) ? (partner < (Body::id_t)anchor.size() ? anchor[partner] : -1) : partner;
+	Body::id_t  w  = isSphere(pb) ? (partner < (Body::id_t)anchor.size() && anchor[partner] != notCaptured ? anchor[partner] : -1) : partner;
 	for (Body::id_t i : ids) {
-		if ((Body::id_t)anchor.size() <= i) anchor.resize(i + 1, -1);
+		if ((Body::id_t)anchor.size() <= i) anchor.resize(i + 1, notCaptured);
 		anchor[i] = w;
 		const shared_ptr<Body>& b = Body::byId(i, scene);
 		if (depositMask == 0) continue;
@@ -319,7 +353,7 @@ boost::python::dict CaptureEngine::anchorsPy() const
 	boost::python::dict d;
 	for (Body::id_t i = 0; i < (Body::id_t)anchor.size(); ++i) {
 		const Body* b = i < (Body::id_t)scene->bodies->size() ? (*scene->bodies)[i].get() : nullptr;
-		if (b && isSphere(b) && !b->isDynamic()) d[i] = anchor[i];
+		if (b && isSphere(b) && !b->isDynamic() && anchor[i] != notCaptured) d[i] = anchor[i];
 	}
 	return d;
 }
@@ -329,7 +363,7 @@ void CaptureEngine::setAnchors(const boost::python::dict& anchors)
 	const boost::python::list keys = anchors.keys();
 	for (int k = 0; k < boost::python::len(keys); ++k) {
 		const Body::id_t i = boost::python::extract<Body::id_t>(keys[k]);
-		if ((Body::id_t)anchor.size() <= i) anchor.resize(i + 1, -1);
+		if ((Body::id_t)anchor.size() <= i) anchor.resize(i + 1, notCaptured);
 		anchor[i] = boost::python::extract<Body::id_t>(anchors[keys[k]]);
 	}
 }

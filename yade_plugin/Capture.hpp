@@ -47,10 +47,9 @@ public:
 		"until it has three contacts or the drive along its free direction falls to the rolling limit mu_r R* over r "
 		"of the load. The full law does the same within microseconds (adhesion is 1e5 weights). Left out: drag and "
 		"gravity (below 1e-3 of the pulls in the DTB) and the impact's energy (the full law's crystal arrives at up to "
-		"sqrt(2 a delta) and may bounce over a shallow barrier, a pocket's rim, that the settling does not cross). Of a "
-		"captured agglomerate "
-		"the member that touched stays and the others settle as lone crystals, from it outwards (the full law pulls each "
-		"member to the wall on its own);\\n"
+		"sqrt(2 a delta) and may bounce over a shallow barrier, a pocket's rim, that the settling does not cross). A "
+		"captured agglomerate settles as its members, one by one from the one that touched outwards (the full law "
+		"pulls each member to the wall on its own);\\n"
 		"- two crystals in flight within range join into one agglomerate: the gap is closed about their centre of "
 		"mass and both take the momentum-conserving velocity.\\n\\n"
 		"An agglomerate moves as one rigid body without rotation: each member gets m_i/M of the members' total force "
@@ -98,6 +97,7 @@ public:
 	std::vector<Body::id_t>              groupOf(Body::id_t id) const;
 	void                                 capture(Body::id_t id, const Vector3r& dx, const Vector3r& rollDx, Body::id_t partner);
 	std::vector<Body::id_t>              anchor;  // by body id: the wall element it was captured on (-1: none)
+	static constexpr Body::id_t          notCaptured = -2;
 	std::vector<std::pair<Body::id_t, Body::id_t>> toErase; // deposit-deposit and deposit-wall pairs, erased after the loop
 	boost::python::dict                  anchorsPy() const;
 	void                                 setAnchors(const boost::python::dict& anchors);
@@ -108,8 +108,15 @@ public:
 	std::vector<Body::id_t>              deposit;
 	bool                                 depositKnown = false;
 	const std::vector<Body::id_t>&       deposits();
-	Real                                 sweep(const std::vector<Body::id_t>& ids, const Vector3r& dx);
-	void                                 settleCrystal(Body::id_t id);
+	struct Plane {
+		Body::id_t id;
+		Vector3r   p0, w; // a point, the unit normal towards the wall
+	};
+	std::vector<Plane>                   wallPlanes(const Vector3r& x, const Vector3r& inside, Real reach);
+	Real                                 sweep(const std::vector<Body::id_t>& ids, const Vector3r& dx, const std::map<Body::id_t, Vector3r>& inside);
+	void                                 settleCrystal(Body::id_t id, const Vector3r& inside);
+	std::vector<Body::id_t>              facetIds; // the wall elements, gathered once
+	const std::vector<Body::id_t>&       facets();
 };
 REGISTER_SERIALIZABLE(CaptureEngine);
 

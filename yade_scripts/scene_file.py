@@ -38,6 +38,10 @@ FLOW_MODELS = ("laminar", "realizableKE")
 # "full": springs, hysteresis, friction and adhesion at every contact (the reference);
 # "capture": entering the adhesive range is capture, agglomerates in flight, no springs
 CONTACT_MODELS = ("full", "capture")
+# how the fluid feels the deposit: "particles" (every deposit crystal stays a YADE body, coupled as a
+# particle at rest) or "wallLayer" (capture model only: deposit crystals are a porous layer on the
+# wall, taken out of the coupling, and buried ones leave YADE: yade_scripts/captured_deposit.py)
+DEPOSIT_MODELS = ("particles", "wallLayer")
 
 SHARED = {
     "fluid": {"rho": POSITIVE, "mu": POSITIVE, "flow_rate": NON_NEGATIVE, "flow_rate_unit": one_of(*FLOW_UNITS)},
@@ -52,6 +56,7 @@ SHARED = {
                "wall_correction": one_of("none", "FaxenBrenner"), "wall_min_gap": POSITIVE,
                "fluid_velocity": one_of("cell", "cellPoint"),
                "pressureGradient": FLAG, "virtualMass": FLAG, "SaffmanMeiLift": FLAG, "rotationalDrag": FLAG},
+    "deposit": {"model": one_of(*DEPOSIT_MODELS), "porosity": (lambda v: 0 < v < 1, "in (0, 1)", float)},
     # numerical choices of the study machinery, each explained in the scene files
     "numerics": {"precursor": NON_NEGATIVE, "safety": FRACTION, "injection_radius": FRACTION,
                  "injection_profile": one_of("uniform", "flux"),
@@ -134,6 +139,9 @@ def validate(data, path="<scene>"):
     c = data["contact"]
     if c["mu_d"] > c["mu_s"]:
         raise SceneFileError(f"{path}: [contact] mu_d ({c['mu_d']}) must not exceed mu_s ({c['mu_s']})")
+    if data["deposit"]["model"] == "wallLayer" and c.get("model", "full") != "capture":
+        raise SceneFileError(f"{path}: [deposit] model = \"wallLayer\" needs [contact] model = \"capture\" (with the full "
+                             f"law deposit crystals can thaw and move: they stay YADE bodies)")
     return data
 
 

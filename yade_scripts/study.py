@@ -28,6 +28,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from coupling import yadefoam  # noqa: E402
 from yade_scripts import capture_roll, capture_validity, scene_file  # noqa: E402
+from yade_scripts.captured_deposit import CapturedDeposit  # noqa: E402
 from yade_scripts import scene_tools as st  # noqa: E402
 
 
@@ -141,6 +142,10 @@ class StudyError(SystemExit):
 
 
 CAPTURE_SWEPT = 0.5   # CaptureEngine.sweptFraction (its default)
+# groupMasks of the capture model: crystals in flight keep the injector's 1; deposit crystals and
+# walls get DEPOSIT_MASK, which shares a bit with the collider's avoidSelfInteractionMask, so the
+# collider pairs flight with deposit and walls but never deposit with deposit or wall (SPEC.md §4)
+DEPOSIT_MASK, DEPOSIT_SELF_MASK = 3, 2
 
 
 class Study:
@@ -236,9 +241,16 @@ class Study:
             self.dt_capture = min(self.numerics["safety"] * tau, CAPTURE_SWEPT * min(ranges) / (2 * 4 * geo.mean_velocity))
             self.sub = max(1, math.ceil(self.fluid_dt / self.dt_capture))
         O.dt = self.fluid_dt / self.sub
-        # captured crystals are deposit (non-dynamic) already: nothing to freeze
-        self.tracker = DepositTracker(freeze=bool(self.scale["freeze"]) and self.contact_model == "full", iterPeriod=self.numerics["freeze_check"] * self.sub,
-                                      restDuration=self.numerics["rest_window"] * self.fluid_dt, label="deposits")
+        if self.contact_model == "capture":
+            # captured crystals are deposit for good: counted from the captures; the walls share
+            # the deposit's groupMask, so the collider makes no deposit-deposit or deposit-wall pair
+            self.tracker = CapturedDeposit(tris, self.scene["contact"]["range_pp"],
+                                           layer=self.scene["deposit"]["model"] == "wallLayer")
+            for i in self.wall_ids:
+                O.bodies[i].groupMask = DEPOSIT_MASK
+        else:
+            self.tracker = DepositTracker(freeze=bool(self.scale["freeze"]), iterPeriod=self.numerics["freeze_check"] * self.sub,
+                                          restDuration=self.numerics["rest_window"] * self.fluid_dt, label="deposits")
         for r in self.regions:
             ids = [wid for wid, rn in zip(self.wall_ids, region_of) if rn == r]
             if ids:
@@ -252,7 +264,9 @@ class Study:
             inlet_U=lambda m: m.inlet_velocity(), gravity=self.gravity, flow=fl["model"], U_ref=geo.mean_velocity,
             turbulence_intensity=fl.get("turbulence_intensity"), turbulence_length=fl.get("turbulence_length"),
             force_models=scene_file.force_models(S), alpha_min=N["alpha_min"], tol=N["solver_tol"],
-            displacement=N["displacement_continuity"], velocity_interpolation=S["forces"]["fluid_velocity"])
+            displacement=N["displacement_continuity"], velocity_interpolation=S["forces"]["fluid_velocity"],
+            deposit={"model": "particles"} if S["deposit"]["model"] == "particles" else dict(
+                model="wallLayer", porosity=S["deposit"]["porosity"]))
 
     def _new_case(self, geo):
         """The fluid case: the precursor (particle-free flow from the initial velocity, so the
@@ -335,7 +349,11 @@ class Study:
         groups = [(index[i], g) for g, members in enumerate(cap.groups() if cap else []) for i in members if i in index]
         rest_ids, rest_t, rest_x, since_check = self.tracker.restState()
         rest = [(index[i], t, x) for i, t, x in zip(rest_ids, rest_t, rest_x) if i in index]
+        anchors = cap.anchors() if cap else {}
+        deposit = self.tracker.state() if self.contact_model == "capture" else {}
         return dict(
+            anchor_index=np.array([index[i] for i in anchors if i in index], int),
+            anchor_wall=np.array([w for i, w in anchors.items() if i in index], int), **deposit,
             capture_index=np.array([index[i] for i in self.capture if i in index], int),
             capture_pos=np.array([self.capture[i] for i in self.capture if i in index]).reshape(-1, 3),
             rest_index=np.array([k for k, _, _ in rest], int), rest_time=np.array([t for _, t, _ in rest], float),
@@ -413,7 +431,7 @@ class Study:
                 raise StudyError(f"{self.kind}: RESUME with scene {P['scene']} / scale {P['scale']}, but the checkpoint "
                                  f"in {self.out_dir} was written for {meta['scene']} / {meta['scale']} with other values")
             missing = [k for k in ("ids", "rest_index", "injector_rng", "injector_debt", "contact_roll", "capture_index",
-                                   "static", "group_index") if k not in arr]
+                                   "static", "group_index", "anchor_index") if k not in arr]
             if missing:
                 raise StudyError(f"{self.kind}: RESUME: the checkpoint in {self.out_dir} was written by an older version "
                                  f"(no {', '.join(missing)}); start the run again without resume")
@@ -453,11 +471,16 @@ class Study:
                                 domainMin=tuple(lo - margin), domainMax=tuple(hi + margin), ledger=self.ledger,
                                 coupling=fc, label="remover")
         O.engines = st.dem_engines(fc, gravity=self.gravity, range_factor=1 + k["range_pp"] / d, wall_range=k["range_pw"],
-                                   extra=[injector, remover, self.tracker] + (
-                                       [AdhesiveTimeStep(automatic=False, interval=10000)] if self.contact_model == "full" else []),
+                                   extra=[injector, remover] + (
+                                       [self.tracker, AdhesiveTimeStep(automatic=False, interval=10000)]
+                                       if self.contact_model == "full" else []),
                                    verlet_dist=N["verlet_dist"] * d, contact_model=self.contact_model)
         if self.contact_model == "capture":
-            self._capture_engine().rollTime = self.roll_time
+            cap = self._capture_engine()
+            cap.rollTime, cap.depositMask = self.roll_time, DEPOSIT_MASK
+            next(e for e in O.engines if e.label == "collider").avoidSelfInteractionMask = DEPOSIT_SELF_MASK
+            self.tracker.attach(fc)
+            self.tracker.case_dir = self.case
         if arr is not None:
             self._restore_contacts(arr, restored)
             self.tracker.restoreFrozen([restored[i] for i in arr["frozen"]], [tuple(f) for f in arr["frozen_force"]])
@@ -470,6 +493,9 @@ class Study:
             if self.contact_model == "capture":
                 for k in arr["static"]:
                     O.bodies[restored[k]].dynamic = False
+                    O.bodies[restored[k]].groupMask = DEPOSIT_MASK
+                self._capture_engine().setAnchors({restored[k]: int(w) for k, w in zip(arr["anchor_index"], arr["anchor_wall"])})
+                self.tracker.restore(arr)
                 members = {}
                 for k, g in zip(arr["group_index"], arr["group_number"]):
                     members.setdefault(int(g), []).append(restored[k])
@@ -485,6 +511,10 @@ class Study:
             n_contacts = sum(1 for I in O.interactions if I.isReal and (I.id1 in back or I.id2 in back))
             print(f"{self.kind}: resumed at t = {t0:.6g} s: restored {len(restored)} crystals, {self.tracker.nFrozen} frozen, "
                   f"{n_contacts} contacts")
+        if self.contact_model == "capture":
+            self.tracker.update()   # a resumed deposit goes back to the fluid's layer before the first exchange
+            if self.tracker.layer:
+                self.tracker.write_layer(O)
         self._loop(t0, fc)
         self._finish(geo, fc, t0, rate, info or {})
 
@@ -510,6 +540,8 @@ class Study:
                                        adhered_count=tr.adheredCount, injected_mass_kg=L.injectedMass,
                                        present_mass_kg=L.presentMass(), removed_mass_kg=L.removedMass,
                                        lost_mass_kg=sum(L.lostMasses), n_frozen=tr.nFrozen,
+                                       archived_mass_kg=tr.archivedMass if self.contact_model == "capture" else 0.0,
+                                       n_bodies=len(O.bodies),
                                        n_particles=L.presentCount(),
                                        adhered_travel_median_m=np.median(travel) if travel else 0.0,
                                        adhered_travel_p90_m=np.percentile(travel, 90) if travel else 0.0,
@@ -555,22 +587,17 @@ class Study:
         stops (its outputs so far are kept)."""
         from yade import O
         c = self._capture_engine()
-        walls, contacts, on_wall = set(self.wall_ids), {}, set()
-        for I in O.interactions:
-            if I.isReal and -I.geom.penetrationDepth <= I.phys.adhRange:
-                if I.id1 in walls or I.id2 in walls:   # one wall, however many facets
-                    on_wall.add(I.id2 if I.id1 in walls else I.id1)
-                    continue
-                contacts[I.id1] = contacts.get(I.id1, 0) + 1
-                contacts[I.id2] = contacts.get(I.id2, 0) + 1
-        for i in on_wall:
-            contacts[i] = contacts.get(i, 0) + 1
+        contacts = self.tracker.contact_counts()   # deposit-deposit pairs are not interactions: by geometry
         drag = torque = 0.0
         for b in self.crystals():
             if not b.dynamic and contacts.get(b.id, 0) <= 1:
                 drag = max(drag, O.forces.permF(b.id).norm())
                 torque = max(torque, O.forces.permT(b.id).norm())
         m = capture_validity.margins(self.scene, c.speedSqrtMassSeen, drag, torque)
+        if self.tracker.layer:
+            # the deposit is a wall layer, not particles: no per-crystal fluid force to measure
+            m.update(force=self.validity["a_priori"]["force"], moment=self.validity["a_priori"]["moment"], held_forces="a priori")
+            m["limiting"] = min(capture_validity.MARGINS, key=lambda n: m[n] / capture_validity.THRESHOLD[n])
         m.update(t=t, max_speed_m_s=c.maxSpeedSeen, largest_mass_kg=c.largestMassSeen, speed_sqrt_mass=c.speedSqrtMassSeen,
                  max_drag_N=drag, max_torque_Nm=torque)
         self.validity["measured"] = m
