@@ -306,6 +306,41 @@ def settle():
              settled=capture_engine().nSettled if model == "capture" else None)
 
 
+def bury():
+    """A block of n x n x n face-centred cubic deposit crystals ((111) layers, the first on a
+    flat wall), captured on that wall; CapturedDeposit with the wall layer: which it finds buried
+    (and takes out of YADE), and the deposit's mass before and after."""
+    import tempfile
+    import numpy as np
+    from yade_scripts.captured_deposit import CapturedDeposit
+    mat = material()
+    r, n = P["r"], max(2, int(P["n"]))
+    L = 1e3 * r
+    a, b, c = (-L, -L, 0), (L, -L, 0), (0, L, 0)
+    wall = O.bodies.append(utils.facet([a, b, c], material=mat, fixed=True))
+    O.engines = st.dem_engines(range_factor=1 + P["range_pp"] / (2 * r), wall_range=P["range_pw"], contact_model="capture",
+                               verlet_dist=0.2 * r)
+    d = 2 * r
+    e1, e2 = np.array([d, 0, 0]), np.array([d / 2, d * math.sqrt(3) / 2, 0])
+    lift = np.array([d / 2, d * math.sqrt(3) / 6, d * math.sqrt(2.0 / 3.0)])   # the next (111) layer's offset
+    sites = [tuple(i * e1 + j * e2 + k * lift + np.array([0, 0, r])) for k in range(n) for j in range(n) for i in range(n)]
+    ids = [O.bodies.append(utils.sphere(s, r, material=mat, fixed=True)) for s in sites]
+    cap = capture_engine()
+    cap.setAnchors({i: wall for i in ids})
+    case = tempfile.mkdtemp()
+    os.makedirs(os.path.join(case, "constant"))
+    dep = CapturedDeposit([[a, c, b]], P["range_pp"], layer=True, case_dir=case)   # outward: away from z > 0
+    dep.setRegion("w", [wall])
+    mass = sum(O.bodies[i].state.mass for i in ids)
+    dep.update()
+    left = [i for i in ids if O.bodies[i] is not None]
+    pos = {i: np.array(s) for i, s in zip(ids, sites)}
+    with open(os.path.join(case, "constant", "depositCrystals")) as fh:
+        n_file = int(fh.readline())
+    R.update(n=len(ids), left=left, buried=[i for i in ids if i not in left], mass=mass, mass_after=dep.adheredMass,
+             archived_mass=dep.archivedMass, n_file=n_file, count=dep.adheredCount, sites={i: list(pos[i] / r) for i in ids})
+
+
 def capture_dt():
     """Capture model: a step long enough for a crystal to cross its capture surface is refused."""
     mat = material()
@@ -564,5 +599,5 @@ def ledger():
  "passing": passing, "incline": incline, "energy_box": energy_box, "robustness": robustness,
  "dt_check": dt_check, "critical_step": critical_step, "pull_off_pp": pull_off_pp, "passing_pp": passing_pp, "rolling": rolling, "shear_roll": shear_roll,
  "inject_profile": inject_profile, "capture_wall": capture_wall, "capture_pair": capture_pair,
- "capture_dt": capture_dt, "approach": approach, "settle": settle}[case]()
+ "capture_dt": capture_dt, "approach": approach, "settle": settle, "bury": bury}[case]()
 st.write_json(P["out"], R)

@@ -325,3 +325,27 @@ def test_full_law_sticks_below_the_energy_edge_and_bounces_out_above(ratio, stic
     res = case("approach", tmp_path, n=1, v=ratio * edge, r=r, rho=rho, E=E, e=e, f_adh=f_adh, range_pp=17.3e-6,
                range_pw=rpw, dt_frac=0.02)
     assert (res["adhered"] == 1) == sticks, res
+
+
+def test_buried_deposit_crystals_are_those_a_new_crystal_cannot_reach(tmp_path):
+    """A 4 x 4 x 4 face-centred cubic block of deposit crystals on a wall, with the wall layer:
+    CapturedDeposit takes out of YADE exactly the crystals whose 12 lattice neighbours are all
+    there or below the wall (12 of 64: the 2 x 2 core of each of the three lower layers; the
+    count comes from the lattice, not from the probes), keeps the deposit's mass and count, and
+    writes all 64 to constant/depositCrystals. Treating the wall as absent would expose the
+    bottom layer's core; probing only at the contact distance finds the same here (FCC leaves no
+    room beyond it)."""
+    import math
+    import numpy as np
+    r = case("bury", tmp_path, n=4, r=10e-6, range_pp=5e-6, range_pw=20e-6, f_adh=1e3)
+    sites = {int(k): np.array(v) for k, v in r["sites"].items()}
+    d = 2.0   # in radii
+    e1, e2 = np.array([d, 0, 0]), np.array([d / 2, d * math.sqrt(3) / 2, 0])
+    lift = np.array([d / 2, d * math.sqrt(3) / 6, d * math.sqrt(2 / 3)])
+    shell = [e1, -e1, e2, -e2, e2 - e1, e1 - e2, lift, lift - e1, lift - e2, -lift, -lift + e1, -lift + e2]
+    pts = np.array(list(sites.values()))
+    expected = sorted(i for i, x in sites.items()
+                      if all((x + v)[2] < 1 - 1e-9 or np.linalg.norm(pts - (x + v), axis=1).min() < 1e-6 for v in shell))
+    assert len(expected) == 12 and sorted(r["buried"]) == expected, (sorted(r["buried"]), expected)
+    assert abs(r["mass_after"] - r["mass"]) < 1e-12 * r["mass"] and r["count"] == r["n"] == r["n_file"] == 64, r
+    assert abs(r["archived_mass"] - 12 / 64 * r["mass"]) < 1e-12 * r["mass"], r

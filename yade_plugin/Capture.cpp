@@ -111,6 +111,7 @@ Real CaptureEngine::sweep(const std::vector<Body::id_t>& ids, const Vector3r& dx
 	// first fraction of dx at which a moving member touches a deposit crystal, |d + t dx| = r_i + r_j,
 	// or a wall element's plane (a polygon's corner met before the wall it was captured on)
 	const Real aa = dx.squaredNorm();
+	sweptOntoDeposit = false;
 	if (!(aa > 0)) return 0;
 	Real tMin = 1;
 	for (Body::id_t i : ids) {
@@ -121,7 +122,10 @@ Real CaptureEngine::sweep(const std::vector<Body::id_t>& ids, const Vector3r& dx
 			const Real toward = pl.w.dot(dx);
 			if (toward <= 1e-9 * std::sqrt(aa)) continue; // along the plane (a roll on it): round-off must not stop it
 			const Real t = (pl.w.dot(pl.p0 - pi) - ri) / toward;
-			if (t < tMin) tMin = math::max(t, Real(0));
+			if (t < tMin) {
+				tMin             = math::max(t, Real(0));
+				sweptOntoDeposit = false;
+			}
 		}
 		for (Body::id_t j : deposits()) {
 			const Body*    bj = Body::byId(j, scene).get();
@@ -130,11 +134,17 @@ Real CaptureEngine::sweep(const std::vector<Body::id_t>& ids, const Vector3r& dx
 			const Real     b  = 2 * d.dot(dx);
 			if (b >= 0) continue; // not moving towards it
 			const Real c = d.squaredNorm() - R * R;
-			if (c <= 0) return 0; // touching already
+			if (c <= 0) { // touching already
+				sweptOntoDeposit = true;
+				return 0;
+			}
 			const Real disc = b * b - 4 * aa * c;
 			if (disc < 0) continue;
 			const Real t = (-b - std::sqrt(disc)) / (2 * aa);
-			if (t < tMin) tMin = math::max(t, Real(0));
+			if (t < tMin) {
+				tMin             = math::max(t, Real(0));
+				sweptOntoDeposit = true;
+			}
 		}
 	}
 	return tMin;
@@ -306,9 +316,22 @@ void CaptureEngine::capture(Body::id_t id, const Vector3r& dx, const Vector3r& r
 	std::map<Body::id_t, Vector3r> inFlight; // where each was before the landing (inside the fluid)
 	for (Body::id_t i : ids)
 		inFlight[i] = Body::byId(i, scene)->state->pos;
-	const Real t = sweep(ids, dx, inFlight);
-	translate(ids, t * dx);
-	if (t > 1 - 1e-9 && rollDx.squaredNorm() > 0) translate(ids, sweep(ids, rollDx, inFlight) * rollDx); // not stopped short (round-off aside)
+	translate(ids, sweep(ids, dx, inFlight) * dx);
+	if (!sweptOntoDeposit && rollDx.squaredNorm() > 0) {
+		// on the wall: the roll along it, along the corner where it landed on two wall elements
+		const Vector3r x = Body::byId(id, scene)->state->pos;
+		const Real     r = static_cast<const Sphere*>(Body::byId(id, scene)->shape.get())->radius;
+		std::vector<Vector3r> on;
+		for (const Plane& pl : wallPlanes(x, inFlight[id], r + rollDx.norm()))
+			if (std::abs(pl.w.dot(pl.p0 - x) - r) <= 1e-6 * r) on.push_back(pl.w);
+		Vector3r roll = rollDx;
+		if (on.size() == 1) roll -= on[0].dot(roll) * on[0];
+		else if (on.size() >= 2) {
+			const Vector3r d = on[0].cross(on[1]);
+			roll = d.norm() > 1e-9 ? Vector3r(roll.dot(d) / d.squaredNorm() * d) : Vector3r(roll - on[0].dot(roll) * on[0]);
+		}
+		translate(ids, sweep(ids, roll, inFlight) * roll);
+	}
 	const int g = group[id];
 	for (Body::id_t i : ids) {
 		const shared_ptr<Body>& b = Body::byId(i, scene);

@@ -113,6 +113,7 @@ public:
 		Vector3r   p0, w; // a point, the unit normal towards the wall
 	};
 	std::vector<Plane>                   wallPlanes(const Vector3r& x, const Vector3r& inside, Real reach);
+	bool                                 sweptOntoDeposit = false; // the last sweep stopped at a deposit crystal
 	Real                                 sweep(const std::vector<Body::id_t>& ids, const Vector3r& dx, const std::map<Body::id_t, Vector3r>& inside);
 	void                                 settleCrystal(Body::id_t id, const Vector3r& inside);
 	std::vector<Body::id_t>              facetIds; // the wall elements, gathered once

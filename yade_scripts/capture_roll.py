@@ -77,12 +77,13 @@ def measure(p, v_t, normal_ratio=NORMAL_OVER_TANGENTIAL):
     a = p["f_adh"] * 9.81
     t_pull = (math.sqrt(v_n * v_n + 2 * a * 0.999 * rpw) - v_n) / a
     t_max = 0.05
-    while True:
+    while True:   # until it stops along the wall (a softened contact keeps vibrating along the normal)
         O.run(2000, True)
-        if O.time > 3 * t_pull and b.vel.norm() < 1e-3 * v_t:
+        along = math.hypot(b.vel[0], b.vel[1])
+        if O.time > 3 * t_pull and along < 1e-3 * v_t:
             break
         if O.time > t_max:
-            raise RuntimeError(f"capture_roll: the crystal still rolls at {b.vel.norm():.3g} m/s after {t_max} s")
+            raise RuntimeError(f"capture_roll: the crystal still rolls at {along:.3g} m/s after {t_max} s")
     return dict(v_t=v_t, travel_m=b.pos[0], pull_in_m=v_t * t_pull, stopped_after_s=O.time,
                 roll_time_s=(b.pos[0] - v_t * t_pull) / v_t)
 

@@ -1,0 +1,62 @@
+"""What a growing deposit costs (issue 13, item 1): the DTB case I validation set-up of
+bench/capture_vs_full.py (capture model, mu_r 0.1, crystal rate unscaled) over t_end, with the
+deposit felt as particles (every deposit crystal a YADE body and a coupled particle) and as the
+wall layer (deposit crystals out of the coupling, buried ones out of YADE). Wall time per
+simulated millisecond over the windows 5-15%, 45-55% and 85-95% of the run (from series.csv's
+wall clock), and their ratio to the first. Writes bench/deposit_cost.json.
+    /usr/bin/python3 bench/deposit_cost.py [t_end=0.04] [seeds=1]"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, REPO)
+from postproc.foam_fields import read_csv  # noqa: E402
+from yade_scripts.scene_tools import parse_args  # noqa: E402
+
+P = parse_args(dict(t_end=0.04, seeds="1"), sys.argv[1:])
+OUT = os.path.join(REPO, "bench", "deposit_cost.json")
+SCENE = os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml")
+WINDOWS = ((0.05, 0.15), (0.45, 0.55), (0.85, 0.95))
+work = tempfile.mkdtemp(prefix="deposit_cost_")
+done = json.load(open(OUT)) if os.path.exists(OUT) else {}
+done["command"] = "/usr/bin/python3 bench/deposit_cost.py " + " ".join(f"{k}={v}" for k, v in P.items())
+runs = done.setdefault("runs", {})
+
+
+def run(model, seed):
+    out = os.path.join(work, f"{model}_{seed}")
+    cmd = [os.path.join(REPO, "bin", "yade"), "-n", "-x", os.path.join(REPO, "yade_scripts", "dtb.py"), f"scene={SCENE}",
+           "scale=default", f"out={out}", f"seed={seed}", f"t_end={P['t_end']}", "injection=1", "contact.mu_r=0.1",
+           "contact.model=capture", f"deposit.model={model}"]
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    if p.returncode != 0:
+        raise SystemExit(f"{' '.join(cmd)} failed:\n{p.stdout[-3000:]}")
+    s = read_csv(os.path.join(out, "series.csv"))
+    t, w = s["t"], s["wall_s"]
+    per_ms = []
+    for a, b in WINDOWS:
+        k = (t >= a * t[-1]) & (t <= b * t[-1])
+        per_ms.append(float(np.polyfit(t[k] * 1e3, w[k], 1)[0]))
+    return dict(wall_s_per_ms=per_ms, ratio_to_first=[x / per_ms[0] for x in per_ms],
+                n_bodies=[float(np.interp(0.5 * (a + b) * t[-1], t, s["n_bodies"])) for a, b in WINDOWS],
+                adhered_count_end=float(s["adhered_count"][-1]), archived_mass_end_kg=float(s["archived_mass_kg"][-1]),
+                adhered_mass_end_kg=float(s["adhered_mass_kg"][-1]), dp_end_Pa=float(s["dp_Pa"][-1]),
+                dp_start_Pa=float(s["dp_Pa"][0]), wall_s=float(w[-1]))
+
+
+for seed in [int(x) for x in str(P["seeds"]).split(",")]:
+    for model in ("particles", "wallLayer"):
+        key = f"{model} {seed}"
+        if key not in runs:
+            runs[key] = run(model, seed)
+            print(key, runs[key], flush=True)
+            done["date"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
+            with open(OUT + ".tmp", "w") as fh:
+                json.dump(done, fh, indent=1)
+            os.replace(OUT + ".tmp", OUT)
