@@ -4,7 +4,9 @@ deposit felt as particles (every deposit crystal a YADE body and a coupled parti
 wall layer (deposit crystals out of the coupling, buried ones out of YADE). Wall time per
 simulated millisecond over the windows 5-15%, 45-55% and 85-95% of the run (from series.csv's
 wall clock), and their ratio to the first. Writes bench/deposit_cost.json.
-    /usr/bin/python3 bench/deposit_cost.py [t_end=0.04] [seeds=1]"""
+    /usr/bin/python3 bench/deposit_cost.py [t_end=0.004] [seeds=1,2,3]
+(4 ms, the validated set-up: at the unscaled crystal rate the capture model is refused from 4.6-6.8 ms on
+by the seed, when the largest agglomerate in flight takes the energy margin below 4.)"""
 import json
 import os
 import subprocess
@@ -19,7 +21,7 @@ sys.path.insert(0, REPO)
 from postproc.foam_fields import read_csv  # noqa: E402
 from yade_scripts.scene_tools import parse_args  # noqa: E402
 
-P = parse_args(dict(t_end=0.04, seeds="1"), sys.argv[1:])
+P = parse_args(dict(t_end=0.004, seeds="1,2,3"), sys.argv[1:])
 OUT = os.path.join(REPO, "bench", "deposit_cost.json")
 SCENE = os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml")
 WINDOWS = ((0.05, 0.15), (0.45, 0.55), (0.85, 0.95))
@@ -43,7 +45,15 @@ def run(model, seed):
     for a, b in WINDOWS:
         k = (t >= a * t[-1]) & (t <= b * t[-1])
         per_ms.append(float(np.polyfit(t[k] * 1e3, w[k], 1)[0]))
-    return dict(wall_s_per_ms=per_ms, ratio_to_first=[x / per_ms[0] for x in per_ms],
+    # the fluid solver's own clock (log.scalePimpleFoam ExecutionTime at each step): its share of the cost
+    import re
+    ex = [float(x) for x in re.findall(r"ExecutionTime = ([0-9.eE+-]+)", open(os.path.join(out, "case", "log.scalePimpleFoam")).read())]
+    tf = (np.arange(len(ex)) + 1) * (t[-1] / len(ex))
+    fluid = []
+    for a, b in WINDOWS:
+        k = (tf >= a * tf[-1]) & (tf <= b * tf[-1])
+        fluid.append(float(np.polyfit(tf[k] * 1e3, np.array(ex)[k], 1)[0]))
+    return dict(wall_s_per_ms=per_ms, fluid_clock_s_per_ms=fluid, ratio_to_first=[x / per_ms[0] for x in per_ms],
                 n_bodies=[float(np.interp(0.5 * (a + b) * t[-1], t, s["n_bodies"])) for a, b in WINDOWS],
                 adhered_count_end=float(s["adhered_count"][-1]), archived_mass_end_kg=float(s["archived_mass_kg"][-1]),
                 adhered_mass_end_kg=float(s["adhered_mass_kg"][-1]), dp_end_Pa=float(s["dp_Pa"][-1]),

@@ -129,3 +129,41 @@ def test_dtb_refuses_the_capture_model_where_it_is_not_valid(tmp_path):
     rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"),
                           [f"scene={SCENE}", f"out={tmp_path / 'o'}", "contact.model=capture", "contact.mu_r=0"], 120)
     assert rc != 0 and "moment margin" in log and "mu_r" in log, log[-2000:]
+
+
+def test_dtb_with_the_deposit_as_a_wall_layer_balances_and_resumes(tmp_path):
+    """[deposit] model = "wallLayer" (capture model): every deposit crystal is written to the
+    fluid's constant/depositCrystals (as many as the adhered count, each inside the mesh, so the
+    solver's wall layer holds them all), the ledger balances with the crystals taken out of YADE
+    (injected = present + removed + lost + archived, to round-off), and a resume (1 -> 2 ms)
+    writes the same deposit back before its first exchange: the file's crystals at 1 ms are all
+    in it again at 2 ms, and the adhered mass never falls. With the full law the option is
+    refused, naming both keys."""
+    import json
+    out = str(tmp_path / "wl")
+    args = [f"scene={SCENE}", "scale=default", f"out={out}", "contact.model=capture", "contact.mu_r=0.1", "injection=1",
+            "deposit.model=wallLayer"]
+    rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"), args + ["t_end=1e-3"], 600)
+    assert rc == 0, log[-4000:]
+    dep = os.path.join(out, "case", "constant", "depositCrystals")
+
+    def crystals():
+        rows = open(dep).read().split("\n")
+        return {tuple(round(float(v), 12) for v in line.split()[1:]) for line in rows[1:] if line.strip()}, int(rows[0])
+    s1 = read_csv(os.path.join(out, "series.csv"))
+    c1, n1 = crystals()
+    assert n1 == s1["adhered_count"][-1] > 0 and len(c1) == n1, (n1, s1["adhered_count"][-1])
+    rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"), args + ["t_end=2e-3", "resume=1"], 600)
+    assert rc == 0, log[-4000:]
+    s2 = read_csv(os.path.join(out, "series.csv"))
+    bal = s2["injected_mass_kg"] - s2["present_mass_kg"] - s2["removed_mass_kg"] - s2["lost_mass_kg"] - s2["archived_mass_kg"]
+    assert np.abs(bal).max() < 1e-12 * s2["injected_mass_kg"][-1], bal
+    assert np.all(np.diff(s2["adhered_mass_kg"]) >= 0)
+    c2, n2 = crystals()
+    assert c1 <= c2 and n2 == s2["adhered_count"][-1], (len(c1 - c2), n2)
+    assert "ERROR" not in log and "not found in fluid domain" not in log, log[-3000:]
+    run = json.load(open(os.path.join(out, "run.json")))
+    assert run["capture"]["validity"]["measured"]["held_forces"] == "a priori", run["capture"]["validity"]
+    rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"),
+                          [f"scene={SCENE}", f"out={tmp_path / 'full'}", "deposit.model=wallLayer"], 120)
+    assert rc != 0 and "[deposit] model" in log and "[contact] model" in log, log[-2000:]

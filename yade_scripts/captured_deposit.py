@@ -211,13 +211,12 @@ class CapturedDeposit:
         arch = list(self.archived.values())
         allpos = np.concatenate([pos, np.array([a[0] for a in arch]).reshape(-1, 3)])
         allrad = np.concatenate([rad, np.array([a[1] for a in arch])])
-        tree = cKDTree(allpos)
-        out = {}
-        for k, i in enumerate(ids):
-            near = tree.query_ball_point(pos[k], rad[k] + allrad.max() + tol * rad[k])
-            n = sum(1 for m in near if m != k and np.linalg.norm(pos[k] - allpos[m]) <= (rad[k] + allrad[m]) * (1 + tol))
-            out[i] = n + int(self.wall(pos[k:k + 1], rad[k])[0] <= rad[k] * (1 + tol))
-        return out
+        pairs = cKDTree(allpos).query_pairs(2 * allrad.max() * (1 + tol), output_type="ndarray")
+        touch = pairs[np.linalg.norm(allpos[pairs[:, 0]] - allpos[pairs[:, 1]], axis=1)
+                      <= (allrad[pairs[:, 0]] + allrad[pairs[:, 1]]) * (1 + tol)]
+        n = np.bincount(touch.ravel(), minlength=len(allpos))[:len(ids)]
+        on_wall = self.wall(pos, rad.max()) <= rad * (1 + tol)   # one call: all wall elements at once
+        return {i: int(n[k] + on_wall[k]) for k, i in enumerate(ids)}
 
     # --- checkpoint ----------------------------------------------------------------------------
     def state(self):
