@@ -178,7 +178,8 @@ def capture_wall():
     R.update(z=b.state.pos[2] - r, x=b.state.pos[0], x_enter=x_enter, dynamic=b.dynamic, v=b.state.vel.norm(),
              step_path=math.hypot(P["vx"], P["vz"]) * O.dt, n_captured=capture_engine().nCaptured,
              sizes={str(k): v for k, v in capture_engine().capturedSizes().items()},
-             blocker_gap=(b.state.pos - O.bodies[blocker].state.pos).norm() - 2 * r if blocker is not None else None)
+             blocker_gap=(b.state.pos - O.bodies[blocker].state.pos).norm() - 2 * r if blocker is not None else None,
+             approach=capture_engine().approachSqrtMassSeen, mass=b.state.mass)
 
 
 def capture_pair():
@@ -203,6 +204,9 @@ def capture_pair():
         O.step()
         n += 1
     A, B = O.bodies[a].state, O.bodies[b].state
+    nab = (B.pos - A.pos) / (B.pos - A.pos).norm()
+    dv = yade.Vector3(2 * P["v"], 0.2 * P["v"], -0.1 * P["v"])   # v_a - v_b before the join (no forces)
+    R.update(approach=cap.approachSqrtMassSeen, approach_ref=abs(dv.dot(nab)) * math.sqrt(ma * mb / (ma + mb)))
     R.update(joined_after=n, gap_joined=(A.pos - B.pos).norm() - 2.5 * r, groups=[list(g) for g in cap.groups()],
              p_joined=[ma * A.vel[k] + mb * B.vel[k] for k in range(3)], p0=p0, v_a=list(A.vel), v_b=list(B.vel))
     # forces on the members: the pair accelerates as one at (F - F/2)/(ma + mb), without spin

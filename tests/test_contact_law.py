@@ -217,6 +217,9 @@ def test_capture_where_the_path_enters_the_wall_range(vz, tmp_path):
     assert abs(r["z"]) < 1e-15, r
     assert r["dynamic"] is False and r["v"] == 0.0, r
     assert r["n_captured"] == 1 and r["sizes"] == {"1": 1}, r
+    # the energy margin's speed is the approach along the normal (vz), not the speed (the full law's
+    # sticking edge is a normal speed)
+    assert abs(r["approach"] - vz * math.sqrt(r["mass"])) < 1e-9 * vz * math.sqrt(r["mass"]), r
 
 
 @pytest.mark.parametrize("ratio,captured", [(0.9, True), (1.1, False)])
@@ -242,6 +245,7 @@ def test_capture_pair_joins_moves_as_one_and_is_captured_together(tmp_path):
     r = case("capture_pair", tmp_path, f_adh=1e3, range_pp=rpp, range_pw=rpw, v=0.05, dt_frac=0.05, pull=1e-9)
     assert len(r["groups"]) == 1 and len(r["groups"][0]) == 2, r
     assert abs(r["gap_joined"]) < 1e-15, r
+    assert abs(r["approach"] - r["approach_ref"]) < 1e-9 * r["approach_ref"], r   # relative normal speed, reduced mass
     scale = max(abs(x) for x in r["p0"])
     assert all(abs(a - b) < 1e-12 * scale for a, b in zip(r["p_joined"], r["p0"])), r
     assert r["v_a"] == r["v_b"], r

@@ -309,9 +309,15 @@ Vector3r CaptureEngine::roll(Body::id_t id, const Vector3r& towards) const
 	return (v - v.dot(towards) * towards) * rollTime;
 }
 
-void CaptureEngine::capture(Body::id_t id, const Vector3r& dx, const Vector3r& rollDx, Body::id_t partner)
+void CaptureEngine::capture(Body::id_t id, const Vector3r& normal, const Vector3r& dx, const Vector3r& rollDx, Body::id_t partner)
 {
 	const std::vector<Body::id_t> ids = groupOf(id);
+	// the energy margin's speed: the approach along the capture's normal at the range's edge, of
+	// the mass the one contact will hold
+	Real M = 0;
+	for (Body::id_t i : ids)
+		M += Body::byId(i, scene)->state->mass;
+	approachSqrtMassSeen = math::max(approachSqrtMassSeen, std::abs(Body::byId(id, scene)->state->vel.dot(normal)) * std::sqrt(M));
 	deposits(); // gathered before these join them
 	std::map<Body::id_t, Vector3r> inFlight; // where each was before the landing (inside the fluid)
 	for (Body::id_t i : ids)
@@ -406,6 +412,8 @@ void CaptureEngine::join(Body::id_t a, Body::id_t b, const Vector3r& nab, Real g
 		mb += s->mass;
 		pb += s->mass * s->vel;
 	}
+	// the pair's approach speed along the normal, with its reduced mass (the energy a join must hold)
+	approachSqrtMassSeen = math::max(approachSqrtMassSeen, std::abs((pa / ma - pb / mb).dot(nab)) * std::sqrt(ma * mb / (ma + mb)));
 	// close the gap about the centre of mass; one velocity that keeps the momentum
 	translate(A, nab * gap * mb / (ma + mb));
 	translate(B, -nab * gap * ma / (ma + mb));
@@ -475,9 +483,9 @@ void CaptureEngine::action()
 			if (group[id1] >= 0 && group[id1] == group[id2]) continue;
 			join(id1, id2, n, close);
 		} else if (f1) // towards a wall (pulled in along it) or a deposit crystal (straight onto it)
-			capture(id1, s2 ? Vector3r(n * close) : pullIn(id1, n, close, p->adhForce), s2 ? Vector3r::Zero() : roll(id1, n), id2);
+			capture(id1, n, s2 ? Vector3r(n * close) : pullIn(id1, n, close, p->adhForce), s2 ? Vector3r::Zero() : roll(id1, n), id2);
 		else if (f2)
-			capture(id2, s1 ? Vector3r(-n * close) : pullIn(id2, -n, close, p->adhForce), s1 ? Vector3r::Zero() : roll(id2, -n), id1);
+			capture(id2, -n, s1 ? Vector3r(-n * close) : pullIn(id2, -n, close, p->adhForce), s1 ? Vector3r::Zero() : roll(id2, -n), id1);
 	}
 	for (const auto& pr : toErase) {
 		const shared_ptr<Interaction> I = scene->interactions->find(pr.first, pr.second);

@@ -76,6 +76,7 @@ public:
 		((Real, maxSpeedSeen, 0, , "Largest maxSpeed since it was last reset (set it to 0 to restart) [m/s]."))
 		((Real, speedSqrtMass, 0, Attr::readonly, "Largest v sqrt(M) over the agglomerates and lone crystals in flight at the last step [m/s kg^0.5]: the escape speed of a body held by one contact falls as 1/sqrt(M), so this is what the energy margin compares (yade_scripts/capture_validity.py)."))
 		((Real, speedSqrtMassSeen, 0, , "Largest speedSqrtMass since it was last reset."))
+		((Real, approachSqrtMassSeen, 0, , "Largest v_n sqrt(M) over the capture events and joins so far: v_n the approach speed along the pair's normal at the range's edge (relative, for a join), M the mass the one contact holds (the captured body's; the reduced mass, for a join) [m/s kg^0.5]. The energy margin compares it (yade_scripts/capture_validity.py): the full law's sticking edge is a normal speed (bench/capture_vs_full.json part sticking). Set on resume."))
 		((Real, largestMassSeen, 0, , "Largest largestGroupMass since it was last reset [kg].")),
 		/*init*/,
 		/*ctor*/,
@@ -95,7 +96,7 @@ public:
 	std::map<int, long>                  capturedSize;
 	void                                 translate(const std::vector<Body::id_t>& ids, const Vector3r& dx);
 	std::vector<Body::id_t>              groupOf(Body::id_t id) const;
-	void                                 capture(Body::id_t id, const Vector3r& dx, const Vector3r& rollDx, Body::id_t partner);
+	void                                 capture(Body::id_t id, const Vector3r& normal, const Vector3r& dx, const Vector3r& rollDx, Body::id_t partner);
 	std::vector<Body::id_t>              anchor;  // by body id: the wall element it was captured on (-1: none)
 	static constexpr Body::id_t          notCaptured = -2;
 	std::vector<std::pair<Body::id_t, Body::id_t>> toErase; // deposit-deposit and deposit-wall pairs, erased after the loop

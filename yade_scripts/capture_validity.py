@@ -5,8 +5,9 @@ by which adhesion beats what could undo a capture, a priori from the scene and m
           range, v_esc sqrt(1 - e^2)/e with v_esc = sqrt(2 F_adh delta / M) (adhesion pulls it in
           over delta, the impact keeps e of the speed, adhesion must then stop it within delta;
           M the body's mass held by one contact, so it falls as 1/sqrt(N) for N crystals), over
-          its speed: the smallest over crystals and agglomerates in flight (delta the smaller
-          range);
+          its approach speed along the capture's normal: the smallest over the captures and
+          joins of the run (CaptureEngine.approachSqrtMassSeen; a join counts its relative speed
+          and reduced mass; delta the smaller range). A priori: the peak Poiseuille speed 2U;
   force   F_adh over the largest sustained fluid force on a held crystal;
   moment  the rolling limit mu_r a F_adh over the drag's moment about the contact point
           (0 without rolling resistance: a held crystal then rolls with the flow, which the

@@ -581,8 +581,8 @@ class Study:
         return next((e for e in O.engines if e.label == "capture"), None)
 
     def _check_capture(self, t):
-        """The capture model's margins with what the run measured so far: the largest v sqrt(M) in
-        flight, the largest fluid force and torque on a deposit crystal held by one contact (a
+        """The capture model's margins with what the run measured so far: the largest v_n sqrt(M)
+        of its captures and joins, the largest fluid force and torque on a deposit crystal held by one contact (a
         crystal with more is held by its neighbours too). A run that leaves the model's validity
         stops (its outputs so far are kept)."""
         from yade import O
@@ -593,13 +593,13 @@ class Study:
             if not b.dynamic and contacts.get(b.id, 0) <= 1:
                 drag = max(drag, O.forces.permF(b.id).norm())
                 torque = max(torque, O.forces.permT(b.id).norm())
-        m = capture_validity.margins(self.scene, c.speedSqrtMassSeen, drag, torque)
+        m = capture_validity.margins(self.scene, c.approachSqrtMassSeen, drag, torque)
         if self.tracker.layer:
             # the deposit is a wall layer, not particles: no per-crystal fluid force to measure
             m.update(force=self.validity["a_priori"]["force"], moment=self.validity["a_priori"]["moment"], held_forces="a priori")
             m["limiting"] = min(capture_validity.MARGINS, key=lambda n: m[n] / capture_validity.THRESHOLD[n])
         m.update(t=t, max_speed_m_s=c.maxSpeedSeen, largest_mass_kg=c.largestMassSeen, speed_sqrt_mass=c.speedSqrtMassSeen,
-                 max_drag_N=drag, max_torque_Nm=torque)
+                 max_drag_N=drag, max_torque_Nm=torque, approach_sqrt_mass=c.approachSqrtMassSeen)
         self.validity["measured"] = m
         try:
             capture_validity.check(self.scene, m, f"at t = {t:.6g} s (measured)")
@@ -613,7 +613,8 @@ class Study:
             return {}
         c = self._capture_engine()
         return dict(nCaptured=c.nCaptured, nCaptureEvents=c.nCaptureEvents, nJoins=c.nJoins, maxSpeedSeen=c.maxSpeedSeen,
-                    speedSqrtMassSeen=c.speedSqrtMassSeen, largestMassSeen=c.largestMassSeen, nSettled=c.nSettled,
+                    speedSqrtMassSeen=c.speedSqrtMassSeen, approachSqrtMassSeen=c.approachSqrtMassSeen,
+                    largestMassSeen=c.largestMassSeen, nSettled=c.nSettled,
                     nSettleTruncated=c.nSettleTruncated, settleTravel=c.settleTravel,
                     sizes={str(k): v for k, v in c.capturedSizes().items()})
 
