@@ -4,9 +4,8 @@ deposit felt as particles (every deposit crystal a YADE body and a coupled parti
 wall layer (deposit crystals out of the coupling, buried ones out of YADE). Wall time per
 simulated millisecond over the windows 5-15%, 45-55% and 85-95% of the run (from series.csv's
 wall clock), and their ratio to the first. Writes bench/deposit_cost.json.
-    /usr/bin/python3 bench/deposit_cost.py [t_end=0.004] [seeds=1,2,3]
-(4 ms, the validated set-up: at the unscaled crystal rate the capture model is refused from 4.6-6.8 ms on
-by the seed, when the largest agglomerate in flight takes the energy margin below 4.)"""
+    /usr/bin/python3 bench/deposit_cost.py [t_end=0.03] [seeds=1]
+(The crystals in flight take about 6 ms to fill the 5 mm piece: a shorter run measures that, not the deposit.)"""
 import json
 import os
 import subprocess
@@ -21,7 +20,7 @@ sys.path.insert(0, REPO)
 from postproc.foam_fields import read_csv  # noqa: E402
 from yade_scripts.scene_tools import parse_args  # noqa: E402
 
-P = parse_args(dict(t_end=0.004, seeds="1,2,3"), sys.argv[1:])
+P = parse_args(dict(t_end=0.03, seeds="1"), sys.argv[1:])
 OUT = os.path.join(REPO, "bench", "deposit_cost.json")
 SCENE = os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml")
 WINDOWS = ((0.05, 0.15), (0.45, 0.55), (0.85, 0.95))
