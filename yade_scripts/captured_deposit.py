@@ -149,15 +149,20 @@ class CapturedDeposit:
             O.bodies.erase(i)
         self.write_layer(O, region)
 
-    def _buried(self, O, region, new):
-        """Deposit crystals (bodies) with no room left for a crystal within the particle range."""
-        from scipy.spatial import cKDTree
-        ids = list(region)
+    def _geometry(self, O, ids):
+        """Centres and radii of the deposit bodies ids, then of them and the archived crystals."""
         pos = np.array([O.bodies[i].state.pos for i in ids]).reshape(-1, 3)
         rad = np.array([O.bodies[i].shape.radius for i in ids])
         arch = list(self.archived.values())
         allpos = np.concatenate([pos, np.array([a[0] for a in arch]).reshape(-1, 3)])
         allrad = np.concatenate([rad, np.array([a[1] for a in arch])])
+        return pos, rad, allpos, allrad
+
+    def _buried(self, O, region, new):
+        """Deposit crystals (bodies) with no room left for a crystal within the particle range."""
+        from scipy.spatial import cKDTree
+        ids = list(region)
+        pos, rad, allpos, allrad = self._geometry(O, ids)
         tree = cKDTree(allpos)
         rmax = float(allrad.max())
         index = {i: k for k, i in enumerate(ids)}
@@ -206,11 +211,7 @@ class CapturedDeposit:
         ids = list(self._region)
         if not ids:
             return {}
-        pos = np.array([O.bodies[i].state.pos for i in ids]).reshape(-1, 3)
-        rad = np.array([O.bodies[i].shape.radius for i in ids])
-        arch = list(self.archived.values())
-        allpos = np.concatenate([pos, np.array([a[0] for a in arch]).reshape(-1, 3)])
-        allrad = np.concatenate([rad, np.array([a[1] for a in arch])])
+        pos, rad, allpos, allrad = self._geometry(O, ids)
         pairs = cKDTree(allpos).query_pairs(2 * allrad.max() * (1 + tol), output_type="ndarray")
         touch = pairs[np.linalg.norm(allpos[pairs[:, 0]] - allpos[pairs[:, 1]], axis=1)
                       <= (allrad[pairs[:, 0]] + allrad[pairs[:, 1]]) * (1 + tol)]
