@@ -72,6 +72,7 @@ class CapturedDeposit:
         self.in_layer = set()          # deposit crystals handed to the fluid's layer (out of the coupling)
         self.exposed = set()           # tested and found with room around them
         self.fc = None
+        self.just_archived = []
         self._region = {}              # body id -> region index of the deposit bodies
 
     # --- the DepositTracker interface the study uses ------------------------------------------
@@ -112,6 +113,7 @@ class CapturedDeposit:
         cap = next(e for e in O.engines if e.label == "capture")
         anchors = cap.anchors()
         region = {i: self.wall_region.get(w, 0) for i, w in anchors.items()}
+        self.just_archived = []
         if self.layer:
             self._to_layer(O, region)
         self._region = region
@@ -139,6 +141,7 @@ class CapturedDeposit:
         if not new:
             return
         buried = self._buried(O, region, new)
+        self.just_archived = list(buried)   # body ids now free for YADE to reuse
         for i in buried:
             b = O.bodies[i]
             self.archived[self.next_key] = (np.array(b.state.pos), b.shape.radius, region[i], b.state.mass)

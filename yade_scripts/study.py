@@ -531,6 +531,8 @@ class Study:
             n_done = n_next
             t = n_done * dt
             tr.update()
+            for i in getattr(tr, "just_archived", ()):
+                self.capture.pop(i, None)   # out of YADE: its id may be a new crystal's (its landing is not kept)
             last = n_done == n_total
             if n_done % self.n_of["output"] == 0 or last:
                 if self.contact_model == "capture":
