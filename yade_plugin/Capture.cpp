@@ -169,7 +169,13 @@ const std::vector<Body::id_t>& CaptureEngine::facets()
 {
 	if (facetIds.empty())
 		for (const auto& b : *scene->bodies)
-			if (b && b->shape && b->shape->getClassIndex() == Facet::getClassIndexStatic()) facetIds.push_back(b->id);
+			if (b && b->shape && b->shape->getClassIndex() == Facet::getClassIndexStatic()) {
+				Real R = 0; // its vertices' farthest distance from its position
+				for (const auto& v : static_cast<const Facet*>(b->shape.get())->vertices)
+					R = math::max(R, v.norm());
+				facetIds.push_back(b->id);
+				facetReach.push_back(R);
+			}
 	return facetIds;
 }
 
@@ -180,15 +186,13 @@ std::vector<CaptureEngine::Plane> CaptureEngine::wallPlanes(const Vector3r& x, c
 	// towards the wall from `inside`, a point the crystal had in the fluid (in flight): the side a
 	// crossed plane is seen from would not tell
 	std::vector<Plane> out;
-	for (Body::id_t j : facets()) {
-		const Body* o = Body::byId(j, scene).get();
+	const std::vector<Body::id_t>& F = facets();
+	for (size_t k = 0; k < F.size(); ++k) {
+		const Body* o = Body::byId(F[k], scene).get();
 		const auto* f = static_cast<const Facet*>(o->shape.get());
-		Real        R = 0;
-		for (const auto& v : f->vertices)
-			R = math::max(R, v.norm());
-		if ((o->state->pos - x).norm() > R + reach) continue;
+		if ((o->state->pos - x).norm() > facetReach[k] + reach) continue;
 		const Vector3r nw = o->state->ori * f->normal, p0 = o->state->pos + o->state->ori * f->vertices[0];
-		out.push_back(Plane { j, p0, nw.dot(p0 - inside) < 0 ? Vector3r(-nw) : nw });
+		out.push_back(Plane { F[k], p0, nw.dot(p0 - inside) < 0 ? Vector3r(-nw) : nw });
 	}
 	return out;
 }

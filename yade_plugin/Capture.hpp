@@ -118,6 +118,7 @@ public:
 	Real                                 sweep(const std::vector<Body::id_t>& ids, const Vector3r& dx, const std::map<Body::id_t, Vector3r>& inside);
 	void                                 settleCrystal(Body::id_t id, const Vector3r& inside);
 	std::vector<Body::id_t>              facetIds; // the wall elements, gathered once
+	std::vector<Real>                    facetReach;
 	const std::vector<Body::id_t>&       facets();
 };
 REGISTER_SERIALIZABLE(CaptureEngine);
