@@ -17,10 +17,19 @@ def _segment_distance(p, a, b):
 
 def triangle_distance(p, tris):
     """Distance from points p (N,3) to triangles (M,3,3): (N,M)."""
+    return _point_triangle(p[:, None, :], tris)
+
+
+def paired_triangle_distance(p, tris):
+    """Distance from each point p[k] (K,3) to its own triangle tris[k] (K,3,3): (K,)."""
+    return _point_triangle(p, tris)
+
+
+def _point_triangle(P, tris):
+    # P broadcasts against the triangles' leading axis
     a, b, c = tris[:, 0], tris[:, 1], tris[:, 2]
     n = np.cross(b - a, c - a)
     n /= np.linalg.norm(n, axis=1)[:, None]
-    P = p[:, None, :]
     h = ((P - a) * n).sum(-1)
     q = P - h[..., None] * n
     side = [(np.cross(v - u, q - u) * n).sum(-1) for u, v in ((a, b), (b, c), (c, a))]

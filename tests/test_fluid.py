@@ -75,6 +75,17 @@ def test_particles_outside_the_mesh_are_counted_not_fatal(tmp_path):
     assert all(int(r["n_particles"]) == 5 for r in rows[1:])
 
 
+def test_particles_can_leave_the_coupling_and_come_back(tmp_path):
+    """Every particle out of FoamCoupling's list for 5 fluid steps, then back: the exchanges with
+    an empty fluid box must not leave a stale message (YADE patch 0005; without it the solver
+    reads an empty particle message when they return and stops)."""
+    from conftest import run_scene
+    out = tmp_path / "leave"
+    run_scene("pipe_skeleton", str(out), ["leave=5", "fluid_steps=15"], timeout=300)
+    n = [int(r["n_particles"]) for r in csv.DictReader(open(out / "case" / "postProcessing" / "coupling.csv"))]
+    assert n == [5] * 5 + [0] * 5 + [5] * 5, n
+
+
 # --- oracles from the literature (independent of the C++ models) ----------------------------
 def run_fluid_case(case, out, args, timeout=300):
     from conftest import run_yade

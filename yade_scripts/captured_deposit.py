@@ -44,20 +44,27 @@ class WallDistance:
         self.normal = n / np.linalg.norm(n, axis=1)[:, None]
 
     def __call__(self, points, radius):
-        """Signed distance [m] of points (N,3) whose own size is radius (a bound for the search)."""
-        from postproc.deposit_structure import triangle_distance
+        """Signed distance [m] of points (N,3) to the wall; +inf for a point farther than 4 radius
+        from every wall element (each point is tested against the elements near it only: the cost
+        grows with the points, not with points x wall)."""
+        from postproc.deposit_structure import paired_triangle_distance
         p = np.asarray(points, float).reshape(-1, 3)
         out = np.full(len(p), np.inf)
-        centre = p.mean(axis=0)
-        spread = float(np.linalg.norm(p - centre, axis=1).max()) if len(p) else 0.0
-        near = self.tree.query_ball_point(centre, spread + self.reach + 4 * radius)
-        if not near:
+        if not len(p):
             return out
-        T = self.tris[near]
-        d = triangle_distance(p, T)
-        k = d.argmin(axis=1)
-        inside = ((p - T[k, 0]) * self.normal[near][k]).sum(axis=1) < 0
-        return np.where(inside, d[np.arange(len(p)), k], -d[np.arange(len(p)), k])
+        near = self.tree.query_ball_point(p, self.reach + 4 * radius)
+        counts = np.array([len(n) for n in near])
+        if not counts.sum():
+            return out
+        pk = np.repeat(np.arange(len(p)), counts)
+        tk = np.concatenate([np.asarray(n, int) for n in near if n])
+        d = paired_triangle_distance(p[pk], self.tris[tk])
+        order = np.lexsort((d, pk))   # by point, nearest element first
+        first = order[np.r_[0, np.flatnonzero(np.diff(pk[order])) + 1]]
+        k, t, dist = pk[first], tk[first], d[first]
+        inside = ((p[k] - self.tris[t, 0]) * self.normal[t]).sum(axis=1) < 0
+        out[k] = np.where(inside, dist, -dist)
+        return out
 
 
 class CapturedDeposit:
@@ -74,6 +81,10 @@ class CapturedDeposit:
         self.fc = None
         self.just_archived = []
         self._region = {}              # body id -> region index of the deposit bodies
+        # the deposit bodies never move: their centre, radius and mass are read once, and each one's
+        # contacts (deposit neighbours and wall) counted when it arrives, its neighbours' raised by one
+        self._geom = {}                # body id -> (centre, radius, mass)
+        self._touch = {}               # body id -> contacts
 
     # --- the DepositTracker interface the study uses ------------------------------------------
     def setRegion(self, name, ids):
@@ -114,13 +125,18 @@ class CapturedDeposit:
         anchors = cap.anchors()
         region = {i: self.wall_region.get(w, 0) for i, w in anchors.items()}
         self.just_archived = []
+        new = [i for i in region if i not in self._geom]
+        for i in new:
+            b = O.bodies[i]
+            self._geom[i] = (np.array(b.state.pos), float(b.shape.radius), float(b.state.mass))
+        self._count_contacts(new)
         if self.layer:
             self._to_layer(O, region)
         self._region = region
         mass = [0.0] * len(self.regionNames)
         count = [0] * len(self.regionNames)
         for i, k in region.items():
-            mass[k] += O.bodies[i].state.mass
+            mass[k] += self._geom[i][2]
             count[k] += 1
         for x, r, k, m in self.archived.values():
             mass[k] += m
@@ -149,13 +165,14 @@ class CapturedDeposit:
             self.in_layer.discard(i)
             self.exposed.discard(i)
             del region[i]
+            del self._geom[i], self._touch[i]
             O.bodies.erase(i)
         self.write_layer(O, region)
 
-    def _geometry(self, O, ids):
+    def _geometry(self, ids):
         """Centres and radii of the deposit bodies ids, then of them and the archived crystals."""
-        pos = np.array([O.bodies[i].state.pos for i in ids]).reshape(-1, 3)
-        rad = np.array([O.bodies[i].shape.radius for i in ids])
+        pos = np.array([self._geom[i][0] for i in ids]).reshape(-1, 3)
+        rad = np.array([self._geom[i][1] for i in ids])
         arch = list(self.archived.values())
         allpos = np.concatenate([pos, np.array([a[0] for a in arch]).reshape(-1, 3)])
         allrad = np.concatenate([rad, np.array([a[1] for a in arch])])
@@ -165,7 +182,7 @@ class CapturedDeposit:
         """Deposit crystals (bodies) with no room left for a crystal within the particle range."""
         from scipy.spatial import cKDTree
         ids = list(region)
-        pos, rad, allpos, allrad = self._geometry(O, ids)
+        pos, rad, allpos, allrad = self._geometry(ids)
         tree = cKDTree(allpos)
         rmax = float(allrad.max())
         index = {i: k for k, i in enumerate(ids)}
@@ -206,21 +223,32 @@ class CapturedDeposit:
         d = [2 * O.bodies[i].shape.radius for i in region] + [2 * a[1] for a in self.archived.values()]
         write_deposit_crystals(self.case_dir, ids, pos, d)
 
-    def contact_counts(self, tol=1e-6):
-        """{body id: contacts} of the deposit bodies at the last update: deposit neighbours (bodies
-        and archived) and the wall touching within tol x r."""
+    TOUCH_TOL = 1e-6   # a contact: surfaces within this fraction of the radii
+
+    def _count_contacts(self, new):
+        """Contacts of the new deposit bodies (deposit neighbours, bodies and archived, and the
+        wall touching within TOUCH_TOL x r); each old neighbour of one gains a contact."""
+        if not new:
+            return
         from scipy.spatial import cKDTree
-        from yade import O
-        ids = list(self._region)
-        if not ids:
-            return {}
-        pos, rad, allpos, allrad = self._geometry(O, ids)
-        pairs = cKDTree(allpos).query_pairs(2 * allrad.max() * (1 + tol), output_type="ndarray")
-        touch = pairs[np.linalg.norm(allpos[pairs[:, 0]] - allpos[pairs[:, 1]], axis=1)
-                      <= (allrad[pairs[:, 0]] + allrad[pairs[:, 1]]) * (1 + tol)]
-        n = np.bincount(touch.ravel(), minlength=len(allpos))[:len(ids)]
-        on_wall = self.wall(pos, rad.max()) <= rad * (1 + tol)   # one call: all wall elements at once
-        return {i: int(n[k] + on_wall[k]) for k, i in enumerate(ids)}
+        ids = list(self._geom)
+        _, _, allpos, allrad = self._geometry(ids)
+        index = {i: k for k, i in enumerate(ids)}
+        newk = np.array([index[i] for i in new])
+        tol = 1 + self.TOUCH_TOL
+        near = cKDTree(allpos).query_ball_point(allpos[newk], 2 * allrad.max() * tol)
+        on_wall = self.wall(allpos[newk], allrad.max()) <= allrad[newk] * tol
+        fresh = set(new)
+        for k, i, nb, w in zip(newk, new, near, on_wall):
+            nb = [m for m in nb if m != k and np.linalg.norm(allpos[m] - allpos[k]) <= (allrad[m] + allrad[k]) * tol]
+            self._touch[i] = len(nb) + int(w)
+            for m in nb:
+                if m < len(ids) and ids[m] not in fresh:
+                    self._touch[ids[m]] += 1
+
+    def contact_counts(self):
+        """{body id: contacts} of the deposit bodies at the last update (see _count_contacts)."""
+        return {i: self._touch[i] for i in self._region}
 
     # --- checkpoint ----------------------------------------------------------------------------
     def state(self):

@@ -9,7 +9,9 @@ Writes <out>/result.json (velocity history of every particle, timings) and the f
 The flow starts developed (Poiseuille). Gravity is off and only drag is selected (force_models=...), so particle 0 (released at rest on
 the axis) obeys m du/dt = F_drag(u_f - u): the test checks exactly that. With U_mean=0,
 spin=W and force_models=rotationalDrag it spins down in quiescent fluid instead. Two particles start within the
-adhesive range of each other and form a doublet through our contact law.
+adhesive range of each other and form a doublet through our contact law. With leave=K every
+particle leaves the coupling's list at fluid step K and comes back at K + 5 (FoamCoupling then
+exchanges with no particle in the fluid's box: YADE patch 0005).
 """
 import os
 import sys
@@ -27,7 +29,7 @@ P = st.parse_args(dict(
     rho_p=2795.0, d_p=25e-6,
     E=1e7, e=0.3, mu=0.7, f_adh=1e4, range_pp=5e-6, range_pw=5e-6,
     dem_dt=4e-8, fluid_dt=2e-6, fluid_steps=250,
-    tol=1e-12, spin=0.0, force_models="MorsiAlexanderDrag", outside=0,
+    tol=1e-12, spin=0.0, force_models="MorsiAlexanderDrag", outside=0, leave=-1,
 ))
 out = os.path.abspath(P["out"])
 case = os.path.join(out, "case")
@@ -75,6 +77,12 @@ n_sub = int(round(P["fluid_dt"] / P["dem_dt"]))
 t0 = time.time()
 record()
 for k in range(P["fluid_steps"]):
+    if k == P["leave"]:
+        for i in ids:
+            fc.eraseId(i)
+    if k == P["leave"] + 5:
+        for i in ids:
+            fc.insertBodyId(i)
     O.run(n_sub, True)
     record()
 wall = time.time() - t0

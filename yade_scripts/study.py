@@ -567,8 +567,11 @@ class Study:
 
     def _post_capture(self):
         """Distance each adhered crystal has moved since it was first seen adhered (at an output),
-        and its speed: "adhered" is not "at rest" without rolling resistance."""
+        and its speed: "adhered" is not "at rest" without rolling resistance. A captured crystal is a
+        static body (0 and 0, not measured: the per-output cost would grow with the deposit)."""
         from yade import O
+        if self.contact_model == "capture":
+            return [0.0], [0.0]
         ids = self.tracker.adheredIds()
         for i in ids:
             if i not in self.capture:
@@ -589,12 +592,13 @@ class Study:
         stops (its outputs so far are kept)."""
         from yade import O
         c = self._capture_engine()
-        contacts = self.tracker.contact_counts()   # deposit-deposit pairs are not interactions: by geometry
         drag = torque = 0.0
-        for b in self.crystals():
-            if not b.dynamic and contacts.get(b.id, 0) <= 1:
-                drag = max(drag, O.forces.permF(b.id).norm())
-                torque = max(torque, O.forces.permT(b.id).norm())
+        if not self.tracker.layer:
+            # deposit-deposit pairs are not interactions: contacts by geometry
+            for i, n in self.tracker.contact_counts().items():
+                if n <= 1:
+                    drag = max(drag, O.forces.permF(i).norm())
+                    torque = max(torque, O.forces.permT(i).norm())
         m = capture_validity.margins(self.scene, c.approachSqrtMassSeen, drag, torque)
         if self.tracker.layer:
             # the deposit is a wall layer, not particles: no per-crystal fluid force to measure
