@@ -44,15 +44,15 @@ def run(model, seed):
     for a, b in WINDOWS:
         k = (t >= a * t[-1]) & (t <= b * t[-1])
         per_ms.append(float(np.polyfit(t[k] * 1e3, w[k], 1)[0]))
-    # the fluid solver's own clock (log.scalePimpleFoam ExecutionTime at each step): its share of the cost
-    import re
-    ex = [float(x) for x in re.findall(r"ExecutionTime = ([0-9.eE+-]+)", open(os.path.join(out, "case", "log.scalePimpleFoam")).read())]
-    tf = (np.arange(len(ex)) + 1) * (t[-1] / len(ex))
-    fluid = []
-    for a, b in WINDOWS:
-        k = (tf >= a * tf[-1]) & (tf <= b * tf[-1])
-        fluid.append(float(np.polyfit(tf[k] * 1e3, np.array(ex)[k], 1)[0]))
-    return dict(wall_s_per_ms=per_ms, fluid_clock_s_per_ms=fluid, ratio_to_first=[x / per_ms[0] for x in per_ms],
+    # where the time goes, per fluid step (coupling.csv): YADE's turn (DEM steps and the study's
+    # Python between them), the fluid solve, the exchange
+    c = read_csv(os.path.join(out, "case", "postProcessing", "coupling.csv"))
+    split = {}
+    for key in ("t_wait_s", "t_fluid_s", "t_exchange_s"):
+        split[key[:-2] + "_ms_per_step"] = [float(1e3 * np.mean(c[key][(c["time"] >= a * t[-1]) & (c["time"] <= b * t[-1])]))
+                                            for a, b in WINDOWS]
+    return dict(wall_s_per_ms=per_ms, ratio_to_first=[x / per_ms[0] for x in per_ms],
+                per_fluid_step=split,
                 n_bodies=[float(np.interp(0.5 * (a + b) * t[-1], t, s["n_bodies"])) for a, b in WINDOWS],
                 adhered_count_end=float(s["adhered_count"][-1]), archived_mass_end_kg=float(s["archived_mass_kg"][-1]),
                 adhered_mass_end_kg=float(s["adhered_mass_kg"][-1]), dp_end_Pa=float(s["dp_Pa"][-1]),

@@ -137,6 +137,18 @@ ARGS = dict(scene="", scale="default", out="", resume=False, t_end=0.0, soften=0
 OVERRIDES = ("t_end", "soften", "injection")   # of the run scale
 
 
+def _foam_file_complete(path):
+    """An OpenFOAM ASCII field file that has been written to its end (the closing comment line)."""
+    try:
+        with open(path, "rb") as fh:
+            fh.seek(0, os.SEEK_END)
+            fh.seek(max(0, fh.tell() - 100))
+            tail = fh.read()
+    except OSError:
+        return False
+    return tail.rstrip().endswith(b"*//") or tail.rstrip().endswith(b"* //")
+
+
 class StudyError(SystemExit):
     pass
 
@@ -309,14 +321,13 @@ class Study:
             ready = 0
             for folder in folders:
                 for name, tv in yadefoam.time_folders(folder).items():
-                    if abs(tv - t) <= 1e-9 * t and all(os.path.exists(os.path.join(folder, name, x))
+                    if abs(tv - t) <= 1e-9 * t and all(_foam_file_complete(os.path.join(folder, name, x))
                                                        for x in self.fluid_state):
                         ready += 1
                         break
             if ready == len(folders):
-                time.sleep(0.2)   # the last field may still be being written
                 return
-            time.sleep(0.1)
+            time.sleep(0.02)
         raise StudyError(f"{self.kind}: the fluid did not write its state at t = {t} within {timeout} s "
                          f"(see {self.case}/log.scalePimpleFoam)")
 
