@@ -64,7 +64,8 @@ def inlet_turbulence(U, intensity, length):
 def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0, 0.0, 0.0), flow="laminar",
                 U_ref=None, turbulence_intensity=None, turbulence_length=None, force_models=None,
                 void_fraction=None, alpha_min=0.3, tol=1e-8, write_interval=10 ** 9, trace_particles=0,
-                displacement=True, wall_U="noSlip", two_way=True, velocity_interpolation="cell", deposit=None):
+                displacement=True, wall_U="noSlip", two_way=True, velocity_interpolation="cell", deposit=None,
+                flow_hold=0.0, flow_hold_settle=1e-4):
     """The one builder of the values of the conduit template (foam_cases/conduit), for scenes,
     tests and benches alike.
     initial_U: a vector or (cells,3) array at the cell centres; inlet_U: a vector, or a callable
@@ -76,12 +77,16 @@ def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0
     fluid does not feel the particles. velocity_interpolation: the fluid velocity the force
     models see at a particle, 'cell' (its cell's centre value) or 'cellPoint' (interpolated to
     its centre, walls at zero). deposit: how the fluid feels constant/depositCrystals,
-    {'model': 'particles'} (the default) or {'model': 'wallLayer', 'porosity': eps}."""
+    {'model': 'particles'} (the default) or {'model': 'wallLayer', 'porosity': eps}. flow_hold: the
+    flow held until the deposit's drag changes by this fraction of dp x A, then solved until dp
+    changes by less than flow_hold_settle per step (0: solved every step; flowHold/flowHold.H)."""
     deposit = dict(deposit or {"model": "particles"})
     if deposit.get("model") not in ("particles", "wallLayer"):
         raise ValueError(f"deposit model must be 'particles' or 'wallLayer', got {deposit.get('model')!r}")
     if deposit["model"] == "wallLayer" and not 0 < deposit.get("porosity", -1) < 1:
         raise ValueError(f"deposit wallLayer needs a porosity in (0, 1), got {deposit.get('porosity')!r}")
+    if not (flow_hold >= 0 and flow_hold_settle > 0):
+        raise ValueError(f"flow_hold must be >= 0 and flow_hold_settle > 0, got {flow_hold!r}, {flow_hold_settle!r}")
     if velocity_interpolation not in ("cell", "cellPoint"):
         raise ValueError(f"velocity_interpolation must be 'cell' or 'cellPoint', got {velocity_interpolation!r}")
     if flow not in FLOW_MODELS:
@@ -94,6 +99,7 @@ def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0
         P_TOL=float(tol), U_TOL=float(tol), ALPHA_MIN=float(alpha_min), TRACE_PARTICLES=int(trace_particles),
         DISPLACEMENT="true" if displacement else "false", WALL_U=wall_U, TWO_WAY="true" if two_way else "false",
         VELOCITY_INTERPOLATION=velocity_interpolation, DEPOSIT=deposit,
+        FLOW_HOLD=dict(dpChange=float(flow_hold), settle=float(flow_hold_settle)),
         VOID_FRACTION=dict(void_fraction or {"model": "diffusionKernel", "widthFactor": 1.0}),
         FORCE_MODELS=force_models_block(force_models or {}),
         SIMULATION_TYPE="laminar" if flow == "laminar" else "RAS",
@@ -315,24 +321,40 @@ def stop_fluid(fc):
     fc.killMPI()
 
 
-def write_deposit_crystals(case_dir, ids, centres, diameters):
+def write_deposit_crystals(case_dir, ids, centres, diameters, times=None):
     """The deposit crystals the fluid feels without YADE (coupling/PROTOCOL.md §7): crystals taken
     out of the DEM, at rest, each with its YADE id (the solver tracks per-particle history by id),
     centre [m] and diameter [m]. Written atomically to <case>/constant/depositCrystals; the solver
-    reads it again at its next exchange after it changes."""
+    reads it again at its next exchange after it changes. With times (non-decreasing, [s]): a
+    deposit history for a replay, <case>/constant/depositHistory, read once at the solver's start,
+    each crystal joining the deposit at its time."""
     ids, centres, d = np.asarray(ids, int), np.asarray(centres, float).reshape(-1, 3), np.asarray(diameters, float)
-    if not (len(ids) == len(centres) == len(d)):
-        raise ValueError(f"write_deposit_crystals: {len(ids)} ids, {len(centres)} centres, {len(d)} diameters")
+    if not (len(ids) == len(centres) == len(d)) or (times is not None and len(times) != len(ids)):
+        raise ValueError(f"write_deposit_crystals: {len(ids)} ids, {len(centres)} centres, {len(d)} diameters"
+                         + ("" if times is None else f", {len(times)} times"))
     if len(d) and not (d > 0).all():
         raise ValueError("write_deposit_crystals: diameters must be > 0")
-    path = os.path.join(case_dir, "constant", "depositCrystals")
+    if times is not None and len(times) > 1 and (np.diff(times) < 0).any():
+        raise ValueError("write_deposit_crystals: times must not decrease")
+    path = os.path.join(case_dir, "constant", "depositCrystals" if times is None else "depositHistory")
     tmp = path + ".tmp"
     with open(tmp, "w") as fh:
         fh.write(f"{len(ids)}\n")
-        for i, (x, y, z), dd in zip(ids, centres, d):
-            fh.write(f"{i} {x!r} {y!r} {z!r} {dd!r}\n")
+        for k, (i, (x, y, z), dd) in enumerate(zip(ids, centres, d)):
+            fh.write(("" if times is None else f"{float(times[k])!r} ") + f"{i} {x!r} {y!r} {z!r} {dd!r}\n")
     os.replace(tmp, path)
     return path
+
+
+def field_complete(path):
+    """The OpenFOAM field file at path has been written to its end (OpenFOAM's closing comment)."""
+    try:
+        with open(path, "rb") as fh:
+            fh.seek(0, 2)
+            fh.seek(max(0, fh.tell() - 200))
+            return b"// ****" in fh.read()
+    except OSError:
+        return False
 
 
 def written_field(case_dir, name, timeout=60.0):
@@ -344,12 +366,9 @@ def written_field(case_dir, name, timeout=60.0):
     while time.time() - t0 < timeout:
         try:
             path = os.path.join(case_dir, latest_time(case_dir), name)
-            with open(path, "rb") as fh:
-                fh.seek(0, 2)
-                fh.seek(max(0, fh.tell() - 200))
-                if b"// ****" in fh.read():
-                    return path
-        except OSError:
-            pass
+        except (OSError, ValueError):
+            path = None
+        if path and field_complete(path):
+            return path
         time.sleep(0.2)
     raise TimeoutError(f"the fluid did not write {name} in {case_dir} within {timeout} s")

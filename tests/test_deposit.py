@@ -90,3 +90,50 @@ def test_deposit_crystals_out_of_the_dem_are_felt_alike(tmp_path):
     b = deposit_case("lined_file", tmp_path, ["layers=2", "deposit_file=1"])
     assert a["n"] == b["n"] == 13440
     assert abs(b["dpdx"] - a["dpdx"]) < 1e-8 * abs(a["dpdx"]), (a["dpdx"], b["dpdx"])
+
+
+def test_held_flow_follows_the_transient_solve_on_a_growing_deposit(tmp_path):
+    """The flow at the deposit's pace (flowHold, issue 13 item 2): one shell of crystals lining the
+    wall joins in four batches, inlet to outlet (a deposit history replayed by the solver alone,
+    constant/depositHistory). Solved at every step and held between deposit changes (re-solved
+    once the deposit's drag changes by 1% of dp x A, until dp settles): dp within 2% of the
+    transient solve at every step (the issue's target), with steps held. The lining raises dp by
+    well over 2%, so a hold that never re-solves (or re-solves late) fails."""
+    import numpy as np
+    import subprocess
+    import sys
+    sys.path.insert(0, REPO)
+    from coupling import yadefoam
+    from geometry.tube import Straight, SweptConduit
+    from postproc.foam_fields import read_csv
+    R, L, d, U, mu, dt, steps = 250e-6, 3e-3, 25e-6, 1e-3, 0.01, 3e-5, 250
+    tube = SweptConduit(Straight(L), 2 * R, U * math.pi * R * R, 6, 4, 0.1e-3, 1)
+    rho = R - d / 2
+    n_t = int(2 * math.pi * rho / d)
+    centres, times = [], []
+    for j in range(int(L / d)):
+        x = (j + 0.5) * d
+        for i in range(n_t):
+            th = 2 * math.pi * (i + 0.5 * (j % 2)) / n_t
+            centres.append((x, rho * math.cos(th), rho * math.sin(th)))
+            times.append((20 + 50 * int(4 * x / L)) * dt)
+    order = np.argsort(times, kind="stable")
+    runs = {}
+    for hold in (0.0, 0.01):
+        case = yadefoam.prepare_case("conduit", str(tmp_path / f"hold{hold}"), tube, yadefoam.case_values(
+            rho=1000.0, mu=mu, initial_U=tube.initial_velocity(tube.cell_centres()), inlet_U=lambda m: m.inlet_velocity(),
+            end_time=steps * dt, fluid_dt=dt, tol=1e-12, displacement=False, flow_hold=hold,
+            force_models={"MorsiAlexanderDrag": yadefoam.drag_coeffs("Gidaspow", "none", 0.1)}))
+        yadefoam.write_deposit_crystals(case, order + 1, np.array(centres)[order], [d] * len(centres),
+                                        times=np.array(times)[order])
+        p = subprocess.run([os.path.join(REPO, "bin", "scalePimpleFoam"), "-case", case], stdout=subprocess.PIPE,
+                           stderr=subprocess.STDOUT, text=True, timeout=600)
+        assert p.returncode == 0, p.stdout[-3000:]
+        runs[hold] = (read_csv(os.path.join(case, "postProcessing", "pressureDrop.csv"))["dp_Pa"],
+                      read_csv(os.path.join(case, "postProcessing", "coupling.csv"))["fluid_solved"])
+    (dp_t, solved_t), (dp_h, solved_h) = runs[0.0], runs[0.01]
+    assert solved_t.all() and len(dp_t) == len(dp_h) == steps
+    assert dp_t[-1] > 1.2 * dp_t[10], (dp_t[10], dp_t[-1])   # the lining matters
+    dev = np.abs(dp_h - dp_t) / dp_t
+    assert dev.max() < 0.02, (dev.max(), int(dev.argmax()))
+    assert 0.05 < solved_h.mean() < 0.8, solved_h.mean()

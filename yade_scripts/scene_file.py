@@ -62,7 +62,9 @@ SHARED = {
                  "injection_profile": one_of("uniform", "flux"),
                  "outlet_radius": (lambda v: v >= 1, ">= 1", float), "alpha_min": (lambda v: 0 < v < 1, "in (0, 1)", float),
                  "solver_tol": POSITIVE, "rest_window": COUNT, "freeze_check": COUNT, "verlet_dist": POSITIVE,
-                 "overlap_limit": POSITIVE, "displacement_continuity": FLAG},
+                 "overlap_limit": POSITIVE, "displacement_continuity": FLAG, "entrance_length": NON_NEGATIVE,
+                 "flow_hold": NON_NEGATIVE,
+                 "flow_hold_settle": POSITIVE},
 }
 # keys that may be left out (the flow's turbulence only matters for realizableKE)
 OPTIONAL = {"flow": {"turbulence_intensity", "turbulence_length"}, "contact": {"model"}}

@@ -137,18 +137,6 @@ ARGS = dict(scene="", scale="default", out="", resume=False, t_end=0.0, soften=0
 OVERRIDES = ("t_end", "soften", "injection")   # of the run scale
 
 
-def _foam_file_complete(path):
-    """An OpenFOAM ASCII field file that has been written to its end (the closing comment line)."""
-    try:
-        with open(path, "rb") as fh:
-            fh.seek(0, os.SEEK_END)
-            fh.seek(max(0, fh.tell() - 100))
-            tail = fh.read()
-    except OSError:
-        return False
-    return tail.rstrip().endswith(b"*//") or tail.rstrip().endswith(b"* //")
-
-
 class StudyError(SystemExit):
     pass
 
@@ -223,8 +211,11 @@ class Study:
             return st.adhesive_material(k["E"] / R["soften"], e, k["mu_s"], k["mu_d"], c["f_adh"], k["range_pp"],
                                         k["range_pw"], c["rho"], mu_r=k["mu_r"])
         self.mat, self.wall_mat = material(k["e_pp"]), material(k["e_pw"])
-        O.materials.append(self.mat)
-        O.materials.append(self.wall_mat)
+        # the entrance's wall: the same contact, no adhesion ([numerics] entrance_length)
+        self.entrance_mat = st.adhesive_material(k["E"] / R["soften"], k["e_pw"], k["mu_s"], k["mu_d"], 0.0, 0.0, 0.0,
+                                                 c["rho"], mu_r=k["mu_r"])
+        for m in (self.mat, self.wall_mat, self.entrance_mat):
+            O.materials.append(m)
 
     def _walls_and_step(self, geo):
         """Wall facets with their regions, then the DEM step: the critical step of a crystal
@@ -234,6 +225,11 @@ class Study:
         probe = st.add_spheres([(0, 0, 10.0)], d / 2, self.mat)
         tris, region_of, self.regions = geo.wall_regions()
         self.wall_ids = st.add_walls(tris, self.wall_mat)
+        entrance = geo.wall_triangles()[1] < self.numerics["entrance_length"] * d   # whole mesh layers (by their centre)
+        for i in np.asarray(self.wall_ids)[entrance]:
+            O.bodies[int(i)].mat = self.entrance_mat
+        s_tri = geo.wall_triangles()[1]
+        self.entrance_m = float(geo.s_layers[np.searchsorted(geo.s_layers, s_tri[entrance].max())]) if entrance.any() else 0.0
         t = np.asarray(tris, float)
         area = 0.5 * np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
         self.region_area = {r: float(area[[rn == r for rn in region_of]].sum()) for r in self.regions}   # m2
@@ -278,7 +274,8 @@ class Study:
             force_models=scene_file.force_models(S), alpha_min=N["alpha_min"], tol=N["solver_tol"],
             displacement=N["displacement_continuity"], velocity_interpolation=S["forces"]["fluid_velocity"],
             deposit={"model": "particles"} if S["deposit"]["model"] == "particles" else dict(
-                model="wallLayer", porosity=S["deposit"]["porosity"]))
+                model="wallLayer", porosity=S["deposit"]["porosity"]),
+            flow_hold=N["flow_hold"], flow_hold_settle=N["flow_hold_settle"])
 
     def _new_case(self, geo):
         """The fluid case: the precursor (particle-free flow from the initial velocity, so the
@@ -321,7 +318,7 @@ class Study:
             ready = 0
             for folder in folders:
                 for name, tv in yadefoam.time_folders(folder).items():
-                    if abs(tv - t) <= 1e-9 * t and all(_foam_file_complete(os.path.join(folder, name, x))
+                    if abs(tv - t) <= 1e-9 * t and all(yadefoam.field_complete(os.path.join(folder, name, x))
                                                        for x in self.fluid_state):
                         ready += 1
                         break
@@ -554,7 +551,7 @@ class Study:
                                        present_mass_kg=L.presentMass(), removed_mass_kg=L.removedMass,
                                        lost_mass_kg=sum(L.lostMasses), n_frozen=tr.nFrozen,
                                        archived_mass_kg=tr.archivedMass if self.contact_model == "capture" else 0.0,
-                                       n_bodies=len(O.bodies),
+                                       n_bodies=len(O.bodies), injection_deferred=self.injector.deferred,
                                        n_particles=L.presentCount(),
                                        adhered_travel_median_m=np.median(travel) if travel else 0.0,
                                        adhered_travel_p90_m=np.percentile(travel, 90) if travel else 0.0,
@@ -670,5 +667,9 @@ class Study:
             mass_rate_kg_s=rate, mean_velocity=geo.mean_velocity, cells=geo.n_cells, regions=self.regions,
             region_area_m2=self.region_area, tube_volume_m3=geo.volume, simulated_length_m=R["length"],
             resumed_from=t0, wall_seconds_this_run=wall, ledger=self.ledger_state(), present_mass_kg=self.ledger.presentMass(),
+            entrance_length_m=self.entrance_m, injection_deferred=self.injector.deferred,
             **info))
         print(f"{self.kind}: {self.name} scale {P['scale']}: t = {self.t_end:.4g} s in {wall:.0f} s; outputs in {self.out_dir}")
+        if self.injector.deferred:
+            print(f"{self.kind}: WARNING: {self.injector.deferred} crystal insertions were deferred for lack of room in the "
+                  f"injection slab (the mass stays due): the crystal rate fell short of the scene's", file=sys.stderr)

@@ -70,6 +70,13 @@ particleCloud::particleCloud
         FatalIOErrorInFunction(dict_) << "deposit model must be particles or wallLayer, got " << dm << exit(FatalIOError);
     }
 
+    const fileName history(mesh.time().constantPath()/"depositHistory");
+    if (isFile(history))
+    {
+        readCrystals(history, true, histT_, histPos_, histD_, histId_, histCell_);
+        Info<< "deposit history: " << returnReduce(histT_.size(), sumOp<label>()) << " crystals from " << history << endl;
+    }
+
     const dictionary& fm = dict_.subDict("forceModels");
     for (const entry& e : fm)
     {
@@ -83,38 +90,73 @@ particleCloud::particleCloud
 }
 
 
+void particleCloud::readCrystals(const fileName& f, bool timed, scalarField& tt, List<vector>& P, scalarField& D,
+                                 labelList& I, labelList& C) const
+{
+    DynamicList<scalar> t, d; DynamicList<vector> pos; DynamicList<label> id, cell;
+    IFstream is(f);
+    label n = 0;
+    is >> n;
+    const char* form = timed ? "'t id x y z d'" : "'id x y z d'";
+    scalar tPrev = -GREAT;
+    for (label k = 0; k < n; ++k)
+    {
+        scalar tk = 0, i, x, y, z, dk;
+        if (timed) is >> tk;
+        is >> i >> x >> y >> z >> dk;
+        if (!is.good() && k < n - 1)
+        {
+            FatalIOErrorInFunction(is) << f.name() << ": expected " << n << " lines of " << form << ", read " << k
+                << exit(FatalIOError);
+        }
+        if (!(dk > 0))
+        {
+            FatalIOErrorInFunction(is) << f.name() << ": diameter of crystal " << label(i) << " must be > 0, got " << dk
+                << exit(FatalIOError);
+        }
+        if (tk < tPrev)
+        {
+            FatalIOErrorInFunction(is) << f.name() << ": times must not decrease (line " << k + 2 << ")" << exit(FatalIOError);
+        }
+        tPrev = tk;
+        const label c = mesh_.findCell(point(x, y, z));
+        if (c < 0) continue;   // on another rank (or outside the fluid)
+        t.append(tk); pos.append(point(x, y, z)); d.append(dk); id.append(label(i + 0.5)); cell.append(c);
+    }
+    tt.transfer(t); P.transfer(pos); D.transfer(d); I.transfer(id); C.transfer(cell);
+}
+
+
 void particleCloud::readDeposit()
 {
     const scalar stamp = isFile(depositFile_) ? highResLastModified(depositFile_) : -1;
-    if (stamp == depositStamp_) return;
-    depositStamp_ = stamp;
-    DynamicList<vector> pos; DynamicList<scalar> d; DynamicList<label> id, cell;
-    if (stamp >= 0)
+    const scalar now = mesh_.time().value();
+    label active = histActive_;
+    while (active < histT_.size() && histT_[active] <= now + 1e-9*mesh_.time().deltaTValue()) ++active;
+    bool changed = stamp != depositStamp_ || active != histActive_;
+    reduce(changed, orOp<bool>());   // the layer's update below is collective
+    if (!changed) return;
+    if (stamp != depositStamp_)
     {
-        IFstream is(depositFile_);
-        label n = 0;
-        is >> n;
-        for (label k = 0; k < n; ++k)
-        {
-            scalar i, x, y, z, dk;
-            is >> i >> x >> y >> z >> dk;
-            if (!is.good() && k < n - 1)
-            {
-                FatalIOErrorInFunction(is) << "depositCrystals: expected " << n << " lines of 'id x y z d', read " << k
-                    << exit(FatalIOError);
-            }
-            if (!(dk > 0))
-            {
-                FatalIOErrorInFunction(is) << "depositCrystals: diameter of crystal " << label(i) << " must be > 0, got " << dk
-                    << exit(FatalIOError);
-            }
-            const label c = mesh_.findCell(point(x, y, z));
-            if (c < 0) continue;   // on another rank (or outside the fluid)
-            pos.append(point(x, y, z)); d.append(dk); id.append(label(i + 0.5)); cell.append(c);
-        }
+        depositStamp_ = stamp;
+        scalarField unused;
+        if (stamp >= 0) readCrystals(depositFile_, false, unused, filePos_, fileD_, fileId_, fileCell_);
+        else { filePos_.clear(); fileD_.clear(); fileId_.clear(); fileCell_.clear(); }
     }
-    depPos_.transfer(pos); depD_.transfer(d); depId_.transfer(id); depCell_.transfer(cell);
-    Info<< "deposit crystals: " << returnReduce(depId_.size(), sumOp<label>()) << " from " << depositFile_ << endl;
+    histActive_ = active;
+    // the deposit: the file's crystals, then those of the history that have joined
+    const label nf = fileId_.size(), nh = histActive_;
+    depPos_.setSize(nf + nh); depD_.setSize(nf + nh); depId_.setSize(nf + nh); depCell_.setSize(nf + nh);
+    for (label k = 0; k < nf; ++k)
+    {
+        depPos_[k] = filePos_[k]; depD_[k] = fileD_[k]; depId_[k] = fileId_[k]; depCell_[k] = fileCell_[k];
+    }
+    for (label k = 0; k < nh; ++k)
+    {
+        depPos_[nf + k] = histPos_[k]; depD_[nf + k] = histD_[k]; depId_[nf + k] = histId_[k]; depCell_[nf + k] = histCell_[k];
+    }
+    Info<< "deposit crystals: " << returnReduce(depId_.size(), sumOp<label>()) << " (" << returnReduce(nh, sumOp<label>())
+        << " of constant/depositHistory)" << endl;
     if (layer_.valid())
     {
         // the layer holds them: none go to the particle arrays
@@ -297,6 +339,21 @@ void particleCloud::computeForces()
     Sexp_.correctBoundaryConditions();
     // the shared fields are of this exchange only: not kept through the fluid step
     curlU_.clear(); gradP_.clear(); gradU_.clear();
+}
+
+vector particleCloud::depositDrag() const
+{
+    vector D = Zero;
+    forAll(F_, i)
+    {
+        if (cell_[i] >= 0 && magSqr(vel_[i]) == 0) D += F_[i];
+    }
+    reduce(D, sumOp<vector>());
+    if (layer_.valid())
+    {
+        D += gSum(layer_->K().primitiveField()*U_.primitiveField()*mesh_.V());
+    }
+    return D;
 }
 
 } // End namespace Foam

@@ -58,7 +58,20 @@ class particleCloud
     List<vector> depPos_;          // deposit crystals located on this rank
     scalarField depD_;
     labelList depId_, depCell_;
-    //- (Re)reads the deposit crystals if their file changed; locates them on this rank.
+    List<vector> filePos_;         // those of constant/depositCrystals
+    scalarField fileD_;
+    labelList fileId_, fileCell_;
+    // constant/depositHistory, for replays (coupling/PROTOCOL.md §7): crystal k joins the deposit
+    // at time histT_[k]; read once, located once
+    scalarField histT_, histD_;
+    List<vector> histPos_;
+    labelList histId_, histCell_;
+    label histActive_ = 0;
+    //- Reads crystals from the file (centre, diameter, id; its time first when timed) and
+    //  locates them on this rank.
+    void readCrystals(const fileName& f, bool timed, scalarField& t, List<vector>& pos, scalarField& d,
+                      labelList& id, labelList& cell) const;
+    //- (Re)builds the deposit if its file changed or crystals of the history joined it.
     void readDeposit();
     autoPtr<wallLayer> layer_;     // the deposit model wallLayer; empty for particles
 
@@ -141,6 +154,9 @@ public:
     const List<vector>& torque() const { return T_; }
     const volScalarField& Kimplicit() const { return Kimp_; }
     const volVectorField& Sexplicit() const { return Sexp_; }
+    //- The fluid's force on the deposit (all ranks): the particles at rest (static in YADE, the
+    //  deposit crystals) and the wall layer's resistance at the current velocity. Collective.
+    vector depositDrag() const;
     label nLost() const { return nLost_; }
     label nOverPacked() const { return nOverPacked_; }
     //- Action and reaction on this rank: sourceSum = -reactionSum to round-off.

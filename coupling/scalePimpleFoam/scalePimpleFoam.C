@@ -4,7 +4,8 @@
 
     Per fluid step: receive particles -> alpha_f and forces from the selected models -> forces
     back to YADE -> dt exchange (exchange.H) -> PIMPLE step with the particle sources (UEqn.H,
-    pEqn.H) -> outputs (writeOutputs.H: postProcessing/pressureDrop.csv, postProcessing/coupling.csv).
+    pEqn.H), or the flow held while the deposit has not changed enough (flowHold/flowHold.H) ->
+    outputs (writeOutputs.H: postProcessing/pressureDrop.csv, postProcessing/coupling.csv).
 */
 #include "fvCFD.H"
 #include "singlePhaseTransportModel.H"
@@ -15,6 +16,7 @@
 #include "clockTime.H"
 #include "yadeLink.H"
 #include "particleCloud.H"
+#include "flowHold.H"
 
 namespace
 {
@@ -29,6 +31,12 @@ Foam::scalar patchMean(const Foam::volScalarField& f, const Foam::word& patch)
     }
     const scalarField& A = f.mesh().magSf().boundaryField()[id];
     return gSum(A*f.boundaryField()[id])/max(gSum(A), VSMALL);
+}
+
+Foam::scalar patchArea(const Foam::fvMesh& mesh, const Foam::word& patch)
+{
+    const Foam::label id = mesh.boundaryMesh().findPatchID(patch);
+    return id < 0 ? 0 : Foam::gSum(mesh.magSf().boundaryField()[id]);
 }
 
 int runSolver(int argc, char* argv[])
@@ -47,6 +55,9 @@ int runSolver(int argc, char* argv[])
     yadeLink link(mesh);
 
     #include "createOutputs.H"
+    flowHold hold(couplingProperties);
+    const scalar dpArea = patchArea(mesh, dpPatches[0]);
+    scalar dpSolved = 0;   // dp of the last solved step
 
     Info<< "\nStarting time loop\n" << endl;
     bool dtChecked = false;
@@ -65,11 +76,15 @@ int runSolver(int argc, char* argv[])
 
         #include "exchange.H"
 
+        const bool solveFlow = hold.solve(hold.enabled() ? cloud.depositDrag() : vector::zero, dpSolved*dpArea);
+        if (solveFlow)
+        {
         alphafF = fvc::interpolate(alphaf);
         alphaPhi = alphafF*phi;
+        }
 
         // --- Pressure-velocity PIMPLE corrector loop
-        while (pimple.loop())
+        while (solveFlow && pimple.loop())
         {
             #include "UEqn.H"
 
@@ -87,11 +102,20 @@ int runSolver(int argc, char* argv[])
         }
 
         #include "writeOutputs.H"
+        if (solveFlow)
+        {
+            hold.solved(dp);
+            dpSolved = dp;
+        }
 
         runTime.write();
 
         Info<< "Time = " << runTime.timeName() << "  dp = " << dp << " Pa  particles " << nP
             << "  ExecutionTime = " << runTime.elapsedCpuTime() << " s" << endl;
+    }
+    if (hold.enabled())
+    {
+        Info<< "flowHold: " << hold.nHeld() << " steps held, " << hold.nSolved() << " solved" << endl;
     }
     if (!link.standalone()) runTime.writeNow();  // YADE stopped us: keep the last state
     link.disconnect();

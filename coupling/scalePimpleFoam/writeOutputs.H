@@ -12,6 +12,6 @@ if (dpOut.valid())
 {
     dpOut() << runTime.value() << "," << dp << endl;
     cplOut() << runTime.value() << "," << nP << "," << nLost << "," << nOver << ","
-        << tWait << "," << tFluid << "," << tExchange << "," << tLocate << "," << tForces << ","
+        << tWait << "," << tFluid << "," << tExchange << "," << tLocate << "," << tForces << "," << label(solveFlow) << ","
         << Fp.x() << "," << Fp.y() << "," << Fp.z() << "," << Sf.x() << "," << Sf.y() << "," << Sf.z() << endl;
 }
