@@ -40,7 +40,7 @@ def record_history():
     import meshio
     out = os.path.join(work, "run")
     cmd = [os.path.join(REPO, "bin", "yade"), "-n", "-x", os.path.join(REPO, "yade_scripts", "dtb.py"), f"scene={SCENE}",
-           "scale=default", f"out={out}", "seed=1", f"t_end={P['t_end']}", "injection=1", "contact.mu_r=0.1",
+           "scale=default", f"out={out}", "seed=1", f"t_end={P['t_end']}", "injection=1", "contact.mu_r=0.2",
            "contact.model=capture"]
     p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     if p.returncode != 0:
@@ -66,7 +66,8 @@ def replay(run_dir, rows, hold):
     for f in ("depositCrystals",):
         if os.path.exists(os.path.join(case, "constant", f)):
             os.remove(os.path.join(case, "constant", f))
-    yadefoam.write_deposit_crystals(case, np.arange(len(rows)) + 10 ** 9, [r[1] for r in rows], [2 * r[2] for r in rows],
+    # ids from 1: the solver keeps per-particle history (virtual mass) in arrays by id
+    yadefoam.write_deposit_crystals(case, np.arange(len(rows)) + 1, [r[1] for r in rows], [2 * r[2] for r in rows],
                                     times=[r[0] for r in rows])
     cp = os.path.join(case, "constant", "couplingProperties")
     text, n = re.subn(r"^flowHold\s.*$", f"flowHold {{ dpChange {hold!r}; settle {P['settle']!r}; }};",

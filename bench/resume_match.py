@@ -29,7 +29,7 @@ work = tempfile.mkdtemp(prefix="resume_match_")
 
 def cmd(out, seed, extra=()):
     return [os.path.join(REPO, "bin", "yade"), "-n", "-x", os.path.join(REPO, "yade_scripts", "dtb.py"), f"scene={SCENE}",
-            "scale=default", f"out={out}", f"seed={seed}", f"t_end={P['t_end']}", "injection=1", "contact.mu_r=0.1",
+            "scale=default", f"out={out}", f"seed={seed}", f"t_end={P['t_end']}", "injection=1", "contact.mu_r=0.2",
             "contact.model=capture", f"deposit.model={P['model']}", *extra]
 
 

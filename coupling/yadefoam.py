@@ -65,7 +65,7 @@ def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0
                 U_ref=None, turbulence_intensity=None, turbulence_length=None, force_models=None,
                 void_fraction=None, alpha_min=0.3, tol=1e-8, write_interval=10 ** 9, trace_particles=0,
                 displacement=True, wall_U="noSlip", two_way=True, velocity_interpolation="cell", deposit=None,
-                flow_hold=0.0, flow_hold_settle=1e-4):
+                flow_hold=0.0, flow_hold_settle=1e-4, drag_relaxation=False):
     """The one builder of the values of the conduit template (foam_cases/conduit), for scenes,
     tests and benches alike.
     initial_U: a vector or (cells,3) array at the cell centres; inlet_U: a vector, or a callable
@@ -79,7 +79,9 @@ def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0
     its centre, walls at zero). deposit: how the fluid feels constant/depositCrystals,
     {'model': 'particles'} (the default) or {'model': 'wallLayer', 'porosity': eps}. flow_hold: the
     flow held until the deposit's drag changes by this fraction of dp x A, then solved until dp
-    changes by less than flow_hold_settle per step (0: solved every step; flowHold/flowHold.H)."""
+    changes by less than flow_hold_settle per step (0: solved every step; flowHold/flowHold.H).
+    drag_relaxation: YADE applies the drag at every DEM step from the exchange's drag coefficient
+    and fluid velocity and the fluid feels its mean (start_fluid and dem_engines follow the case)."""
     deposit = dict(deposit or {"model": "particles"})
     if deposit.get("model") not in ("particles", "wallLayer"):
         raise ValueError(f"deposit model must be 'particles' or 'wallLayer', got {deposit.get('model')!r}")
@@ -100,6 +102,7 @@ def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0
         DISPLACEMENT="true" if displacement else "false", WALL_U=wall_U, TWO_WAY="true" if two_way else "false",
         VELOCITY_INTERPOLATION=velocity_interpolation, DEPOSIT=deposit,
         FLOW_HOLD=dict(dpChange=float(flow_hold), settle=float(flow_hold_settle)),
+        DRAG_RELAXATION="true" if drag_relaxation else "false",
         VOID_FRACTION=dict(void_fraction or {"model": "diffusionKernel", "widthFactor": 1.0}),
         FORCE_MODELS=force_models_block(force_models or {}),
         SIMULATION_TYPE="laminar" if flow == "laminar" else "RAS",
@@ -252,6 +255,13 @@ def solver_path():
     return path
 
 
+def drag_relaxation_of(case_dir):
+    """Whether the case's couplingProperties select drag relaxation (dragRelaxation true)."""
+    text = open(os.path.join(case_dir, "constant", "couplingProperties")).read()
+    m = re.search(r"^dragRelaxation\s+(\w+)\s*;", text, flags=re.M)
+    return bool(m) and m.group(1) in ("true", "on", "yes", "1")
+
+
 def start_fluid(case_dir, coupled_ids, n_procs=1):
     """Creates and starts the FoamCoupling engine for the bodies coupled_ids; returns it.
     Put the returned engine in O.engines after the time stepper and before NewtonIntegrator.
@@ -268,6 +278,8 @@ def start_fluid(case_dir, coupled_ids, n_procs=1):
     fc = FoamCoupling()
     fc.comm = MPI.COMM_WORLD
     fc.setIdList(list(coupled_ids))
+    # the drag coupling of the case (YADE patch 0006): both sides must agree on the messages
+    fc.relaxDrag = drag_relaxation_of(case_dir)
     fc.SetOpenFoamSolver(solver_path(), int(n_procs))
     for f in os.listdir(case_dir):
         if f.endswith(".pid"):

@@ -2,6 +2,7 @@
 spawned by FoamCoupling), run inside bin/yade:
     bin/yade -n -x tests/fluid_cases.py <case> out=<dir> key=value ...
 Each case writes <out>/result.json; the fluid case is <out>/case."""
+import csv
 import os
 import re
 import sys
@@ -41,6 +42,11 @@ P = st.parse_args(dict(
     two_way=1,
     # inflow ramp dU_x/dt [m/s^2]: the inlet velocity is U_in + accel t (one rank, shear = 0)
     accel=0.0,
+    # held | relaxed (the drag applied every DEM step: YADE patch 0006, yade_plugin/RelaxedDrag)
+    drag_coupling="held",
+    # packed bed: the crystals in this downstream fraction of the duct are deposit crystals of the
+    # fluid (constant/depositCrystals), not YADE bodies
+    deposit_part=0.0,
 ), sys.argv[2:])
 out = os.path.abspath(P["out"])
 case = os.path.join(out, "case")
@@ -66,7 +72,9 @@ yadefoam.prepare_case("conduit", case, box, yadefoam.case_values(
     rho=P["rho_f"], mu=P["mu_f"], initial_U=flow(box.cell_centres()), inlet_U=lambda m: flow(m.inlet_face_centres),
     wall_U=P["wall"], gravity=g, end_time=1e9, fluid_dt=P["fluid_dt"], tol=P["tol"], alpha_min=0.2,
     trace_particles=1, void_fraction=vf, force_models=models, two_way=bool(P["two_way"]),
-    velocity_interpolation=P["interpolation"]), n_procs=P["n_procs"])
+    velocity_interpolation=P["interpolation"], drag_relaxation=P["drag_coupling"] == "relaxed"), n_procs=P["n_procs"])
+if P["drag_coupling"] not in ("held", "relaxed"):
+    raise SystemExit(f"drag_coupling must be held or relaxed, got {P['drag_coupling']!r}")
 if P["accel"]:
     if P["n_procs"] != 1 or P["shear"]:
         raise SystemExit("accel needs n_procs=1 and shear=0")
@@ -121,7 +129,11 @@ if case_name == "probe":
         raise SystemExit(f"probe: {len(ds)} diameters need nx >= {len(ds)}, got nx = {P['nx']}")
     ids = [O.bodies.append(utils.sphere(c, dd / 2, material=mat)) for c, dd in zip(centres, ds)]
 else:
-    ids = st.add_spheres(centres, r, mat)
+    centres = np.asarray(centres, float).reshape(-1, 3)
+    dep = centres[:, 0] > (1 - P["deposit_part"]) * P["lx"] if case_name == "packed_bed" else np.zeros(len(centres), bool)
+    if dep.any():
+        yadefoam.write_deposit_crystals(case, np.arange(dep.sum()) + len(centres) + 10, centres[dep], [P["d_p"]] * int(dep.sum()))
+    ids = st.add_spheres([tuple(c) for c in centres[~dep]], r, mat)
 if case_name != "settling":
     for i in ids:
         O.bodies[i].dynamic = False
@@ -149,7 +161,9 @@ for k in range(P["fluid_steps"]):
         hist["F_each"].append([list(O.forces.f(i)) for i in ids])
 wall = time.time() - t0
 yadefoam.stop_fluid(fc)
+cpl = list(csv.DictReader(open(os.path.join(case, "postProcessing", "coupling.csv"))))
 st.write_json(os.path.join(out, "result.json"), dict(
+    F_deposit=[float(cpl[-1][f"F_deposit_{c}"]) for c in "xyz"], n_deposit=int(dep.sum()) if case_name != "probe" else 0,
     params=P, n_particles=len(ids), V_p=float(np.pi / 6 * P["d_p"] ** 3), cell_size=list(box.cell_size),
     cell_centres=box.cell_centres().tolist(), centres=np.asarray(centres).tolist(), wall_seconds=wall, **hist))
 print(f"{case_name}: {len(ids)} particles, {P['fluid_steps']} fluid steps in {wall:.1f} s")

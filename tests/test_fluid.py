@@ -196,6 +196,35 @@ def test_settling_sphere_reaches_morsi_alexander_terminal_velocity(tmp_path, Re)
     assert err < 0.03, f"Re {Re}: v = {tail.mean():.5g} m/s, Morsi-Alexander terminal {vt:.5g} m/s ({100 * err:.2f}%)"
 
 
+def settling_relaxation_time(rho_p, Re, rho=1000.0, mu=1e-3, d=1e-3):
+    """m / beta at the terminal velocity of Re (Morsi-Alexander), beta = 3 pi mu d Cd Re / 24."""
+    return rho_p * np.pi / 6 * d ** 3 / (np.pi / 8 * mu * d * cd_morsi_alexander(Re) * Re)
+
+
+@pytest.mark.parametrize("coupling,ratio", [("relaxed", 3.0), ("held", 0.2)])
+def test_drag_coupling_reaches_the_terminal_velocity_at_its_exchange_interval(tmp_path, coupling, ratio):
+    """Settling at Re 5 (drag and pressure gradient; the density from the published Cd table, as
+    above) with the exchange interval a multiple of the sphere's relaxation time m/beta: the
+    relaxed drag (applied every DEM step, semi-implicitly) at 3 m/beta with one DEM step per
+    exchange, the held force at 0.2. Both within 3% of the Morsi-Alexander terminal velocity. The
+    held force at 3 m/beta is an explicit step of 3 relaxation times: it overshoots and diverges
+    (bench/drag_relaxation.json); so would an explicit per-step drag at a DEM step of 3 m/beta."""
+    Re, rho, mu, d, g = 5.0, 1000.0, 1e-3, 1e-3, G
+    vt = Re * mu / (rho * d)
+    rho_p = rho + 0.75 * rho * cd_morsi_alexander(Re) * vt ** 2 / (g * d)
+    tau = settling_relaxation_time(rho_p, Re)
+    dt = ratio * tau
+    steps = int(np.ceil(12 * tau / dt))
+    res = run_fluid_case("settling", str(tmp_path / "s"), [
+        f"rho_p={rho_p!r}", f"fluid_dt={dt!r}", f"fluid_steps={steps}", "forces=MorsiAlexanderDrag,pressureGradient",
+        f"drag_coupling={coupling}", "dem_sub=1"])
+    v = -np.array(res["vel"])[:, 0]
+    tail = v[int(0.75 * len(v)):]
+    err = abs(tail.mean() - vt) / vt
+    assert tail.std() < 0.003 * vt and err < 0.03, \
+        f"{coupling} at {ratio} m/beta: v = {tail.mean():.5g} +- {tail.std():.2g} m/s, terminal {vt:.5g} m/s"
+
+
 def test_settling_transient_follows_virtual_mass_ode(tmp_path):
     """From rest: (m + C_vm rho_f V) dv/dt = (rho_p - rho_f) V g - F_drag(v), C_vm = 0.5. The
     coupled run follows this ODE; the same ODE without added mass is measurably different."""
@@ -256,13 +285,13 @@ def run_bed(out, Re_s, voidage="Gidaspow", n_procs=1, extra=()):
         f"nz={ny}", f"U_in={U_in!r}", "wall=slip", "gravity=0.0", "forces=MorsiAlexanderDrag,pressureGradient",
         f"voidage={voidage}", f"fluid_dt={0.5 * h * eps / U_in!r}", "fluid_steps=15", "dem_sub=1", f"n_procs={n_procs}",
         *extra])
-    assert res["n_particles"] == 4 * (2 * nx) * (2 * ny) ** 2
+    assert res["n_particles"] + res["n_deposit"] == 4 * (2 * nx) * (2 * ny) ** 2
     _, dp = read_dp(os.path.join(out, "case"))
     return eps, Us, dp, res["F"][-1][0], (ny * h) ** 2, nx * h - h / 2   # inlet p: first cell, half a cell in
 
 
-@pytest.mark.parametrize("Re_s", [0.5, 5, 20, 50])
-def test_fixed_packed_bed_pressure_drop_is_ergun(tmp_path, Re_s):
+@pytest.mark.parametrize("Re_s,coupling", [(0.5, "held"), (5, "held"), (20, "held"), (50, "held"), (5, "relaxed")])
+def test_fixed_packed_bed_pressure_drop_is_ergun(tmp_path, Re_s, coupling):
     """A fixed FCC bed (eps = 0.449) filling a slip-walled duct, Gidaspow closure (Ergun below
     alpha_f = 0.8): the assembly of the closure into the coupled solver (not a validation of
     Ergun: for that see bench/closures_vs_ergun.json against Beetstra et al. 2007). The fluid's
@@ -270,8 +299,9 @@ def test_fixed_packed_bed_pressure_drop_is_ergun(tmp_path, Re_s):
     bed's inlet half cell (h/2 of the length L over which dp is read), where clear fluid enters
     and the interstitial velocity that the inertial term depends on is not yet uniform, so
     tolerance = (h / 2L) x the inertial share of Ergun + 1e-3 (solver and steadiness). The fluid
-    force on the particles (drag + pressure gradient) balances dp * A."""
-    eps, Us, dp, F, A, L = run_bed(str(tmp_path / "bed"), Re_s)
+    force on the particles (drag + pressure gradient) balances dp * A. Relaxed drag coupling: the
+    drag applied each DEM step and its mean fed back, the same numbers."""
+    eps, Us, dp, F, A, L = run_bed(str(tmp_path / "bed"), Re_s, extra=[f"drag_coupling={coupling}"])
     assert abs(dp[-1] - dp[-3]) < 1e-4 * dp[-1], "not steady"
     ergun = ergun_gradient(eps, Us, BED["rho"], BED["mu"], BED["d"])
     inertial = ergun - ergun_gradient(eps, Us, 0.0, BED["mu"], BED["d"])
@@ -474,8 +504,8 @@ def test_rotational_drag_spins_a_sphere_up_to_half_the_fluid_vorticity(tmp_path)
     assert abs(w[0]) + abs(w[1]) < 1e-3 * G / 2, w
 
 
-@pytest.mark.parametrize("two_way", [True, False])
-def test_fluid_momentum_balance_closes_only_when_two_way(tmp_path, two_way):
+@pytest.mark.parametrize("two_way,coupling,deposit", [(True, "held", 0.0), (False, "held", 0.0), (True, "relaxed", 0.5)])
+def test_fluid_momentum_balance_closes_only_when_two_way(tmp_path, two_way, coupling, deposit):
     """Control volume: the fluid in the slip-walled duct around a held FCC bed (eps = 0.449,
     Re_s = 0.5, centreCell, steady, no gravity). x-momentum of the fluid (model A: the fluid
     carries -alpha_f grad p, the particles get -V_p grad p and the drag D):
@@ -486,10 +516,19 @@ def test_fluid_momentum_balance_closes_only_when_two_way(tmp_path, two_way):
     missing from -grad p: F_YADE, the drag plus pressure-gradient force YADE received, equals
     dp A minus the momentum flux out minus in, J_out - J_in = rho U_s^2 A (1/eps - 1) for plug
     flow. Tolerance: that flux itself (5e-5 of dp A), the size of the plug-flow estimate's error.
-    A one-way run (twoWay false: the fluid does not feel the bed) breaks the balance."""
-    eps, Us, dp, F, A, L = run_bed(str(tmp_path / "bed"), 0.5, extra=[
-        "void_fraction=centreCell", f"two_way={int(two_way)}"])
+    A one-way run (twoWay false: the fluid does not feel the bed) breaks the balance. With the
+    downstream half of the bed as deposit crystals of the fluid (not YADE bodies) and the drag
+    relaxed, F_YADE + the fluid's force on the deposit closes it, and F_YADE alone is half short."""
+    out = str(tmp_path / "bed")
+    eps, Us, dp, F, A, L = run_bed(out, 0.5, extra=[
+        "void_fraction=centreCell", f"two_way={int(two_way)}", f"drag_coupling={coupling}", f"deposit_part={deposit}"])
     flux = BED["rho"] * Us ** 2 * A * (1 / eps - 1)
+    import json
+    res = json.load(open(os.path.join(out, "result.json")))
+    if deposit:
+        assert res["n_deposit"] > 0.4 * (res["n_deposit"] + res["n_particles"])
+        assert abs(F - (dp[-1] * A - flux)) > 0.3 * dp[-1] * A, "YADE's bodies alone balance: the deposit is not felt"
+        F += res["F_deposit"][0]
     residual = abs(F - (dp[-1] * A - flux))
     if two_way:
         assert abs(dp[-1] - dp[-3]) < 1e-6 * dp[-1], "not steady"

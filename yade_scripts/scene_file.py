@@ -54,7 +54,7 @@ SHARED = {
     "forces": {"drag": one_of("MorsiAlexanderDrag", "SchillerNaumannDrag"),
                "voidage": one_of("none", "DiFelice", "Gidaspow"),
                "wall_correction": one_of("none", "FaxenBrenner"), "wall_min_gap": POSITIVE,
-               "fluid_velocity": one_of("cell", "cellPoint"),
+               "fluid_velocity": one_of("cell", "cellPoint"), "drag_coupling": one_of("held", "relaxed"),
                "pressureGradient": FLAG, "virtualMass": FLAG, "SaffmanMeiLift": FLAG, "rotationalDrag": FLAG},
     "deposit": {"model": one_of(*DEPOSIT_MODELS), "porosity": (lambda v: 0 < v < 1, "in (0, 1)", float)},
     # numerical choices of the study machinery, each explained in the scene files

@@ -85,12 +85,13 @@ def dem_engines(coupling_engine=None, gravity=(0, 0, 0), range_factor=1.0, wall_
     contact_model: "full" (Law2_ScGeom_AdhesivePhys_ConstantAdhesion) or "capture" (no springs:
     Law2_ScGeom_AdhesivePhys_Capture, and CaptureEngine, labelled 'capture', last before the
     integrator, after the fluid's forces).
-    Order: contacts, wall adhesion (once per particle), coupling forces, extras, capture, integration."""
+    Order: contacts, wall adhesion (once per particle), coupling forces, extras, the relaxed drag
+    (when the coupling engine has relaxDrag), capture, integration."""
     from yade import (ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, Bo1_Facet_RangeAabb,
                       Bo1_FluidDomainBbox_Aabb, InteractionLoop, Ig2_Sphere_Sphere_ScGeom,
                       Ig2_Facet_Sphere_RangeScGeom, Ip2_AdhesiveFrictMat_AdhesiveFrictMat_AdhesivePhys,
                       Law2_ScGeom_AdhesivePhys_ConstantAdhesion, Law2_ScGeom_AdhesivePhys_Capture, CaptureEngine,
-                      NearestWallAdhesion, NewtonIntegrator)
+                      NearestWallAdhesion, NewtonIntegrator, RelaxedDrag)
     from yade_scripts.scene_file import CONTACT_MODELS
     if contact_model not in CONTACT_MODELS:
         raise ValueError(f"dem_engines: contact_model must be one of {CONTACT_MODELS}, got {contact_model!r}")
@@ -110,6 +111,9 @@ def dem_engines(coupling_engine=None, gravity=(0, 0, 0), range_factor=1.0, wall_
     if coupling_engine is not None:
         engines.append(coupling_engine)  # after the contact forces, before integration
     engines += list(extra)
+    if coupling_engine is not None and coupling_engine.relaxDrag:
+        # after every other force, before the capture engine shares forces among agglomerate members
+        engines.append(RelaxedDrag(coupling=coupling_engine, gravity=tuple(gravity), label="relaxedDrag"))
     if contact_model == "capture":
         engines.append(CaptureEngine(label="capture"))
     engines.append(NewtonIntegrator(damping=0.0, gravity=tuple(gravity), label="newton"))

@@ -225,7 +225,10 @@ class Study:
         probe = st.add_spheres([(0, 0, 10.0)], d / 2, self.mat)
         tris, region_of, self.regions = geo.wall_regions()
         self.wall_ids = st.add_walls(tris, self.wall_mat)
-        entrance = geo.wall_triangles()[1] < self.numerics["entrance_length"] * d   # whole mesh layers (by their centre)
+        # the wall within the entrance and the wall range beyond it is not adhesive: a crystal in the
+        # entrance (not captured) must not be pulled by a wall it may not stick to (whole mesh layers,
+        # by their centre)
+        entrance = geo.wall_triangles()[1] < self.numerics["entrance_length"] * d + self.scene["contact"]["range_pw"]
         for i in np.asarray(self.wall_ids)[entrance]:
             O.bodies[int(i)].mat = self.entrance_mat
         s_tri = geo.wall_triangles()[1]
@@ -275,7 +278,8 @@ class Study:
             displacement=N["displacement_continuity"], velocity_interpolation=S["forces"]["fluid_velocity"],
             deposit={"model": "particles"} if S["deposit"]["model"] == "particles" else dict(
                 model="wallLayer", porosity=S["deposit"]["porosity"]),
-            flow_hold=N["flow_hold"], flow_hold_settle=N["flow_hold_settle"])
+            flow_hold=N["flow_hold"], flow_hold_settle=N["flow_hold_settle"],
+            drag_relaxation=S["forces"]["drag_coupling"] == "relaxed")
 
     def _new_case(self, geo):
         """The fluid case: the precursor (particle-free flow from the initial velocity, so the
@@ -486,6 +490,8 @@ class Study:
         if self.contact_model == "capture":
             cap = self._capture_engine()
             cap.rollTime, cap.depositMask = self.roll_time, DEPOSIT_MASK
+            cap.entrancePoint, cap.entranceNormal = tuple(inj.point), tuple(inj.normal)
+            cap.entranceLength = self.numerics["entrance_length"] * d
             next(e for e in O.engines if e.label == "collider").avoidSelfInteractionMask = DEPOSIT_SELF_MASK
             self.tracker.attach(fc)
             self.tracker.case_dir = self.case

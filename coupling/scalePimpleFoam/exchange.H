@@ -1,13 +1,14 @@
 // One exchange with YADE, after its particles are received (tWait): locate them and update
 // alpha_f, reply the found flags, evaluate the force models, send forces and torques back,
 // then the time-step exchange. Timings for coupling.csv: tLocate, tForces, tExchange.
-cloud.setParticles(data);
+cloud.setParticles(data, link.nPrtData());
 const scalar tLocate = clock.timeIncrement();
 link.sendFound(SubList<label>(cloud.cells(), cloud.nExchanged()));
 const scalar tFound = clock.timeIncrement();   // includes waiting for YADE's replies
 cloud.computeForces();
 const scalar tForces = clock.timeIncrement();
-link.sendForces(SubList<vector>(cloud.force(), cloud.nExchanged()), SubList<vector>(cloud.torque(), cloud.nExchanged()));
+link.sendForces(SubList<vector>(cloud.force(), cloud.nExchanged()), SubList<vector>(cloud.torque(), cloud.nExchanged()),
+    SubList<scalar>(cloud.beta(), cloud.nExchanged()), SubList<vector>(cloud.fluidVelocity(), cloud.nExchanged()));
 // the trace rows here: u_f before the fluid step, and the time before a deltaT change below
 for (label i = 0; i < min(nTrace, cloud.nExchanged()); ++i)
 {

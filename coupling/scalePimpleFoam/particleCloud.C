@@ -24,6 +24,7 @@ particleCloud::particleCloud
     twoWay_(dict_.lookupOrDefault<bool>("twoWay", true)),
     velocityInterpolation_(interpolation::cell),
     depositFile_(mesh.time().constantPath()/"depositCrystals"),
+    relax_(dict.lookupOrDefault<bool>("dragRelaxation", false)),
     alphap_
     (
         IOobject("alphap", mesh.time().timeName(), mesh, IOobject::NO_READ, IOobject::AUTO_WRITE),
@@ -166,18 +167,27 @@ void particleCloud::readDeposit()
 }
 
 
-void particleCloud::setParticles(const List<scalar>& data)
+void particleCloud::setParticles(const List<scalar>& data, label stride)
 {
     readDeposit();
-    const label n = data.size()/yadeLink::nPrtData;
+    const label n = data.size()/stride;
     nExchanged_ = n;
     const label nd = depId_.size();
     pos_.setSize(n + nd); vel_.setSize(n + nd); omega_.setSize(n + nd); d_.setSize(n + nd); id_.setSize(n + nd);
     cell_.setSize(n + nd);
+    meanDrag_.setSize(n + nd); meanSteps_.setSize(n + nd);
+    meanDrag_ = Zero; meanSteps_ = 0;
     nLost_ = 0;
+    courant_ = 0;
+    const scalar dt = mesh_.time().deltaTValue();
     for (label i = 0; i < n; ++i)
     {
-        const scalar* q = &data[yadeLink::nPrtData*i];
+        const scalar* q = &data[stride*i];
+        if (relax_)
+        {
+            meanDrag_[i] = vector(q[11], q[12], q[13]);
+            meanSteps_[i] = label(q[14] + 0.5);
+        }
         pos_[i] = vector(q[0], q[1], q[2]);
         vel_[i] = vector(q[3], q[4], q[5]);
         omega_[i] = vector(q[6], q[7], q[8]);
@@ -188,7 +198,9 @@ void particleCloud::setParticles(const List<scalar>& data)
         cell_[i] = hint >= 0 ? findNear(pos_[i], hint) : -1;
         if (cell_[i] < 0) cell_[i] = mesh_.findCell(pos_[i]);
         if (cell_[i] < 0) ++nLost_;
+        else courant_ = max(courant_, mag(vel_[i])*dt/cbrt(mesh_.V()[cell_[i]]));
     }
+    reduce(courant_, maxOp<scalar>());
     // dense by id (YADE ids are dense): no hashing or allocation per particle; only the entries
     // of the last exchange are reset, so the cost follows the particles present
     for (const label id : prevIds_) prevCell_[id] = -1;
@@ -312,7 +324,7 @@ void particleCloud::computeForces()
     {
         for (label i = 0; i < n; ++i) Ufp_[i] = cell_[i] < 0 ? Zero : U_[cell_[i]];
     }
-    F_.setSize(n); T_.setSize(n);
+    F_.setSize(n); T_.setSize(n); beta_.setSize(n);
     scalarField& K = Kimp_.primitiveFieldRef();
     vectorField& S = Sexp_.primitiveFieldRef();
     K = 0; S = Zero;
@@ -320,13 +332,25 @@ void particleCloud::computeForces()
     const scalarField& V = mesh_.V();
     for (label i = 0; i < n; ++i)
     {
-        F_[i] = Zero; T_[i] = Zero;
+        F_[i] = Zero; T_[i] = Zero; beta_[i] = 0;
         const label c = cell_[i];
         if (c < 0) continue;  // not on this rank (or lost): zero force, reported as not found
         particleForceContribution sum;
         for (const particleForce& f : forces_) f.add(i, sum);
         F_[i] = sum.force;
         T_[i] = sum.torque;
+        beta_[i] = sum.beta;
+        if (relax_ && meanSteps_[i] > 0)
+        {
+            // the fluid feels the drag the particle felt over the last interval (its mean), not
+            // the drag at this exchange's velocity: as beta (u_f - v), v = u_f' - F/beta' the mean
+            // velocity it implies (beta', u_f' sent at the last exchange; exact, both were held),
+            // so beta stays implicit in the fluid; without them (new on this rank) explicitly
+            const label id = id_[i];
+            const scalar b0 = id < prevBeta_.size() ? prevBeta_[id] : -1;
+            if (b0 > 0) sum.reaction += sum.beta*(vel_[i] - (prevUf_[id] - meanDrag_[i]/b0));
+            else sum.reaction += meanDrag_[i] - sum.beta*(Ufp_[i] - vel_[i]);
+        }
         reactionSum_ += sum.reaction;
         if (!twoWay_) continue;
         // fluid source: -reaction, with -beta*U implicit so that at the current U it is exactly
@@ -335,11 +359,36 @@ void particleCloud::computeForces()
         S[c] += (sum.beta*U_[c] - sum.reaction)/V[c];
     }
     sourceSum_ = sum((S - K*U_.primitiveField())*V);
+    if (relax_)
+    {
+        for (const label id : prevRelaxIds_) prevBeta_[id] = -1;
+        prevRelaxIds_ = SubList<label>(id_, nExchanged_);
+        for (label i = 0; i < nExchanged_; ++i)
+        {
+            const label id = id_[i];
+            if (id >= prevBeta_.size()) { prevBeta_.setSize(2*id + 1, -1); prevUf_.setSize(2*id + 1, Zero); }
+            prevBeta_[id] = beta_[i];
+            prevUf_[id] = Ufp_[i];
+        }
+    }
     Kimp_.correctBoundaryConditions();
     Sexp_.correctBoundaryConditions();
     // the shared fields are of this exchange only: not kept through the fluid step
     curlU_.clear(); gradP_.clear(); gradU_.clear();
 }
+
+vector particleCloud::depositFileForce() const
+{
+    vector D = Zero;
+    for (label i = nExchanged_; i < F_.size(); ++i) D += F_[i];
+    reduce(D, sumOp<vector>());
+    if (layer_.valid())
+    {
+        D += gSum(layer_->K().primitiveField()*U_.primitiveField()*mesh_.V());
+    }
+    return D;
+}
+
 
 vector particleCloud::depositDrag() const
 {

@@ -51,6 +51,18 @@ class particleCloud
     labelList cell_;
     List<vector> F_, T_;
     List<vector> Ufp_;  // fluid velocity at each particle for this exchange (computeForces)
+    scalarField beta_;  // drag coefficient of each particle (computeForces)
+    // drag relaxation (dragRelaxation true): YADE applies the drag beta (u_f - u_p) every DEM step
+    // and sends the mean it applied over the last interval, which the fluid feels instead
+    const bool relax_;
+    List<vector> meanDrag_;
+    labelList meanSteps_;   // DEM steps in meanDrag_; 0: none yet (the drag at this exchange is used)
+    // by body id: the beta and u_f sent at the last exchange (-1: none), which turn the mean drag
+    // back into the particle's mean velocity v = u_f - F/beta, so the fluid's drag stays implicit
+    scalarField prevBeta_;
+    List<vector> prevUf_;
+    labelList prevRelaxIds_;
+    scalar courant_ = 0;    // largest particle Courant number of this exchange, |u_p| dt / V_cell^(1/3)
 
     label nExchanged_ = 0;  // particles of this exchange that came from YADE (the first ones)
     const fileName depositFile_;
@@ -102,8 +114,10 @@ public:
     particleCloud(const fvMesh& mesh, const dictionary& dict, const volVectorField& U, const volScalarField& p,
                   volScalarField& alphaf, const dimensionedScalar& rho, const dimensionedScalar& nu);
 
-    //- Take yadeLink::nPrtData doubles per particle, locate the particles, update alpha_p and alpha_f.
-    void setParticles(const List<scalar>& data);
+    //- Take stride (yadeLink::nPrtData) doubles per particle, locate the particles, update alpha_p
+    //  and alpha_f.
+    void setParticles(const List<scalar>& data, label stride);
+    bool relaxDrag() const { return relax_; }
 
     //- Evaluate the force models for every located particle and build the fluid sources.
     //  Drops the shared fields (curlU, gradP, gradU) at the end.
@@ -152,11 +166,18 @@ public:
     const labelList& cells() const { return cell_; }
     const List<vector>& force() const { return F_; }
     const List<vector>& torque() const { return T_; }
+    const scalarField& beta() const { return beta_; }
+    const List<vector>& fluidVelocity() const { return Ufp_; }
+    //- Largest |u_p| dt / V_cell^(1/3) of YADE's particles this exchange (all ranks).
+    scalar particleCourant() const { return courant_; }
     const volScalarField& Kimplicit() const { return Kimp_; }
     const volVectorField& Sexplicit() const { return Sexp_; }
     //- The fluid's force on the deposit (all ranks): the particles at rest (static in YADE, the
     //  deposit crystals) and the wall layer's resistance at the current velocity. Collective.
     vector depositDrag() const;
+    //- The fluid's force on the crystals of the deposit files and the wall layer (all ranks; not
+    //  sent to YADE, which does not hold them). Collective.
+    vector depositFileForce() const;
     label nLost() const { return nLost_; }
     label nOverPacked() const { return nOverPacked_; }
     //- Action and reaction on this rank: sourceSum = -reactionSum to round-off.

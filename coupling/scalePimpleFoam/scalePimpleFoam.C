@@ -52,7 +52,7 @@ int runSolver(int argc, char* argv[])
     #include "readCouplingProperties.H"
 
     particleCloud cloud(mesh, couplingProperties, U, p, alphaf, rhoF, nuF);
-    yadeLink link(mesh);
+    yadeLink link(mesh, cloud.relaxDrag());
 
     #include "createOutputs.H"
     flowHold hold(couplingProperties);

@@ -7,11 +7,13 @@ const label nLost = returnReduce(cloud.nLost(), sumOp<label>());
 const label nOver = returnReduce(cloud.nOverPacked(), sumOp<label>());
 const vector Fp = returnReduce(cloud.reactionSum(), sumOp<vector>());
 const vector Sf = returnReduce(cloud.sourceSum(), sumOp<vector>());
+const vector Fdep = cloud.depositFileForce();
 if (traceOut.valid()) traceOut().flush();
 if (dpOut.valid())
 {
     dpOut() << runTime.value() << "," << dp << endl;
     cplOut() << runTime.value() << "," << nP << "," << nLost << "," << nOver << ","
-        << tWait << "," << tFluid << "," << tExchange << "," << tLocate << "," << tForces << "," << label(solveFlow) << ","
-        << Fp.x() << "," << Fp.y() << "," << Fp.z() << "," << Sf.x() << "," << Sf.y() << "," << Sf.z() << endl;
+        << tWait << "," << tFluid << "," << tExchange << "," << tLocate << "," << tForces << "," << label(solveFlow) << "," << cloud.particleCourant() << ","
+        << Fp.x() << "," << Fp.y() << "," << Fp.z() << "," << Sf.x() << "," << Sf.y() << "," << Sf.z() << ","
+        << Fdep.x() << "," << Fdep.y() << "," << Fdep.z() << endl;
 }

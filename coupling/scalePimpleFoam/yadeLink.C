@@ -12,14 +12,15 @@
 namespace Foam
 {
 
-yadeLink::yadeLink(const fvMesh& mesh)
+yadeLink::yadeLink(const fvMesh& mesh, bool relaxDrag)
 :
     parent_(MPI_COMM_NULL),
     intra_(MPI_COMM_NULL),
     nYade_(0),
     fluidSize_(Pstream::nProcs()),
     fluidRank_(Pstream::myProcNo()),
-    standalone_(true)
+    standalone_(true),
+    relax_(relaxDrag)
 {
     MPI_Comm_get_parent(&parent_);
     if (parent_ == MPI_COMM_NULL)
@@ -96,11 +97,13 @@ bool yadeLink::receiveParticles(List<scalar>& data)
         MPI_Probe(0, DATA, intra_, &st);
         int len = 0;
         MPI_Get_count(&st, MPI_DOUBLE, &len);
-        if (len != nPrtData*n)
+        if (len != nPrtData()*n)
         {
             FatalErrorInFunction << "YADE sent " << len << " values for " << n << " particles, expected "
-                << nPrtData << " each (pos, vel, angVel, radius, id): YADE must be built with "
-                "toolchain/patches/yade/0002-foamcoupling-send-body-ids.patch" << exit(FatalError);
+                << nPrtData() << " each (pos, vel, angVel, radius, id" << (relax_ ? ", mean drag, steps" : "")
+                << "): YADE must be built with toolchain/patches/yade/0002-foamcoupling-send-body-ids.patch"
+                << (relax_ ? " and 0006 (drag relaxation), with FoamCoupling.relaxDrag set as couplingProperties dragRelaxation" : "")
+                << exit(FatalError);
         }
         data.setSize(len);
         MPI_Recv(data.data(), len, MPI_DOUBLE, 0, DATA, intra_, &st);
@@ -132,17 +135,20 @@ void yadeLink::sendFound(const UList<label>& cellOf)
 }
 
 
-void yadeLink::sendForces(const UList<vector>& F, const UList<vector>& T)
+void yadeLink::sendForces(const UList<vector>& F, const UList<vector>& T, const UList<scalar>& beta, const UList<vector>& Uf)
 {
     if (standalone_ || F.empty()) return;
-    std::vector<double> buf(6*F.size());
+    const int per = relax_ ? 10 : 6;
+    std::vector<double> buf(per*F.size());
     forAll(F, i)
     {
         for (int c = 0; c < 3; ++c)
         {
-            buf[6*i + c] = F[i][c];
-            buf[6*i + 3 + c] = T[i][c];
+            buf[per*i + c] = F[i][c];
+            buf[per*i + 3 + c] = T[i][c];
+            if (relax_) buf[per*i + 7 + c] = Uf[i][c];
         }
+        if (relax_) buf[per*i + 6] = beta[i];
     }
     MPI_Send(buf.data(), int(buf.size()), MPI_DOUBLE, 0, FORCE, intra_);
 }
