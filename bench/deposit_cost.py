@@ -8,6 +8,7 @@ wall clock), and their ratio to the first. Writes bench/deposit_cost.json.
 (The crystals in flight take about 6 ms to fill the 5 mm piece: a shorter run measures that, not the deposit.)"""
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -36,8 +37,13 @@ def run(model, seed):
            "scale=default", f"out={out}", f"seed={seed}", f"t_end={P['t_end']}", "injection=1", "contact.mu_r=0.2",
            "contact.model=capture", f"deposit.model={model}"]
     p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    stopped = None
     if p.returncode != 0:
-        raise SystemExit(f"{' '.join(cmd)} failed:\n{p.stdout[-3000:]}")
+        # the capture model leaving its validity stops a run (outputs kept): measure what it reached
+        m = re.search(r"(\[contact\] model = \"capture\" is not valid at t = \S+ s[^\n]*)", p.stdout)
+        if not m:
+            raise SystemExit(f"{' '.join(cmd)} failed:\n{p.stdout[-3000:]}")
+        stopped = m.group(1)
     s = read_csv(os.path.join(out, "series.csv"))
     t, w = s["t"], s["wall_s"]
     per_ms = []
@@ -56,7 +62,8 @@ def run(model, seed):
                 n_bodies=[float(np.interp(0.5 * (a + b) * t[-1], t, s["n_bodies"])) for a, b in WINDOWS],
                 adhered_count_end=float(s["adhered_count"][-1]), archived_mass_end_kg=float(s["archived_mass_kg"][-1]),
                 adhered_mass_end_kg=float(s["adhered_mass_kg"][-1]), dp_end_Pa=float(s["dp_Pa"][-1]),
-                dp_start_Pa=float(s["dp_Pa"][0]), wall_s=float(w[-1]))
+                dp_start_Pa=float(s["dp_Pa"][0]), wall_s=float(w[-1]), t_reached=float(t[-1]), stopped=stopped,
+                injection_deferred_end=float(s["injection_deferred"][-1]))
 
 
 for seed in [int(x) for x in str(P["seeds"]).split(",")]:

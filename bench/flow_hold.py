@@ -10,7 +10,7 @@ deposit model "particles"); crystals in flight are not replayed (the same for bo
 Measured per setting: dp over time against the transient solve (largest relative difference),
 dp at the end, the steps solved, the fluid's wall time. Targets: dp within 2% of the transient
 solve; halving dpChange changes dp at the end by under 2%. Writes bench/flow_hold.json.
-    /usr/bin/python3 bench/flow_hold.py [t_end=0.03] [holds=0.04,0.02,0.01,0.005] [settle=1e-4]"""
+    /usr/bin/python3 bench/flow_hold.py [t_end=0.02] [holds=0.04,0.02,0.01,0.005] [settle=1e-4]"""
 import glob
 import json
 import os
@@ -29,7 +29,7 @@ from coupling import yadefoam  # noqa: E402
 from postproc.foam_fields import read_csv  # noqa: E402
 from yade_scripts.scene_tools import parse_args  # noqa: E402
 
-P = parse_args(dict(t_end=0.03, holds="0.04,0.02,0.01,0.005", settle=1e-4), sys.argv[1:])
+P = parse_args(dict(t_end=0.02, holds="0.04,0.02,0.01,0.005", settle=1e-4), sys.argv[1:])
 OUT = os.path.join(REPO, "bench", "flow_hold.json")
 SCENE = os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml")
 work = tempfile.mkdtemp(prefix="flow_hold_")

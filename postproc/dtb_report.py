@@ -59,7 +59,9 @@ def analyse(folder):
                                   - series["removed_mass_kg"][-1] - series["lost_mass_kg"][-1]
                                   - (series["archived_mass_kg"][-1] if "archived_mass_kg" in series else 0.0))),
         accelerations=run["accelerations"], dem_dt=run["dem_dt"], dem_dt_crit=run["dem_dt_crit"],
-        dean_number=run["dean_number"], wall_seconds=float(series["wall_s"][-1]), clean_dp_correlation_Pa=clean_dp(S, run))
+        dean_number=run["dean_number"], wall_seconds=float(series["wall_s"][-1]), clean_dp_correlation_Pa=clean_dp(S, run),
+        injection_deferred=int(run.get("injection_deferred", 0)), entrance_length_m=float(run.get("entrance_length_m", 0.0)),
+        entrance_wall_m=float(run.get("entrance_wall_m", 0.0)))
     mass_fit = np.polyfit(series["t"], series["adhered_mass_kg"], 1)
     res["adhered_mass_rate_kg_s"] = float(mass_fit[0])
     res["adhered_mass_fit"] = [float(x) for x in mass_fit]
@@ -260,6 +262,8 @@ seed's curve), `adhered_mass.png`, `hotspots.png`, `landing.png`.
 | adhered mass rate (linear fit) | {1e9 * res['adhered_mass_rate_kg_s']:.4g} ug/s |
 | inner / outer side of the coil | {1e9 * inner:.4g} / {1e9 * outer:.4g} ug |
 | ledger: injected - present - removed - lost | {res['ledger_error_kg']:.3g} kg |
+| insertions deferred for lack of room in the injection slab (the crystal rate fell short when > 0) | {res['injection_deferred']} |
+| entrance: no captures / non-adhesive wall | {1e3 * res['entrance_length_m']:.3g} / {1e3 * res['entrance_wall_m']:.3g} mm |
 {budget_text(res)}{landing_text(res)}{physics_text(res['physics'])}"""
     with open(os.path.join(folder, "report.md"), "w") as fh:
         fh.write(text)

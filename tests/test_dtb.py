@@ -107,9 +107,16 @@ def test_dtb_with_the_capture_model_balances_resumes_and_keeps_its_deposits(tmp_
     from yade_scripts import scene_file
     from yade_scripts.captured_deposit import WallDistance
     S = scene_file.load(SCENE)
-    wall = WallDistance(coil(S["geometry"]["coil"], scene_file.flow_rate(S), length=r1["simulated_length_m"]).wall_triangles()[0])
+    tube = coil(S["geometry"]["coil"], scene_file.flow_rate(S), length=r1["simulated_length_m"])
+    wall = WallDistance(tube.wall_triangles()[0])
     dist = np.array([wall(pos[k:k + 1], rad[k])[0] / rad[k] for k in arr["static"]])
     assert dist.min() > 0.98, np.sort(dist)[:5]
+    # nothing is captured in the entrance, where crystals appear (a landing onto a deposit crystal
+    # just past it moves a crystal by at most the particle range): without it the injection slab
+    # collects captures at birth, and the pile grown there stopped the injection in a 30 ms run
+    axial = (pos[arr["static"]] - tube.inlet.point) @ tube.inlet.normal
+    L_e = S["numerics"]["entrance_length"] * S["crystals"]["d"]
+    assert axial.min() > L_e - S["crystals"]["d"], (np.sort(axial)[:5], L_e)
     assert cap1["roll_time_s"] > 0 and cap1["roll_time_linearity"] < 0.1 and cap1["settled"] > 0, cap1
     rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"), args + ["t_end=2e-3", "resume=1"], 600)
     assert rc == 0, log[-4000:]

@@ -188,31 +188,40 @@ class CapturedDeposit:
         index = {i: k for k, i in enumerate(ids)}
         # a new crystal changes the room around those within reach of it
         reach = 4 * rmax + self.range_pp
-        newpos = np.array([O.bodies[i].state.pos for i in new]).reshape(-1, 3)
+        newpos = np.array([self._geom[i][0] for i in new]).reshape(-1, 3)
         test = set(new)
         for near in cKDTree(newpos).query_ball_tree(cKDTree(pos), reach):
             test.update(ids[k] for k in near)
-        U = directions()
-        out = []
-        for i in sorted(test):
-            k = index[i]
-            x, r = pos[k], rad[k]
-            probes = np.concatenate([x + 2 * r * (1 + 1e-6) * U, x + (2 * r + self.range_pp) * U])
-            free = self.wall(probes, r) >= r
-            for j, p in enumerate(probes):
-                if not free[j]:
-                    continue
-                for m in tree.query_ball_point(p, r + rmax):
-                    if m != k and np.linalg.norm(p - allpos[m]) < r + allrad[m]:
-                        free[j] = False
-                        break
-                if free[j]:
-                    break
-            if free.any():
-                self.exposed.add(i)
-            else:
-                out.append(i)
-        return out
+        test = sorted(test)
+        if not test:
+            return []
+        # the probes in batches of directions spread over the sphere, all open crystals at once: a
+        # crystal is exposed at its first probe free of the wall and of every crystal (its own
+        # centre is 2r away: never in the way); only buried ones try every probe
+        U = directions()[np.random.default_rng(0).permutation(N_PROBES)]
+        ks = np.array([index[i] for i in test])
+        x, r = pos[ks], rad[ks]
+        open_ = np.ones(len(test), bool)
+        kk = min(4, len(allpos))   # the nearest few: equal crystals need the nearest only
+        for b in range(0, N_PROBES, 8):
+            o = np.flatnonzero(open_)
+            if not len(o):
+                break
+            u = U[b:b + 8]
+            shells = [2 * r[o] * (1 + 1e-6), 2 * r[o] + self.range_pp]
+            P = np.concatenate([x[o, None, :] + s[:, None, None] * u[None] for s in shells], axis=1)
+            n_per = P.shape[1]
+            P, rp = P.reshape(-1, 3), np.repeat(r[o], n_per)
+            dist, near = tree.query(P, k=kk, distance_upper_bound=2 * rmax * (1 + 1e-9))
+            dist, near = dist.reshape(len(P), kk), near.reshape(len(P), kk)
+            found = near < len(allpos)
+            other = np.where(found, allrad[np.minimum(near, len(allpos) - 1)], 0.0)
+            free = ~(found & (dist < rp[:, None] + other)).any(axis=1)
+            if free.any():   # the wall only for probes no crystal is in (in a pile, most are)
+                free[free] = self.wall(P[free], rmax) >= rp[free]
+            open_[o[free.reshape(len(o), n_per).any(axis=1)]] = False
+        self.exposed.update(i for i, c in zip(test, open_) if not c)
+        return [i for i, c in zip(test, open_) if c]
 
     def write_layer(self, O, region=None):
         """constant/depositCrystals: every deposit crystal, bodies and archived."""
@@ -238,13 +247,17 @@ class CapturedDeposit:
         tol = 1 + self.TOUCH_TOL
         near = cKDTree(allpos).query_ball_point(allpos[newk], 2 * allrad.max() * tol)
         on_wall = self.wall(allpos[newk], allrad.max()) <= allrad[newk] * tol
+        j = np.repeat(np.arange(len(new)), [len(nb) for nb in near])   # (new crystal, neighbour) pairs
+        m = np.concatenate([np.asarray(nb, int) for nb in near]) if len(j) else np.zeros(0, int)
+        k = newk[j]
+        touch = (m != k) & (np.linalg.norm(allpos[m] - allpos[k], axis=1) <= (allrad[m] + allrad[k]) * tol)
+        n = np.bincount(j[touch], minlength=len(new))
         fresh = set(new)
-        for k, i, nb, w in zip(newk, new, near, on_wall):
-            nb = [m for m in nb if m != k and np.linalg.norm(allpos[m] - allpos[k]) <= (allrad[m] + allrad[k]) * tol]
-            self._touch[i] = len(nb) + int(w)
-            for m in nb:
-                if m < len(ids) and ids[m] not in fresh:
-                    self._touch[ids[m]] += 1
+        for i, c, w in zip(new, n, on_wall):
+            self._touch[i] = int(c) + int(w)
+        for mm in m[touch]:
+            if mm < len(ids) and ids[mm] not in fresh:
+                self._touch[ids[mm]] += 1
 
     def contact_counts(self):
         """{body id: contacts} of the deposit bodies at the last update (see _count_contacts)."""

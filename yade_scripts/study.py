@@ -673,7 +673,8 @@ class Study:
             mass_rate_kg_s=rate, mean_velocity=geo.mean_velocity, cells=geo.n_cells, regions=self.regions,
             region_area_m2=self.region_area, tube_volume_m3=geo.volume, simulated_length_m=R["length"],
             resumed_from=t0, wall_seconds_this_run=wall, ledger=self.ledger_state(), present_mass_kg=self.ledger.presentMass(),
-            entrance_length_m=self.entrance_m, injection_deferred=self.injector.deferred,
+            entrance_length_m=self.numerics["entrance_length"] * S["crystals"]["d"], entrance_wall_m=self.entrance_m,
+            injection_deferred=self.injector.deferred,
             **info))
         print(f"{self.kind}: {self.name} scale {P['scale']}: t = {self.t_end:.4g} s in {wall:.0f} s; outputs in {self.out_dir}")
         if self.injector.deferred:
