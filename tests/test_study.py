@@ -64,10 +64,12 @@ def test_resumed_run_continues_the_uninterrupted_one(tmp_path):
     history it was 1.4% off), the same crystals are injected (mass to round-off), and the deposits
     agree within one crystal mass per wall region (later steps diverge as collisions amplify the
     12-digit restart, so one capture may go the other way). Deposits freeze after one fluid step
-    at rest here, so that the checkpoint holds frozen ones."""
+    at rest here, so that the checkpoint holds frozen ones; no entrance, so that crystals stick from
+    the inlet on and 0.3 ms hold deposits."""
     text = open(os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml")).read()
     scene = tmp_path / "dtb.toml"
-    scene.write_text(text.replace("rest_window = 5 ", "rest_window = 1 ").replace("freeze_check = 2 ", "freeze_check = 1 "))
+    scene.write_text(text.replace("rest_window = 5 ", "rest_window = 1 ").replace("freeze_check = 2 ", "freeze_check = 1 ")
+                     .replace("entrance_length = 8.0 ", "entrance_length = 0.0 "))
     dtb = os.path.join(REPO, "yade_scripts", "dtb.py")
 
     def run(out, *args):

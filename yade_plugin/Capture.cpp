@@ -482,8 +482,9 @@ void CaptureEngine::action()
 		const bool        s1 = isSphere(b1), s2 = isSphere(b2);
 		const bool        f1 = s1 && b1->isDynamic(), f2 = s2 && b2->isDynamic(); // in flight
 		// a crystal in flight within the entrance is neither captured nor joined yet
-		if ((f1 && (b1->state->pos - entrancePoint).dot(entranceNormal) < entranceLength)
-		    || (f2 && (b2->state->pos - entrancePoint).dot(entranceNormal) < entranceLength))
+		if (entranceLength > 0
+		    && ((f1 && (b1->state->pos - entrancePoint).dot(entranceNormal) < entranceLength)
+		        || (f2 && (b2->state->pos - entrancePoint).dot(entranceNormal) < entranceLength)))
 			continue;
 		const Vector3r&   n  = geo->normal;                                         // from 1 to 2
 		const Real        close = math::max(gap, Real(0));
