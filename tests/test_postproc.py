@@ -95,6 +95,13 @@ def test_scene_entries_overridden_from_the_command_line_are_validated():
         scene_file.load(path, {"contact.mu_x": "1"})
     with pytest.raises(scene_file.SceneFileError, match=r"injection_profile must be one of"):
         scene_file.load(path, {"numerics.injection_profile": "poisson"})
+    # issue 13's options: named values, and a combination the relaxed drag cannot carry
+    with pytest.raises(scene_file.SceneFileError, match=r"drag_coupling must be one of"):
+        scene_file.load(path, {"forces.drag_coupling": "implicit"})
+    with pytest.raises(scene_file.SceneFileError, match=r"flow_hold must be >= 0"):
+        scene_file.load(path, {"numerics.flow_hold": "-0.01"})
+    with pytest.raises(scene_file.SceneFileError, match=r"drag_coupling = \"relaxed\" needs wall_correction = \"none\""):
+        scene_file.load(path, {"forces.drag_coupling": "relaxed", "forces.wall_correction": "FaxenBrenner"})
 
 
 def test_missing_scene_file_is_named(tmp_path):

@@ -144,6 +144,11 @@ def validate(data, path="<scene>"):
     if data["deposit"]["model"] == "wallLayer" and c.get("model", "full") != "capture":
         raise SceneFileError(f"{path}: [deposit] model = \"wallLayer\" needs [contact] model = \"capture\" (with the full "
                              f"law deposit crystals can thaw and move: they stay YADE bodies)")
+    f = data["forces"]
+    if f["drag_coupling"] == "relaxed" and f["wall_correction"] != "none":
+        raise SceneFileError(f"{path}: [forces] drag_coupling = \"relaxed\" needs wall_correction = \"none\": the relaxed "
+                             f"drag has one coefficient, and the wall correction's direction-dependent part would stay "
+                             f"held between exchanges (explicit)")
     return data
 
 

@@ -23,7 +23,8 @@ particleCloud::particleCloud
     alphaMin_(dict_.get<scalar>("alphaMin")),
     twoWay_(dict_.lookupOrDefault<bool>("twoWay", true)),
     velocityInterpolation_(interpolation::cell),
-    depositFile_(mesh.time().constantPath()/"depositCrystals"),
+    // the case's constant/ (with -parallel constantPath() is processorN/constant)
+    depositFile_(mesh.time().globalPath()/"constant"/"depositCrystals"),
     relax_(dict.lookupOrDefault<bool>("dragRelaxation", false)),
     alphap_
     (
@@ -71,7 +72,7 @@ particleCloud::particleCloud
         FatalIOErrorInFunction(dict_) << "deposit model must be particles or wallLayer, got " << dm << exit(FatalIOError);
     }
 
-    const fileName history(mesh.time().constantPath()/"depositHistory");
+    const fileName history(mesh.time().globalPath()/"constant"/"depositHistory");
     if (isFile(history))
     {
         readCrystals(history, true, histT_, histPos_, histD_, histId_, histCell_);

@@ -79,8 +79,8 @@ int runSolver(int argc, char* argv[])
         const bool solveFlow = hold.solve(hold.enabled() ? cloud.depositDrag() : vector::zero, dpSolved*dpArea);
         if (solveFlow)
         {
-        alphafF = fvc::interpolate(alphaf);
-        alphaPhi = alphafF*phi;
+            alphafF = fvc::interpolate(alphaf);
+            alphaPhi = alphafF*phi;
         }
 
         // --- Pressure-velocity PIMPLE corrector loop

@@ -1,6 +1,5 @@
 #include "wallLayer.H"
 #include "wallPolyPatch.H"
-#include "coupledFvPatch.H"
 
 namespace Foam
 {
