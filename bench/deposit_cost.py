@@ -1,5 +1,5 @@
 """What a growing deposit costs (issue 13, item 1): the DTB case I validation set-up of
-bench/capture_vs_full.py (capture model, crystal rate unscaled; mu_r 0.2: at 0.1 the capture model left its validity at 9.4 ms, moment margin 1.97 < 2, once the deposit grew past the entrance) over t_end, with the
+bench/deposit_setup.py (the deposit benches' set-up: capture model, mu_r 0.2, crystal rate unscaled) over t_end, with the
 deposit felt as particles (every deposit crystal a YADE body and a coupled particle) and as the
 wall layer (deposit crystals out of the coupling, buried ones out of YADE). Wall time per
 simulated millisecond over the windows 5-15%, 45-55% and 85-95% of the run (from series.csv's
@@ -18,12 +18,12 @@ import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
+from bench.deposit_setup import dtb_capture_cmd  # noqa: E402
 from postproc.foam_fields import read_csv  # noqa: E402
 from yade_scripts.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(t_end=0.03, seeds="1"), sys.argv[1:])
 OUT = os.path.join(REPO, "bench", "deposit_cost.json")
-SCENE = os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml")
 WINDOWS = ((0.05, 0.15), (0.45, 0.55), (0.85, 0.95))
 work = tempfile.mkdtemp(prefix="deposit_cost_")
 done = json.load(open(OUT)) if os.path.exists(OUT) else {}
@@ -33,9 +33,7 @@ runs = done.setdefault("runs", {})
 
 def run(model, seed):
     out = os.path.join(work, f"{model}_{seed}")
-    cmd = [os.path.join(REPO, "bin", "yade"), "-n", "-x", os.path.join(REPO, "yade_scripts", "dtb.py"), f"scene={SCENE}",
-           "scale=default", f"out={out}", f"seed={seed}", f"t_end={P['t_end']}", "injection=1", "contact.mu_r=0.2",
-           "contact.model=capture", f"deposit.model={model}"]
+    cmd = dtb_capture_cmd(out, seed, P["t_end"], f"deposit.model={model}")
     p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     stopped = None
     if p.returncode != 0:

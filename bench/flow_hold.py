@@ -25,13 +25,14 @@ import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
+from bench.deposit_setup import SCENE, dtb_capture_cmd  # noqa: E402
 from coupling import yadefoam  # noqa: E402
+from yade_scripts import scene_file  # noqa: E402
 from postproc.foam_fields import read_csv  # noqa: E402
 from yade_scripts.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(t_end=0.02, holds="0.04,0.02,0.01,0.005", settle=1e-4), sys.argv[1:])
 OUT = os.path.join(REPO, "bench", "flow_hold.json")
-SCENE = os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml")
 work = tempfile.mkdtemp(prefix="flow_hold_")
 
 
@@ -39,13 +40,11 @@ def record_history():
     """A capture run; its deposit crystals with the time each first appears in a VTK frame."""
     import meshio
     out = os.path.join(work, "run")
-    cmd = [os.path.join(REPO, "bin", "yade"), "-n", "-x", os.path.join(REPO, "yade_scripts", "dtb.py"), f"scene={SCENE}",
-           "scale=default", f"out={out}", "seed=1", f"t_end={P['t_end']}", "injection=1", "contact.mu_r=0.2",
-           "contact.model=capture"]
+    cmd = dtb_capture_cmd(out, 1, P["t_end"])
     p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     if p.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)} failed:\n{p.stdout[-3000:]}")
-    dt = float(re.search(r"^fluid_dt = ([0-9.eE+-]+)", open(SCENE).read().split("[scales.default]")[1], re.M).group(1))
+    dt = scene_file.load(SCENE)["scales"]["default"]["fluid_dt"]
     seen = {}
     for f in sorted(glob.glob(os.path.join(out, "vtk", "particles_*.vtu"))):
         t = int(re.search(r"_(\d+)\.vtu$", f).group(1)) * dt

@@ -18,19 +18,17 @@ import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
+from bench.deposit_setup import dtb_capture_cmd  # noqa: E402
 from postproc.foam_fields import read_csv  # noqa: E402
 from yade_scripts.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(t_end=0.02, t_kill=0.0105, model="wallLayer"), sys.argv[1:])
 OUT = os.path.join(REPO, "bench", "resume_match.json")
-SCENE = os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml")
 work = tempfile.mkdtemp(prefix="resume_match_")
 
 
 def cmd(out, seed, extra=()):
-    return [os.path.join(REPO, "bin", "yade"), "-n", "-x", os.path.join(REPO, "yade_scripts", "dtb.py"), f"scene={SCENE}",
-            "scale=default", f"out={out}", f"seed={seed}", f"t_end={P['t_end']}", "injection=1", "contact.mu_r=0.2",
-            "contact.model=capture", f"deposit.model={P['model']}", *extra]
+    return dtb_capture_cmd(out, seed, P["t_end"], f"deposit.model={P['model']}", *extra)
 
 
 def finish(out, seed, extra=()):

@@ -18,6 +18,9 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from coupling import yadefoam  # noqa: E402
+# under bin/yade __file__ is YADE's own launcher: find tests/ from a package of the repository
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(yadefoam.__file__))), "tests"))
+from linings import shell_lining  # noqa: E402
 from geometry.tube import Straight, SweptConduit  # noqa: E402
 from postproc import foam_fields  # noqa: E402
 from yade_scripts import scene_tools as st  # noqa: E402
@@ -45,16 +48,7 @@ tube = SweptConduit(Straight(L), 2 * R, Q, P["n_core"], P["n_ring"], P["cell_len
 rng = np.random.default_rng(P["seed"])
 centres = []
 if case_name == "lined":
-    # shell k: centres at radius R - a - k d (the outer shell touches the circle of the tube's
-    # area: its crest is the wall), spacing d around and along
-    for k in range(int(P["layers"])):
-        rho = R - a - k * d
-        n_t = int(2 * math.pi * rho / d)
-        for j in range(int(L / d)):
-            x = (j + 0.5) * d
-            th0 = 0.5 * (j % 2) * 2 * math.pi / n_t
-            centres += [(x, rho * math.cos(th0 + 2 * math.pi * i / n_t), rho * math.sin(th0 + 2 * math.pi * i / n_t))
-                        for i in range(n_t)]
+    centres = shell_lining(R, L, d, P["layers"])
 else:
     # random sequential addition on the wall, no two closer than 2 d, over the middle third
     n = int(P["coverage"] * 2 * math.pi * R * (L / 3) / (math.pi * a * a))

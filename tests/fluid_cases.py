@@ -2,7 +2,6 @@
 spawned by FoamCoupling), run inside bin/yade:
     bin/yade -n -x tests/fluid_cases.py <case> out=<dir> key=value ...
 Each case writes <out>/result.json; the fluid case is <out>/case."""
-import csv
 import os
 import re
 import sys
@@ -13,6 +12,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from coupling import yadefoam  # noqa: E402
 from geometry.box import Box  # noqa: E402
+from postproc.foam_fields import read_csv  # noqa: E402
 from yade_scripts import scene_tools as st  # noqa: E402
 from yade_scripts.scene_file import STANDARD_GRAVITY  # noqa: E402
 from yade import O  # noqa: E402
@@ -161,9 +161,9 @@ for k in range(P["fluid_steps"]):
         hist["F_each"].append([list(O.forces.f(i)) for i in ids])
 wall = time.time() - t0
 yadefoam.stop_fluid(fc)
-cpl = list(csv.DictReader(open(os.path.join(case, "postProcessing", "coupling.csv"))))
+cpl = read_csv(os.path.join(case, "postProcessing", "coupling.csv"))
 st.write_json(os.path.join(out, "result.json"), dict(
-    F_deposit=[float(cpl[-1][f"F_deposit_{c}"]) for c in "xyz"], n_deposit=int(dep.sum()) if case_name != "probe" else 0,
+    F_deposit=[float(cpl[f"F_deposit_{c}"][-1]) for c in "xyz"], n_deposit=int(dep.sum()) if case_name != "probe" else 0,
     params=P, n_particles=len(ids), V_p=float(np.pi / 6 * P["d_p"] ** 3), cell_size=list(box.cell_size),
     cell_centres=box.cell_centres().tolist(), centres=np.asarray(centres).tolist(), wall_seconds=wall, **hist))
 print(f"{case_name}: {len(ids)} particles, {P['fluid_steps']} fluid steps in {wall:.1f} s")

@@ -107,16 +107,10 @@ def test_held_flow_follows_the_transient_solve_on_a_growing_deposit(tmp_path):
     from geometry.tube import Straight, SweptConduit
     from postproc.foam_fields import read_csv
     R, L, d, U, mu, dt, steps = 250e-6, 3e-3, 25e-6, 1e-3, 0.01, 3e-5, 250
+    from linings import shell_lining
     tube = SweptConduit(Straight(L), 2 * R, U * math.pi * R * R, 6, 4, 0.1e-3, 1)
-    rho = R - d / 2
-    n_t = int(2 * math.pi * rho / d)
-    centres, times = [], []
-    for j in range(int(L / d)):
-        x = (j + 0.5) * d
-        for i in range(n_t):
-            th = 2 * math.pi * (i + 0.5 * (j % 2)) / n_t
-            centres.append((x, rho * math.cos(th), rho * math.sin(th)))
-            times.append((20 + 50 * int(4 * x / L)) * dt)
+    centres = shell_lining(R, L, d, 1)
+    times = [(20 + 50 * int(4 * x / L)) * dt for x, _, _ in centres]
     order = np.argsort(times, kind="stable")
     runs = {}
     for hold in (0.0, 0.01):

@@ -156,18 +156,18 @@ class CapturedDeposit:
             self.in_layer.add(i)
         if not new:
             return
-        buried = self._buried(O, region, new)
+        buried = self._buried(region, new)
         self.just_archived = list(buried)   # body ids now free for YADE to reuse
         for i in buried:
-            b = O.bodies[i]
-            self.archived[self.next_key] = (np.array(b.state.pos), b.shape.radius, region[i], b.state.mass)
+            x, r, m = self._geom[i]
+            self.archived[self.next_key] = (x, r, region[i], m)
             self.next_key += 1
             self.in_layer.discard(i)
             self.exposed.discard(i)
             del region[i]
             del self._geom[i], self._touch[i]
             O.bodies.erase(i)
-        self.write_layer(O, region)
+        self.write_layer(region)
 
     def _geometry(self, ids):
         """Centres and radii of the deposit bodies ids, then of them and the archived crystals."""
@@ -178,7 +178,7 @@ class CapturedDeposit:
         allrad = np.concatenate([rad, np.array([a[1] for a in arch])])
         return pos, rad, allpos, allrad
 
-    def _buried(self, O, region, new):
+    def _buried(self, region, new):
         """Deposit crystals (bodies) with no room left for a crystal within the particle range."""
         from scipy.spatial import cKDTree
         ids = list(region)
@@ -223,14 +223,12 @@ class CapturedDeposit:
         self.exposed.update(i for i, c in zip(test, open_) if not c)
         return [i for i, c in zip(test, open_) if c]
 
-    def write_layer(self, O, region=None):
+    def write_layer(self, region=None):
         """constant/depositCrystals: every deposit crystal, bodies and archived."""
         from coupling.yadefoam import write_deposit_crystals
-        region = self._region if region is None else region
-        ids = list(region) + list(self.archived)
-        pos = [O.bodies[i].state.pos for i in region] + [a[0] for a in self.archived.values()]
-        d = [2 * O.bodies[i].shape.radius for i in region] + [2 * a[1] for a in self.archived.values()]
-        write_deposit_crystals(self.case_dir, ids, pos, d)
+        ids = list(self._region if region is None else region)
+        _, _, pos, rad = self._geometry(ids)
+        write_deposit_crystals(self.case_dir, ids + list(self.archived), pos, 2 * rad)
 
     TOUCH_TOL = 1e-6   # a contact: surfaces within this fraction of the radii
 

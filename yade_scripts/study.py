@@ -528,7 +528,7 @@ class Study:
         if self.contact_model == "capture":
             self.tracker.update()   # a resumed deposit goes back to the fluid's layer before the first exchange
             if self.tracker.layer:
-                self.tracker.write_layer(O)
+                self.tracker.write_layer()
         self._loop(t0, fc)
         self._finish(geo, fc, t0, rate, info or {})
 

@@ -393,17 +393,13 @@ vector particleCloud::depositFileForce() const
 
 vector particleCloud::depositDrag() const
 {
+    // YADE's bodies at rest, then the deposit that is the fluid's alone
     vector D = Zero;
-    forAll(F_, i)
+    for (label i = 0; i < nExchanged_; ++i)
     {
         if (cell_[i] >= 0 && magSqr(vel_[i]) == 0) D += F_[i];
     }
-    reduce(D, sumOp<vector>());
-    if (layer_.valid())
-    {
-        D += gSum(layer_->K().primitiveField()*U_.primitiveField()*mesh_.V());
-    }
-    return D;
+    return returnReduce(D, sumOp<vector>()) + depositFileForce();
 }
 
 } // End namespace Foam
