@@ -32,6 +32,48 @@ namespace {
 	}
 }
 
+void CellGrid::cellRange(const Vector3r& lo, const Vector3r& hi, Vector3i& a, Vector3i& b) const
+{
+	for (int k = 0; k < 3; ++k) {
+		a[k] = int(std::floor(lo[k] / h));
+		b[k] = int(std::floor(hi[k] / h));
+	}
+}
+
+namespace {
+	long long cellKey(int i, int j, int k)
+	{
+		const long long o = 1 << 20; // 2^21 cells per axis: 0.3 m coils in 20 um cells fit
+		return ((i + o) << 42) | ((j + o) << 21) | (k + o);
+	}
+}
+
+void CellGrid::insert(int idx, const Vector3r& lo, const Vector3r& hi)
+{
+	Vector3i a, b;
+	cellRange(lo, hi, a, b);
+	for (int i = a[0]; i <= b[0]; ++i)
+		for (int j = a[1]; j <= b[1]; ++j)
+			for (int k = a[2]; k <= b[2]; ++k)
+				cells[cellKey(i, j, k)].push_back(idx);
+}
+
+std::vector<int> CellGrid::near(const Vector3r& x, Real reach) const
+{
+	Vector3i a, b;
+	cellRange(x - Vector3r::Constant(reach), x + Vector3r::Constant(reach), a, b);
+	std::vector<int> out;
+	for (int i = a[0]; i <= b[0]; ++i)
+		for (int j = a[1]; j <= b[1]; ++j)
+			for (int k = a[2]; k <= b[2]; ++k) {
+				const auto it = cells.find(cellKey(i, j, k));
+				if (it != cells.end()) out.insert(out.end(), it->second.begin(), it->second.end());
+			}
+	std::sort(out.begin(), out.end());
+	out.erase(std::unique(out.begin(), out.end()), out.end());
+	return out;
+}
+
 std::vector<Body::id_t> CaptureEngine::groupOf(Body::id_t id) const
 {
 	const int g = id < (Body::id_t)group.size() ? group[id] : -1;
@@ -95,15 +137,39 @@ Vector3r CaptureEngine::pullIn(Body::id_t id, const Vector3r& towards, Real gap,
 	return pullInTravel ? Vector3r(towards * gap + vt * t) : Vector3r(towards * gap);
 }
 
-const std::vector<Body::id_t>& CaptureEngine::deposits()
+void CaptureEngine::addDeposit(Body::id_t id)
 {
-	if (!depositKnown) {
-		deposit.clear();
+	const Body* b = Body::byId(id, scene).get();
+	const Real  r = static_cast<const Sphere*>(b->shape.get())->radius;
+	depositRMax   = math::max(depositRMax, r);
+	depositGrid.insert(int(depositEntries.size()), b->state->pos, b->state->pos);
+	depositEntries.push_back(DepositEntry { id, b->state->pos });
+}
+
+std::vector<Body::id_t> CaptureEngine::depositsNear(const Vector3r& x, Real reach)
+{
+	if (depositBuilt < 0 || scene->iter - depositBuilt >= depositRebuild || scene->iter < depositBuilt) {
+		Real rMax = 0;
 		for (const auto& b : *scene->bodies)
-			if (isSphere(b.get()) && !b->isDynamic()) deposit.push_back(b->id);
-		depositKnown = true;
+			if (isSphere(b.get())) rMax = math::max(rMax, static_cast<const Sphere*>(b->shape.get())->radius);
+		if (!(depositGrid.h > 0)) depositGrid.h = gridCell > 0 ? gridCell : 2 * rMax + minRange;
+		if (!(depositGrid.h > 0)) depositGrid.h = 1;   // no spheres and no range: one cell holds them all
+		depositGrid.clear();
+		depositEntries.clear();
+		depositRMax = 0;
+		for (const auto& b : *scene->bodies)
+			if (isSphere(b.get()) && !b->isDynamic()) addDeposit(b->id);
+		depositBuilt = scene->iter;
 	}
-	return deposit;
+	std::vector<Body::id_t> out;
+	for (int k : depositGrid.near(x, reach + depositRMax)) {
+		const DepositEntry& e = depositEntries[k];
+		const Body*         b = e.id < (Body::id_t)scene->bodies->size() ? (*scene->bodies)[e.id].get() : nullptr;
+		if (isSphere(b) && !b->isDynamic() && b->state->pos == e.pos) out.push_back(e.id);
+	}
+	std::sort(out.begin(), out.end());
+	out.erase(std::unique(out.begin(), out.end()), out.end());
+	return out;
 }
 
 Real CaptureEngine::sweep(const std::vector<Body::id_t>& ids, const Vector3r& dx, const std::map<Body::id_t, Vector3r>& inside)
@@ -127,7 +193,7 @@ Real CaptureEngine::sweep(const std::vector<Body::id_t>& ids, const Vector3r& dx
 				sweptOntoDeposit = false;
 			}
 		}
-		for (Body::id_t j : deposits()) {
+		for (Body::id_t j : depositsNear(pi, ri + std::sqrt(aa))) {
 			const Body*    bj = Body::byId(j, scene).get();
 			const Real     R  = ri + static_cast<const Sphere*>(bj->shape.get())->radius;
 			const Vector3r d  = pi - bj->state->pos;
@@ -176,6 +242,14 @@ const std::vector<Body::id_t>& CaptureEngine::facets()
 				facetIds.push_back(b->id);
 				facetReach.push_back(R);
 			}
+	if (facetGrid.empty() && !facetIds.empty()) {   // cells of about one wall element
+		facetGrid.h = *std::max_element(facetReach.begin(), facetReach.end());
+		if (!(facetGrid.h > 0)) facetGrid.h = 1;
+		for (size_t k = 0; k < facetIds.size(); ++k) {
+			const Vector3r& c = Body::byId(facetIds[k], scene)->state->pos;
+			facetGrid.insert(int(k), c - Vector3r::Constant(facetReach[k]), c + Vector3r::Constant(facetReach[k]));
+		}
+	}
 	return facetIds;
 }
 
@@ -187,7 +261,8 @@ std::vector<CaptureEngine::Plane> CaptureEngine::wallPlanes(const Vector3r& x, c
 	// crossed plane is seen from would not tell
 	std::vector<Plane> out;
 	const std::vector<Body::id_t>& F = facets();
-	for (size_t k = 0; k < F.size(); ++k) {
+	if (F.empty()) return out;
+	for (const int k : facetGrid.near(x, reach)) {
 		const Body* o = Body::byId(F[k], scene).get();
 		const auto* f = static_cast<const Facet*>(o->shape.get());
 		if ((o->state->pos - x).norm() > facetReach[k] + reach) continue;
@@ -216,7 +291,7 @@ void CaptureEngine::settleCrystal(Body::id_t id, const Vector3r& inside)
 		muR = math::min(muR, om->rollingFriction);
 	}
 	const size_t nWall = P.size();
-	for (Body::id_t j : deposits()) {
+	for (Body::id_t j : depositsNear(x, r + mat->adhRangePP + maxTravel)) {
 		if (j == id) continue;
 		const Body* o  = Body::byId(j, scene).get();
 		const auto* om = adhMat(o);
@@ -322,7 +397,6 @@ void CaptureEngine::capture(Body::id_t id, const Vector3r& normal, const Vector3
 	for (Body::id_t i : ids)
 		M += Body::byId(i, scene)->state->mass;
 	approachSqrtMassSeen = math::max(approachSqrtMassSeen, std::abs(Body::byId(id, scene)->state->vel.dot(normal)) * std::sqrt(M));
-	deposits(); // gathered before these join them
 	std::map<Body::id_t, Vector3r> inFlight; // where each was before the landing (inside the fluid)
 	for (Body::id_t i : ids)
 		inFlight[i] = Body::byId(i, scene)->state->pos;
@@ -360,7 +434,7 @@ void CaptureEngine::capture(Body::id_t id, const Vector3r& normal, const Vector3
 	});
 	for (Body::id_t i : order) {
 		if (settle) settleCrystal(i, inFlight[i]);
-		deposit.push_back(i);
+		addDeposit(i);
 	}
 	// the wall it rests on (for its region), and no more pairs with the deposit or the walls
 	const Body* pb = Body::byId(partner, scene).get();
@@ -468,7 +542,6 @@ void CaptureEngine::action()
 		minRange = r;
 	}
 	prune();
-	depositKnown       = false;
 	const int adhesive = AdhesivePhys::getClassIndexStatic();
 	for (const auto& I : *scene->interactions) {
 		if (!I->isReal() || I->phys->getClassIndex() != adhesive) continue;

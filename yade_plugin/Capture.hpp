@@ -8,8 +8,24 @@
 #include <pkg/dem/ScGeom.hpp>
 #include "ConstantAdhesion.hpp"
 #include <boost/weak_ptr.hpp>
+#include <unordered_map>
 
 namespace yade {
+
+// Indices in a uniform grid of cubic cells: the deposit crystals and wall elements near a capture
+// event without a loop over all of them (that loop made each capture cost O(bodies)).
+class CellGrid {
+public:
+	Real h = 0; // cell size [m]
+	void clear() { cells.clear(); }
+	bool empty() const { return cells.empty(); }
+	void insert(int idx, const Vector3r& lo, const Vector3r& hi); // into every cell the box [lo, hi] overlaps
+	std::vector<int> near(const Vector3r& x, Real reach) const;    // those in the cells of the box x +- reach, sorted, unique
+
+private:
+	std::unordered_map<long long, std::vector<int>> cells;
+	void cellRange(const Vector3r& lo, const Vector3r& hi, Vector3i& a, Vector3i& b) const;
+};
 
 class Law2_ScGeom_AdhesivePhys_Capture : public LawFunctor {
 public:
@@ -80,7 +96,10 @@ public:
 		((Real, speedSqrtMass, 0, Attr::readonly, "Largest v sqrt(M) over the agglomerates and lone crystals in flight at the last step [m/s kg^0.5]: the escape speed of a body held by one contact falls as 1/sqrt(M), so this is what the energy margin compares (yade_scripts/capture_validity.py)."))
 		((Real, speedSqrtMassSeen, 0, , "Largest speedSqrtMass since it was last reset."))
 		((Real, approachSqrtMassSeen, 0, , "Largest v_n sqrt(M) over the capture events and joins so far: v_n the approach speed along the pair's normal at the range's edge (relative, for a join), M the mass the one contact holds (the captured body's; the reduced mass, for a join) [m/s kg^0.5]. The energy margin compares it (yade_scripts/capture_validity.py): the full law's sticking edge is a normal speed (bench/capture_vs_full.json part sticking). Set on resume."))
-		((Real, largestMassSeen, 0, , "Largest largestGroupMass since it was last reset [kg].")),
+		((Real, largestMassSeen, 0, , "Largest largestGroupMass since it was last reset [kg]."))
+		((int, depositRebuild, 200, , "Steps between rebuilds of the deposit crystals' grid from the bodies (the engine adds its own captures as they happen; a non-dynamic sphere made elsewhere, e.g. restored on resume, is seen from the next rebuild; the first step builds it)."))
+		((long, depositBuilt, -1, Attr::noSave | Attr::readonly, "Iteration of the last rebuild of the deposit grid (-1: none yet)."))
+		((Real, gridCell, 0, , "Cell size of the deposit grid [m] (0: twice the largest sphere radius plus the smallest adhesive range, at the first build).")),
 		/*init*/,
 		/*ctor*/,
 		.def("groups", &CaptureEngine::groupsPy, "Agglomerates in flight: a list of member-id lists (two or more members each), for a checkpoint.")
@@ -108,10 +127,17 @@ public:
 	Vector3r                             roll(Body::id_t id, const Vector3r& towards) const;
 	Vector3r                             pullIn(Body::id_t id, const Vector3r& towards, Real gap, Real adhForce) const;
 	void                                 join(Body::id_t a, Body::id_t b, const Vector3r& nab, Real gap);
-	// the deposit crystals (non-dynamic spheres), gathered at the step's first capture
-	std::vector<Body::id_t>              deposit;
-	bool                                 depositKnown = false;
-	const std::vector<Body::id_t>&       deposits();
+	// the deposit crystals (non-dynamic spheres): entries (id, position where it came to rest) in a
+	// grid; an entry whose body is gone, moves or is dynamic (an id reused) is skipped
+	struct DepositEntry {
+		Body::id_t id;
+		Vector3r   pos;
+	};
+	std::vector<DepositEntry>            depositEntries;
+	CellGrid                             depositGrid;
+	Real                                 depositRMax = 0;
+	void                                 addDeposit(Body::id_t id);
+	std::vector<Body::id_t>              depositsNear(const Vector3r& x, Real reach); // within reach + r_j of x, by id
 	struct Plane {
 		Body::id_t id;
 		Vector3r   p0, w; // a point, the unit normal towards the wall
@@ -122,6 +148,7 @@ public:
 	void                                 settleCrystal(Body::id_t id, const Vector3r& inside);
 	std::vector<Body::id_t>              facetIds; // the wall elements, gathered once
 	std::vector<Real>                    facetReach;
+	CellGrid                             facetGrid;
 	const std::vector<Body::id_t>&       facets();
 };
 REGISTER_SERIALIZABLE(CaptureEngine);

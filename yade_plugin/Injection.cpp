@@ -191,8 +191,17 @@ void OutletRemover::action()
 	auto&          bodies = *scene->bodies;
 	FoamCoupling*  fc     = couplingOf(coupling);
 	const size_t   N      = std::min(bodies.size(), ledger->tracked.size());
-	for (size_t i = 0; i < N; ++i) {
-		if (!ledger->tracked[i] || !bodies[i]) continue;
+	if (rescanInterval < 1) throw std::invalid_argument("OutletRemover.rescanInterval must be >= 1");
+	if (lastScan < 0 || scene->iter - lastScan >= rescanInterval || scene->iter < lastScan) {
+		movable.clear();
+		for (size_t i = 0; i < N; ++i)
+			if (ledger->tracked[i] && bodies[i] && (bodies[i]->isDynamic() || bodies[i]->state->vel != Vector3r::Zero()))
+				movable.push_back(Body::id_t(i));
+		lastScan = scene->iter;
+	}
+	for (const Body::id_t id : movable) {
+		const size_t i = size_t(id);
+		if (i >= N || !ledger->tracked[i] || !bodies[i]) continue;   // removed, or archived, since the rebuild
 		const Vector3r& x = bodies[i]->state->pos;
 		const Real      m = bodies[i]->state->mass;
 		std::string     why;

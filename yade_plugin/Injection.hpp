@@ -93,7 +93,10 @@ public:
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS(OutletRemover, GlobalEngine,
 		"Deletes tracked spheres whose centre crossed the outlet plane (point, outward normal): removed. Spheres "
-		"outside the box [domainMin, domainMax] or with a non-finite position are deleted as lost ('escaped', 'nan').",
+		"outside the box [domainMin, domainMax] or with a non-finite position are deleted as lost ('escaped', 'nan'). "
+		"Only spheres that can move are tested each step: the list of them is rebuilt every rescanInterval steps (a "
+		"deposit at rest cannot cross the outlet; a loop over every body each step cost 0.38 ms per step at 5000 "
+		"bodies, bench/deposit_cost.py), so a sphere that starts moving is seen within rescanInterval steps.",
 		((Vector3r, point, Vector3r::Zero(), , "A point of the outlet plane [m]."))
 		((Vector3r, normal, Vector3r::UnitX(), , "Outward normal of the outlet."))
 		((Real, outletRadius, std::numeric_limits<Real>::infinity(), , "Only crossings within this distance of `point` count as the outlet [m]."))
@@ -101,6 +104,9 @@ public:
 		((Vector3r, domainMax, Vector3r::Constant(std::numeric_limits<Real>::infinity()), , "Upper corner of the domain box [m]."))
 		((shared_ptr<MassLedger>, ledger, , , "Ledger shared with the injector."))
 		((shared_ptr<Engine>, coupling, , , "FoamCoupling engine to remove deleted spheres from (optional)."))
+		((int, rescanInterval, 20, , "Steps between rebuilds of the list of spheres that can move (dynamic or with a velocity); new crystals enter at the inlet, far more than rescanInterval steps of travel from the outlet. 1: every body every step."))
+		((long, lastScan, -1, Attr::noSave, "Iteration of the last rebuild (-1: none yet)."))
+		((std::vector<Body::id_t>, movable, , Attr::noSave | Attr::readonly, "Ids tested each step (rebuilt every rescanInterval steps)."))
 	);
 	// clang-format on
 };

@@ -78,6 +78,7 @@ class CapturedDeposit:
         self.next_key = ARCHIVE_KEY0
         self.in_layer = set()          # deposit crystals handed to the fluid's layer (out of the coupling)
         self.exposed = set()           # tested and found with room around them
+        self._free_probe = {}          # body id -> (direction, shell) of the probe last found free
         self.fc = None
         self.just_archived = []
         self._region = {}              # body id -> region index of the deposit bodies
@@ -164,6 +165,7 @@ class CapturedDeposit:
             self.next_key += 1
             self.in_layer.discard(i)
             self.exposed.discard(i)
+            self._free_probe.pop(i, None)
             del region[i]
             del self._geom[i], self._touch[i]
             O.bodies.erase(i)
@@ -203,15 +205,9 @@ class CapturedDeposit:
         x, r = pos[ks], rad[ks]
         open_ = np.ones(len(test), bool)
         kk = min(4, len(allpos))   # the nearest few: equal crystals need the nearest only
-        for b in range(0, N_PROBES, 8):
-            o = np.flatnonzero(open_)
-            if not len(o):
-                break
-            u = U[b:b + 8]
-            shells = [2 * r[o] * (1 + 1e-6), 2 * r[o] + self.range_pp]
-            P = np.concatenate([x[o, None, :] + s[:, None, None] * u[None] for s in shells], axis=1)
-            n_per = P.shape[1]
-            P, rp = P.reshape(-1, 3), np.repeat(r[o], n_per)
+
+        def free_at(P, rp):
+            """Probe centres P free of every crystal and of the wall, for crystals of radius rp."""
             dist, near = tree.query(P, k=kk, distance_upper_bound=2 * rmax * (1 + 1e-9))
             dist, near = dist.reshape(len(P), kk), near.reshape(len(P), kk)
             found = near < len(allpos)
@@ -219,7 +215,30 @@ class CapturedDeposit:
             free = ~(found & (dist < rp[:, None] + other)).any(axis=1)
             if free.any():   # the wall only for probes no crystal is in (in a pile, most are)
                 free[free] = self.wall(P[free], rmax) >= rp[free]
-            open_[o[free.reshape(len(o), n_per).any(axis=1)]] = False
+            return free
+
+        def shell(o, s):   # probe distance from the centre: touching (0) or at the range's edge (1)
+            return np.where(s == 0, 2 * r[o] * (1 + 1e-6), 2 * r[o] + self.range_pp)
+
+        # a crystal retested (a new one arrived near it) first tries the probe it was last found
+        # free at: most new crystals block none of it, so most retests cost one probe; the set found
+        # buried is the same (exposed = some probe free)
+        o = np.flatnonzero([i in self._free_probe for i in test])
+        if len(o):
+            j, s = np.array([self._free_probe[test[k]] for k in o]).reshape(-1, 2).T
+            open_[o[free_at(x[o] + shell(o, s)[:, None] * U[j], r[o])]] = False
+        for b in range(0, N_PROBES, 8):
+            o = np.flatnonzero(open_)
+            if not len(o):
+                break
+            j, s = np.meshgrid(np.arange(b, min(b + 8, N_PROBES)), [0, 1])   # (2, 8): shells x directions
+            j, s = j.ravel(), s.ravel()
+            oo = np.repeat(o, len(j))
+            free = free_at(x[oo] + shell(oo, np.tile(s, len(o)))[:, None] * U[np.tile(j, len(o))], r[oo]).reshape(len(o), len(j))
+            hit = free.any(axis=1)
+            for k, f in zip(o[hit], free[hit].argmax(axis=1)):
+                self._free_probe[test[k]] = (int(j[f]), int(s[f]))
+            open_[o[hit]] = False
         self.exposed.update(i for i, c in zip(test, open_) if not c)
         return [i for i, c in zip(test, open_) if c]
 

@@ -334,8 +334,16 @@ class Study:
 
     # --- crystals and their state ----------------------------------------------------------------
     def crystals(self):
-        from yade import O
-        return [b for b in O.bodies if b and b.id != self.park and b.shape.__class__.__name__ == "Sphere"]
+        """The crystals' ids, positions, velocities, spins, radii and dynamic flags, in one pass over
+        the bodies (a pass per quantity made checkpoints and VTK files the largest per-output cost
+        after the deposit's: bench/deposit_cost.py)."""
+        from yade import O, Sphere
+        rows = [(b.id, b.state.pos, b.state.vel, b.state.angVel, b.shape.radius, b.dynamic)
+                for b in O.bodies if b and b.id != self.park and isinstance(b.shape, Sphere)]
+        ids, pos, vel, spin, rad, dyn = zip(*rows) if rows else ((),) * 6
+        return dict(ids=np.array(ids, int), pos=np.array(pos, float).reshape(-1, 3),
+                    vel=np.array(vel, float).reshape(-1, 3), angVel=np.array(spin, float).reshape(-1, 3),
+                    radius=np.array(rad, float), dynamic=np.array(dyn, bool))
 
     def _state(self):
         """Checkpoint arrays: crystals (position, velocity, spin, radius, frozen flag, rest window),
@@ -343,7 +351,7 @@ class Study:
         the injector's random state and mass due, so that a resumed run continues the same run."""
         from yade import O
         bs = self.crystals()
-        index = {b.id: i for i, b in enumerate(bs)}
+        index = {int(i): k for k, i in enumerate(bs["ids"])}
         walls = set(self.wall_ids)
         pairs, shear, extra, roll = [], [], [], []
         for I in O.interactions:
@@ -371,11 +379,10 @@ class Study:
             rest_index=np.array([k for k, _, _ in rest], int), rest_time=np.array([t for _, t, _ in rest], float),
             rest_pos=np.array([x for _, _, x in rest]).reshape(-1, 3), since_check=np.array(since_check),
             injector_rng=np.array(self.injector.rngState()), injector_debt=np.array(self.injector.massDebt),
-            ids=np.array([b.id for b in bs], int), pos=np.array([b.state.pos for b in bs]).reshape(-1, 3), vel=np.array([b.state.vel for b in bs]).reshape(-1, 3),
-            angVel=np.array([b.state.angVel for b in bs]).reshape(-1, 3), radius=np.array([b.shape.radius for b in bs]),
+            ids=bs["ids"], pos=bs["pos"], vel=bs["vel"], angVel=bs["angVel"], radius=bs["radius"],
             frozen=np.array([index[i] for i in frozen_ids if i in index], int),
             frozen_force=np.array([f for i, f in zip(frozen_ids, frozen_force) if i in index]).reshape(-1, 3),
-            static=np.array([index[b.id] for b in bs if not b.dynamic], int),
+            static=np.flatnonzero(~bs["dynamic"]).astype(int),
             group_index=np.array([k for k, _ in groups], int), group_number=np.array([g for _, g in groups], int),
             contact_pairs=np.array(pairs, int).reshape(-1, 2), contact_shear=np.array(shear).reshape(-1, 3),
             contact_state=np.array(extra).reshape(-1, 2), contact_roll=np.array(roll).reshape(-1, 3))
@@ -566,9 +573,8 @@ class Study:
                 out.row("regions", dict(t=t, **{rn: m for rn, m in zip(tr.regionNames, tr.regionMass)}))
             if n_done % self.n_of["vtk"] == 0 or last:
                 bs = self.crystals()
-                out.vtk(n_done, [b.state.pos for b in bs], dict(
-                    radius=[b.shape.radius for b in bs], velocity=[tuple(b.state.vel) for b in bs],
-                    region=[tr.bodyRegion(b.id) for b in bs]))
+                out.vtk(n_done, bs["pos"], dict(radius=bs["radius"], velocity=bs["vel"],
+                                                region=[tr.bodyRegion(int(i)) for i in bs["ids"]]))
             if n_done % self.n_of["checkpoint"] == 0 or last:
                 if n_done % self.n_of["checkpoint"] == 0:
                     self._fluid_written(t)   # a checkpoint never gets ahead of the fluid state it resumes with
