@@ -34,7 +34,7 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.stats import spread  # noqa: E402
-from postproc.foam_fields import read_csv  # noqa: E402
+from postproc.foam_fields import read_csv, region_names  # noqa: E402
 from yade_scripts import capture_validity, scene_file  # noqa: E402
 from yade_scripts.scene_tools import parse_args  # noqa: E402
 
@@ -116,7 +116,7 @@ def dtb_run(name, seed, soften=None, t_end=None):
     inj = float(s["injected_mass_kg"][-1])
     return dict(wall_s=float(run["wall_seconds_this_run"]), adhered_fraction=adh / inj, adhered_ug=1e9 * adh,
                 dp_rise_Pa_per_ug=float((dp[-5:].mean() - dp[0]) / (1e9 * adh)) if adh > 0 else None,
-                regions_ug={kk: 1e9 * float(v[-1]) for kk, v in reg.items() if kk != "t"},
+                regions_ug={kk: 1e9 * float(reg[kk][-1]) for kk in region_names(reg)},
                 landings_s_m=[float(x) for x in sland], dem_steps_per_fluid_step=run["dem_steps_per_fluid_step"],
                 capture=run.get("capture", {}), lost_kg=run["ledger"]["lostMasses"], flight_clusters=flight_clusters(out),
                 structure=structure(out, run))

@@ -19,7 +19,7 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.deposit_setup import dtb_capture_cmd  # noqa: E402
-from postproc.foam_fields import read_csv  # noqa: E402
+from postproc.foam_fields import read_csv, region_names  # noqa: E402
 from yade_scripts.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(t_end=0.02, t_kill=0.0105, model="wallLayer"), sys.argv[1:])
@@ -41,7 +41,7 @@ def finish(out, seed, extra=()):
 def end_state(out):
     s = read_csv(os.path.join(out, "series.csv"))
     r = read_csv(os.path.join(out, "regions.csv"))
-    regions = {k: float(v[-1]) for k, v in r.items() if k != "t"}
+    regions = {k: float(r[k][-1]) for k in region_names(r)}
     return dict(t=float(s["t"][-1]), adhered_mass_kg=float(s["adhered_mass_kg"][-1]),
                 archived_mass_kg=float(s["archived_mass_kg"][-1]), dp_Pa=float(s["dp_Pa"][-1]),
                 n_rows=len(s["t"]), rows_unique=bool(len(np.unique(s["t"])) == len(s["t"])), regions=regions)

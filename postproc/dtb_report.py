@@ -10,7 +10,8 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from postproc import landing, mass_budget  # noqa: E402
 from postproc.fit import fit_power_time, power_time  # noqa: E402
-from postproc.foam_fields import read_csv  # noqa: E402
+from postproc.foam_fields import read_csv, region_names  # noqa: E402
+from yade_scripts import scene_file  # noqa: E402
 
 
 def load_run(folder):
@@ -37,8 +38,9 @@ def analyse(folder):
     pd = read_csv(os.path.join(folder, "case", "postProcessing", "pressureDrop.csv"))
     t, dp = pd["time"], pd["dp_Pa"]
     fit = fit_power_time(t, dp)
-    k = run["scale"]["injection"]
-    # lab-time reading: deposition is rate-limited, so k times the crystal rate runs k times faster
+    # lab-time reading: the deposit clock t_dep = M k t (morphological factor M: each capture adds M
+    # crystals; injection factor k: deposition is rate-limited, so k times the crystals run k times faster)
+    k = scene_file.deposit_clock(dict(scene_file.SCALE_DEFAULTS, **run["scale"]))
     fit_lab = fit_power_time(t * k, dp)
     T = seed["t_extrapolate"]
     # A t^(B t) turns at t = 1/e (ln t < 0 below 1 s): a span much shorter than a second does not
@@ -50,12 +52,13 @@ def analyse(folder):
     res = dict(
         title=run["title"], folder=folder, scale=run["scale_name"], t_end=float(t[-1]), fit=fit, fit_lab_time=fit_lab,
         clean_dp_Pa=float(dp[0]), final_dp_Pa=float(dp[-1]), rise_percent=float(100 * (dp[-1] / dp[0] - 1)),
-        lab_time_span_s=span_lab, extrapolable=extrapolable,
+        lab_time_span_s=span_lab, extrapolable=extrapolable, deposit_clock=float(k),
         extrapolated_relative_rise=float(power_time(T, 1.0, fit_lab["B"])),
         full_coil_clean_dp_correlation_Pa=float(full_clean), full_coil_length_m=g["length"],
         seed_relative_rise=float(power_time(T, 1.0, seed["B"])), t_extrapolate=T, seed=seed,
         adhered_mass_kg=float(series["adhered_mass_kg"][-1]), injected_mass_kg=float(series["injected_mass_kg"][-1]),
-        ledger_error_kg=float(abs(series["injected_mass_kg"][-1] - series["present_mass_kg"][-1]
+        ledger_error_kg=float(abs(series["injected_mass_kg"][-1] + series.get("added_mass_kg", [0.0])[-1]
+                                  - series["present_mass_kg"][-1]
                                   - series["removed_mass_kg"][-1] - series["lost_mass_kg"][-1]
                                   - (series["archived_mass_kg"][-1] if "archived_mass_kg" in series else 0.0))),
         accelerations=run["accelerations"], dem_dt=run["dem_dt"], dem_dt_crit=run["dem_dt_crit"],
@@ -65,7 +68,7 @@ def analyse(folder):
     mass_fit = np.polyfit(series["t"], series["adhered_mass_kg"], 1)
     res["adhered_mass_rate_kg_s"] = float(mass_fit[0])
     res["adhered_mass_fit"] = [float(x) for x in mass_fit]
-    names = [n for n in regions if n not in ("t", "unassigned")]
+    names = [n for n in region_names(regions) if n != "unassigned"]
     res["regions_final_kg"] = {n: float(regions[n][-1]) for n in names}
     res["budget"] = mass_budget.budget(run, series, regions, rise=(res["seed_relative_rise"], T)) \
         if "region_area_m2" in run else None   # runs before the budget's run.json entries have none
@@ -144,7 +147,7 @@ def plots(res, t, dp, series, regions, names, folder):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    f, k, seed = res["fit"], res["accelerations"]["injection rate multiplied by"], res["seed"]
+    f, k, seed = res["fit"], res["deposit_clock"], res["seed"]
     fig, ax = plt.subplots(1, 2, figsize=(11, 4))
     ax[0].plot(t, dp, ".", ms=2, label="simulated")
     ax[0].plot(t, power_time(t, f["A"], f["B"]), "-", label=f"fit A={f['A']:.4g}, B={f['B']:.3g}, R²={f['R2']:.2f}")
@@ -242,7 +245,7 @@ Dean number {res['dean_number']:.0f}; DEM step {res['dem_dt']:.3g} s (critical {
 | clean coil dp (first fluid step, after the particle-free precursor) | {res['clean_dp_Pa']:.4g} Pa (developed curved-pipe flow, Poiseuille x White 1929: {res['clean_dp_correlation_Pa']:.4g} Pa; a short coil is mostly entrance length) |
 | final dp | {res['final_dp_Pa']:.4g} Pa ({res['rise_percent']:+.2f}%) |
 | fit f(t) = A t^(B t), simulated time | A = {f['A']:.5g} Pa, B = {f['B']:.4g} 1/s, R² = {f['R2']:.3f} |
-| fit in lab time (t x injection factor) | A = {fl['A']:.5g} Pa, B = {fl['B']:.4g}, R² = {fl['R2']:.3f} |
+| fit in lab time (t_dep = t x morphological factor x injection factor) | A = {fl['A']:.5g} Pa, B = {fl['B']:.4g}, R² = {fl['R2']:.3f} |
 | seed fit | A = {seed['A']:g} Pa, B = {seed['B']:g} (R² 0.97, on {seed['t_fit']:g} s) |
 | extrapolated dp/dp_clean at {res['t_extrapolate']:g} s | ours {ext}, seed {res['seed_relative_rise']:.4g} |
 | clean dp of the full {S_len:g} m coil (Poiseuille x White) | {res['full_coil_clean_dp_correlation_Pa']:.5g} Pa, seed A = {seed['A']:g} Pa ({100 * (res['full_coil_clean_dp_correlation_Pa'] / seed['A'] - 1):+.1f}%) |

@@ -35,3 +35,11 @@ def read_csv(path):
     if not rows:
         raise ValueError(f"{path} has no rows")
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+
+CLOCKS = ("t", "t_dep")   # the study tables' clocks: flow time and deposit time (yade_scripts/study.py)
+
+
+def region_names(regions):
+    """The wall-region columns of a study's regions.csv (read_csv), without its clocks."""
+    return [k for k in regions if k not in CLOCKS]

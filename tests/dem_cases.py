@@ -17,7 +17,7 @@ P = st.parse_args(dict(out="case.json", e=0.5, E=1e8, r=10e-6, rho=2795.0, v=0.1
                        range_pp=5e-6, range_pw=20e-6, mu_s=0.7, mu_d=0.7, pull=0.0, gap=0.0,
                        tan_ratio=1.0, steps=0, n=0, dt_frac=1e-3, seed=1, vz=0.2, freeze=False,
                        rest_duration=1e-4, rest_fraction=0.05, vx=0.5, e_wall=0.0, mu_r=0.0, mu_f=1e-2, shear_ratio=1.0,
-                       angle=0.0, model="full", ring=1.2, ox=0.5, roll_time=0.0, block=0.0), sys.argv[2:])
+                       angle=0.0, model="full", ring=1.2, ox=0.5, roll_time=0.0, block=0.0, morph=1.0), sys.argv[2:])
 R = {}
 
 
@@ -599,7 +599,40 @@ def ledger():
              regions=dict(zip(trk.regionNames, trk.regionMass)))
 
 
-{"ledger": ledger, "impact_pp": lambda: impact(False), "impact_pw": lambda: impact(True), "pull_off": pull_off,
+def morph_rain():
+    """Capture model with the morphological factor `morph`: n crystals rain one after another at
+    speed v onto a flat facet at random places of a 6r x 6r patch (no gravity, no fluid, stacked
+    4r apart so none meets another in flight). Writes the counts, the ledger, and the geometry of
+    the deposit: each crystal's smallest gap to the others and to the wall (over r)."""
+    import numpy as np
+    mat = material()
+    r, rpw, rpp, n = P["r"], P["range_pw"], P["range_pp"], int(P["n"])
+    L = 1e3 * r
+    O.bodies.append(utils.facet([(-L, -L, 0), (L, -L, 0), (0, L, 0)], material=mat, fixed=True))
+    rng = np.random.default_rng(int(P["seed"]))
+    xy = rng.uniform(-3 * r, 3 * r, (n, 2))
+    ids = [O.bodies.append(utils.sphere((x, y, r + 0.999 * rpw + 4 * r * k), r, material=mat)) for k, (x, y) in enumerate(xy)]
+    for i in ids:
+        O.bodies[i].state.vel = (0, 0, -P["v"])
+    led = yade.MassLedger()
+    O.engines = st.dem_engines(range_factor=1 + rpp / (2 * r), wall_range=rpw, contact_model="capture", verlet_dist=0.2 * r)
+    cap = capture_engine()
+    cap.morphFactor, cap.ledger, cap.seed = P["morph"], led, int(P["seed"])
+    O.dt = 0.1 * min(rpp, rpw) / P["v"]
+    O.run(int((4 * r * n + 2 * rpw) / P["v"] / O.dt) + 10, True)
+    spheres = [b for b in O.bodies if isinstance(b.shape, yade.Sphere)]
+    X = np.array([b.state.pos for b in spheres])
+    D = np.linalg.norm(X[:, None] - X[None], axis=2) + np.eye(len(X)) * 1e9
+    gaps = (np.minimum(D.min(axis=1) - 2 * r, X[:, 2] - r)) / r
+    m = O.bodies[ids[0]].state.mass
+    R.update(n=n, captured=cap.nCaptured, spheres=len(spheres), in_flight=sum(1 for b in spheres if b.dynamic),
+             copies=cap.nClones, owed=cap.cloneDebt, deferred=cap.nClonesNoStart + cap.nClonesNoLanding, added_count=led.addedCount, added_mass=led.addedMass,
+             crystal_mass=m, smallest_gap=float(gaps.min()), largest_gap=float(gaps.max()),
+             overlap=float(-(D.min() - 2 * r) / r), lowest=float((X[:, 2].min() - r) / r),
+             copy_offsets=float(np.percentile(np.hypot(X[:, 0], X[:, 1]) / r, 90)))
+
+
+{"ledger": ledger, "morph_rain": morph_rain, "impact_pp": lambda: impact(False), "impact_pw": lambda: impact(True), "pull_off": pull_off,
  "passing": passing, "incline": incline, "energy_box": energy_box, "robustness": robustness,
  "dt_check": dt_check, "critical_step": critical_step, "pull_off_pp": pull_off_pp, "passing_pp": passing_pp, "rolling": rolling, "shear_roll": shear_roll,
  "inject_profile": inject_profile, "capture_wall": capture_wall, "capture_pair": capture_pair,

@@ -353,3 +353,20 @@ def test_buried_deposit_crystals_are_those_a_new_crystal_cannot_reach(tmp_path):
     assert len(expected) == 12 and sorted(r["buried"]) == expected, (sorted(r["buried"]), expected)
     assert abs(r["mass_after"] - r["mass"]) < 1e-12 * r["mass"] and r["count"] == r["n"] == r["n_file"] == 64, r
     assert abs(r["archived_mass"] - 12 / 64 * r["mass"]) < 1e-12 * r["mass"], r
+
+
+@pytest.mark.parametrize("morph", [1.0, 3.0, 2.5])
+def test_morphological_factor_lands_m_minus_1_copies_beside_each_capture(morph, tmp_path):
+    """CaptureEngine.morphFactor M: 30 crystals rain one by one onto a wall; each capture owes M - 1
+    copies, placed beside it or, without room there, at a later capture: copies placed + still owed
+    = (M - 1) x captured exactly, and fewer than M are owed at the end (a placement that kept
+    failing would pile up the debt). Every sphere then touches the wall or another (gap <= 1e-6 r:
+    a copy left where it started floats) and none overlaps another (a copy dropped onto the crystal
+    it copies would), and the ledger counts the copies' mass (present = injected + added)."""
+    n = 30
+    r = case("morph_rain", tmp_path, n=n, morph=morph, r=10e-6, range_pp=5e-6, range_pw=20e-6, v=0.1, f_adh=1e5)
+    assert r["captured"] == n and r["in_flight"] == 0, r
+    assert r["copies"] + r["owed"] == pytest.approx((morph - 1) * n, abs=1e-9) and r["owed"] < morph, r
+    assert r["spheres"] == n + r["copies"] and r["added_count"] == r["copies"], r
+    assert r["added_mass"] == pytest.approx(r["copies"] * r["crystal_mass"], rel=1e-12), r
+    assert r["largest_gap"] <= 1e-6 and r["overlap"] <= 1e-6 and r["lowest"] >= -1e-9, r

@@ -163,7 +163,8 @@ def test_dtb_with_the_deposit_as_a_wall_layer_balances_and_resumes(tmp_path):
     rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"), args + ["t_end=2e-3", "resume=1"], 600)
     assert rc == 0, log[-4000:]
     s2 = read_csv(os.path.join(out, "series.csv"))
-    bal = s2["injected_mass_kg"] - s2["present_mass_kg"] - s2["removed_mass_kg"] - s2["lost_mass_kg"] - s2["archived_mass_kg"]
+    bal = (s2["injected_mass_kg"] + s2["added_mass_kg"] - s2["present_mass_kg"] - s2["removed_mass_kg"] - s2["lost_mass_kg"]
+           - s2["archived_mass_kg"])
     assert np.abs(bal).max() < 1e-12 * s2["injected_mass_kg"][-1], bal
     assert np.all(np.diff(s2["adhered_mass_kg"]) >= 0)
     c2, n2 = crystals()

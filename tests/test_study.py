@@ -9,7 +9,7 @@ import pytest
 from conftest import REPO, run_yade
 
 sys.path.insert(0, REPO)
-from postproc.foam_fields import read_csv  # noqa: E402
+from postproc.foam_fields import read_csv, region_names  # noqa: E402
 
 PIPE = os.path.join(REPO, "yade_scripts", "pipe.py")
 SCENE = os.path.join(REPO, "yade_scripts", "scenes", "pipe.toml")
@@ -96,7 +96,7 @@ def test_resumed_run_continues_the_uninterrupted_one(tmp_path):
     import tomllib
     m_p = tomllib.loads(text)["crystals"]["rho"] * float(np.max(4 / 3 * np.pi * ck["radius"] ** 3))  # one crystal
     rf, rc_ = read_csv(os.path.join(full, "regions.csv")), read_csv(os.path.join(cut, "regions.csv"))
-    regions = [c for c in rf if c != "t"]
+    regions = region_names(rf)
     assert sum(rf[c][-1] for c in regions) > 0, "no deposits to compare"
     for c in regions:
         # at most one crystal (a region's mass is a sum of crystal masses: compare to round-off)
@@ -115,6 +115,9 @@ def test_resume_with_other_fluid_ranks_is_refused(tmp_path):
     (["n_procs=0"], "n_procs = 0 must be >= 1"),
     (["soften=0.5"], "soften = 0.5 is invalid"),
     (["scale=huge"], "scale 'huge' is not in the scene file"),
+    (["morph=0.5"], "morph = 0.5 is invalid"),
+    (["morph=3"], "morph = 3 needs [contact] model = \"capture\""),
+    (["numerics.flow_hold=0.05"], "flow_hold = 0.05 is beyond the measured 0.01"),
 ])
 def test_bad_study_arguments_are_named(tmp_path, args, message):
     rc, log, _ = run_yade(PIPE, [f"scene={SCENE}", f"out={tmp_path / 'o'}"] + args, 120)
@@ -139,3 +142,35 @@ def test_realizable_ke_study_starts_from_the_precursor_and_resumes(tmp_path):
         assert os.path.exists(os.path.join(out, "case", "0.0002", f)), f
     s = read_csv(os.path.join(out, "series.csv"))
     assert np.allclose(s["t"], [1e-4, 2e-4, 3e-4]), s["t"]
+
+
+def test_limits_refuse_what_was_not_measured_and_cite_their_source():
+    """yade_scripts/limits.py, the one table of limits: each constant is the number its bench
+    measured (read back from the JSON, so neither can drift), the DTB's Stokes relaxation time is
+    rho_p d^2 / (18 mu) = 4.56e-4 s (case I: 2795 kg/m3, 25 um, 2.13e-4 Pa s), and a fluid step
+    beyond the held drag's measured edge (1 relaxation time; it diverged at 2) is refused naming
+    fluid_dt, the drag coupling and the bench, while the relaxed drag takes it (its edge: 10)."""
+    import json
+    from yade_scripts import limits, scene_file
+    dr = json.load(open(os.path.join(REPO, "bench", "drag_relaxation.json")))
+    assert limits.HELD_INTERVAL_OVER_TAU == dr["largest_interval_held_over_tau"]
+    assert limits.RELAXED_INTERVAL_OVER_TAU == dr["largest_interval_relaxed_over_tau"]
+    assert dr["runs"]["held 2"]["diverged"] and not dr["runs"]["relaxed 10"]["diverged"]
+    assert limits.RELAXED_PARTICLE_COURANT >= dr["runs"]["relaxed 30"]["particle_courant"] - 0.05
+    fh = json.load(open(os.path.join(REPO, "bench", "flow_hold.json")))["held"]
+    assert fh[f"{limits.FLOW_HOLD_MAX:g}"]["max_dp_difference"] < 0.02 < fh["0.02"]["max_dp_difference"]
+    mf = os.path.join(REPO, "bench", "morph_factor.json")
+    for kind, m in limits.MORPH_MAX.items():
+        assert m <= json.load(open(mf))["summary"]["morph_limit_within_budget"], (kind, m)
+    S = scene_file.load(os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml"))
+    tau = limits.relaxation_time(S)
+    assert tau == pytest.approx(2795 * 25e-6 ** 2 / (18 * 2.13e-4), rel=1e-12) and tau == pytest.approx(4.56e-4, rel=2e-3)
+    R = dict(scene_file.scale(S, "default"))
+    limits.check("dtb", S, R, S["numerics"], 0.85, 8e-5)   # make dtb's own settings pass
+    R["fluid_dt"] = 1.5 * tau
+    with pytest.raises(limits.LimitError, match=r"fluid_dt = .* 1\.5 crystal relaxation times.*\"held\" is 1 .*drag_relaxation"):
+        limits.check("dtb", S, R, S["numerics"], 0.85, 8e-5)
+    S["forces"]["drag_coupling"] = "relaxed"
+    limits.check("dtb", S, R, S["numerics"], 0.85, 2e-3)   # particle Courant 2 x 0.85 x 6.8e-4 / 2e-3 = 0.58
+    with pytest.raises(limits.LimitError, match=r"particle Courant number of 1\.16.*0\.8"):
+        limits.check("dtb", S, R, S["numerics"], 0.85, 1e-3)

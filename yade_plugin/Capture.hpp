@@ -7,7 +7,9 @@
 #include <core/GlobalEngine.hpp>
 #include <pkg/dem/ScGeom.hpp>
 #include "ConstantAdhesion.hpp"
+#include "Injection.hpp"
 #include <boost/weak_ptr.hpp>
+#include <random>
 #include <unordered_map>
 
 namespace yade {
@@ -99,7 +101,17 @@ public:
 		((Real, largestMassSeen, 0, , "Largest largestGroupMass since it was last reset [kg]."))
 		((int, depositRebuild, 200, , "Steps between rebuilds of the deposit crystals' grid from the bodies (the engine adds its own captures as they happen; a non-dynamic sphere made elsewhere, e.g. restored on resume, is seen from the next rebuild; the first step builds it)."))
 		((long, depositBuilt, -1, Attr::noSave | Attr::readonly, "Iteration of the last rebuild of the deposit grid (-1: none yet)."))
-		((Real, gridCell, 0, , "Cell size of the deposit grid [m] (0: twice the largest sphere radius plus the smallest adhesive range, at the first build).")),
+		((Real, gridCell, 0, , "Cell size of the deposit grid [m] (0: twice the largest sphere radius plus the smallest adhesive range, at the first build)."))
+		((Real, morphFactor, 1, , "Morphological factor M: each captured crystal adds the volume of M crystals to the deposit, itself and M - 1 copies that land beside it, while the crystals in flight stay as many as the flow brings: the deposit grows at M times its rate, and deposit time is M times flow time (sediment-transport morphological acceleration). A copy starts where the captured crystal was in flight, offset sideways (across the capture's normal) by up to morphSpread diameters, moves along that normal until it meets a deposit crystal or a wall (at most two diameters past the crystal's landing) and settles; a copy that finds no free start or nothing to land on in maxCloneTries tries stays owed (cloneDebt) and is placed at a later capture, so the deposit's volume is kept and only its place moves to where there is room."))
+		((Real, morphSpread, 1, , "Largest sideways offset of a copy's approach over the crystal's diameter (uniform over the disc)."))
+		((int, maxCloneTries, 20, , "Tries to place a copy before it is dropped."))
+		((long, seed, 1, , "Random seed of the copies' placement (and their fraction)."))
+		((shared_ptr<MassLedger>, ledger, , , "Ledger the copies are recorded in (MassLedger.addedMass); required when morphFactor > 1."))
+		((shared_ptr<Engine>, coupling, , , "FoamCoupling engine the copies join (optional: a deposit felt as particles)."))
+		((long, nClones, 0, , "Copies placed by the morphological factor; set on resume."))
+		((Real, cloneDebt, 0, , "Copies owed: (M - 1) per captured crystal minus those placed; a copy without room at its capture is placed at a later one (nClones + cloneDebt = (M - 1) nCaptured); set on resume."))
+		((long, nClonesNoStart, 0, , "Placements deferred for want of a free start within maxCloneTries tries; set on resume."))
+		((long, nClonesNoLanding, 0, , "Placements deferred with a free start but nothing to land on; set on resume.")),
 		/*init*/,
 		/*ctor*/,
 		.def("groups", &CaptureEngine::groupsPy, "Agglomerates in flight: a list of member-id lists (two or more members each), for a checkpoint.")
@@ -108,6 +120,8 @@ public:
 		.def("setCapturedSizes", &CaptureEngine::setCapturedSizes, (boost::python::arg("sizes")), "Restores capturedSizes() (a checkpoint's).")
 		.def("anchors", &CaptureEngine::anchorsPy, "{crystal id: wall element id} of the captured crystals: the wall (facet) a crystal was captured on, or that of the deposit crystal it was captured on (-1 if that had none). A deposit's region is its anchor's.")
 		.def("setAnchors", &CaptureEngine::setAnchors, (boost::python::arg("anchors")), "Restores anchors() (a checkpoint's, with the crystals' new ids).")
+		.def("rngState", &CaptureEngine::rngState, "State of the copies' random generator (text), for a checkpoint.")
+		.def("restoreRng", &CaptureEngine::restoreRng, (boost::python::arg("state")), "Restores rngState().")
 	);
 	// clang-format on
 	DECLARE_LOGGER;
@@ -149,6 +163,12 @@ public:
 	std::vector<Body::id_t>              facetIds; // the wall elements, gathered once
 	std::vector<Real>                    facetReach;
 	CellGrid                             facetGrid;
+	std::mt19937_64                      rng;
+	bool                                 seeded = false;
+	std::string                          rngState() const;
+	void                                 restoreRng(const std::string& state);
+	void                                 addClones(Body::id_t id, const Vector3r& normal, const Vector3r& inside, Body::id_t wall);
+	bool                                 freeAt(const Vector3r& x, Real r, const Vector3r& inside);
 	const std::vector<Body::id_t>&       facets();
 };
 REGISTER_SERIALIZABLE(CaptureEngine);

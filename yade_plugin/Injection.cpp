@@ -47,6 +47,8 @@ void MassLedger::restore(const boost::python::dict& st, const std::vector<int>& 
 	injectedMass  = py::extract<Real>(st["injectedMass"]);
 	removedCount  = py::extract<long>(st["removedCount"]);
 	removedMass   = py::extract<Real>(st["removedMass"]);
+	addedCount    = st.has_key("addedCount") ? py::extract<long>(st["addedCount"])() : 0;
+	addedMass     = st.has_key("addedMass") ? py::extract<Real>(st["addedMass"])() : 0;
 	lostReasons.clear();
 	lostCounts.clear();
 	lostMasses.clear();
@@ -62,6 +64,14 @@ void MassLedger::restore(const boost::python::dict& st, const std::vector<int>& 
 		if ((int)tracked.size() <= id) tracked.resize(id + 1, 0);
 		tracked[id] = 1;
 	}
+}
+
+void MassLedger::recordAdded(Body::id_t id, Real mass)
+{
+	if ((Body::id_t)tracked.size() <= id) tracked.resize(id + 1, 0);
+	tracked[id] = 1;
+	addedCount += 1;
+	addedMass += mass;
 }
 
 long MassLedger::presentCountPy() const { return presentCount(Omega::instance().getScene().get()); }

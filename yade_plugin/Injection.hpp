@@ -25,20 +25,23 @@ public:
 		((Real, removedMass, 0, Attr::readonly, "Mass removed at an outlet [kg]."))
 		((std::vector<std::string>, lostReasons, , Attr::readonly, "Why particles were lost (escaped, nan, ...)."))
 		((std::vector<int>, lostCounts, , Attr::readonly, "Particles lost, per reason."))
-		((std::vector<Real>, lostMasses, , Attr::readonly, "Mass lost, per reason [kg].")),
+		((std::vector<Real>, lostMasses, , Attr::readonly, "Mass lost, per reason [kg]."))
+		((long, addedCount, 0, Attr::readonly, "Particles added to a deposit by the morphological factor (CaptureEngine.morphFactor): present + removed + lost = injected + added."))
+		((Real, addedMass, 0, Attr::readonly, "Mass added to a deposit by the morphological factor [kg].")),
 		/*init*/,
 		/*ctor*/,
 		.def("presentCount", &MassLedger::presentCountPy, "Tracked particles present in the scene now.")
 		.def("presentMass", &MassLedger::presentMassPy, "Mass of the tracked particles present now [kg].")
 		.def("restore", &MassLedger::restore, (boost::python::arg("state"), boost::python::arg("trackedIds")),
 		     "Resume from a checkpoint: state is a dict with the attributes above (injectedCount, injectedMass, "
-		     "removedCount, removedMass, lostReasons, lostCounts, lostMasses); trackedIds are the bodies re-created "
-		     "for the particles that were present.")
+		     "removedCount, removedMass, lostReasons, lostCounts, lostMasses, and addedCount, addedMass if present); "
+		     "trackedIds are the bodies re-created for the particles that were present.")
 	);
 	// clang-format on
 	long presentCountPy() const;
 	Real presentMassPy() const;
 	void restore(const boost::python::dict& state, const std::vector<int>& trackedIds);
+	void recordAdded(Body::id_t id, Real mass); // a particle the morphological factor added (tracked)
 };
 REGISTER_SERIALIZABLE(MassLedger);
 

@@ -80,7 +80,10 @@ SCENES = {  # each scene kind's own sections
 }
 SCALE = {"length": POSITIVE, "t_end": POSITIVE, "soften": (lambda v: v >= 1, ">= 1", float),
          "injection": POSITIVE, "freeze": (lambda v: v in (0, 1), "0 or 1", float), "fluid_dt": POSITIVE,
-         "output_dt": POSITIVE, "vtk_dt": POSITIVE, "checkpoint_dt": POSITIVE}
+         "output_dt": POSITIVE, "vtk_dt": POSITIVE, "checkpoint_dt": POSITIVE,
+         "morph": (lambda v: v >= 1, ">= 1", float)}
+# scale keys that may be left out, with their values then
+SCALE_DEFAULTS = {"morph": 1.0}
 TOP = {"scene", "title", "gravity", "geometry", "scales"} | set(SHARED)
 
 
@@ -137,7 +140,7 @@ def validate(data, path="<scene>"):
     if not isinstance(scales, dict) or not scales:
         raise SceneFileError(f"{path}: no [scales.<name>] section")
     for name, sc in scales.items():
-        _check_keys(sc, SCALE, f"{path}: [scales.{name}]")
+        _check_keys(sc, SCALE, f"{path}: [scales.{name}]", optional=SCALE_DEFAULTS)
     c = data["contact"]
     if c["mu_d"] > c["mu_s"]:
         raise SceneFileError(f"{path}: [contact] mu_d ({c['mu_d']}) must not exceed mu_s ({c['mu_s']})")
@@ -225,7 +228,14 @@ def scale(S, name):
     """The run scale `name` of scene S; an unknown name lists the known ones."""
     if name not in S["scales"]:
         raise SceneFileError(f"scale {name!r} is not in the scene file; known: {sorted(S['scales'])}")
-    return S["scales"][name]
+    return dict(SCALE_DEFAULTS, **S["scales"][name])
+
+
+def deposit_clock(R):
+    """Deposit time over flow time of run scale R: the morphological factor M (each capture adds M
+    crystals' volume) times the injection factor (k times the crystals, read as k times faster
+    deposition: rate-limited). The deposit's quantities are read against t_dep = this x t."""
+    return R["morph"] * R["injection"]
 
 
 def force_models(S):

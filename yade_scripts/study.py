@@ -132,9 +132,9 @@ def _hms(s):
 
 
 # command-line keys of every study runner (0 for an override: keep the scale's value)
-ARGS = dict(scene="", scale="default", out="", resume=False, t_end=0.0, soften=0.0, injection=0.0, n_procs=1,
+ARGS = dict(scene="", scale="default", out="", resume=False, t_end=0.0, soften=0.0, injection=0.0, morph=0.0, n_procs=1,
             seed=1, safety=0.0)
-OVERRIDES = ("t_end", "soften", "injection")   # of the run scale
+OVERRIDES = ("t_end", "soften", "injection", "morph")   # of the run scale; t_end is flow time
 
 
 class StudyError(SystemExit):
@@ -167,8 +167,9 @@ class Study:
         if S["scene"] != kind:
             raise StudyError(f"{kind}: {P['scene']} is a '{S['scene']}' scene, not '{kind}'")
         for key in OVERRIDES:
-            if P[key] < 0 or (key == "soften" and 0 < P[key] < 1):
-                raise StudyError(f"{kind}: {key} = {P[key]} is invalid ({'>= 1' if key == 'soften' else '> 0'}, "
+            at_least_1 = key in ("soften", "morph")
+            if P[key] < 0 or (at_least_1 and 0 < P[key] < 1):
+                raise StudyError(f"{kind}: {key} = {P[key]} is invalid ({'>= 1' if at_least_1 else '> 0'}, "
                                  "or 0 for the scale's value)")
             if P[key] > 0:
                 R[key] = P[key]
@@ -186,8 +187,12 @@ class Study:
         self.flow_rate = scene_file.flow_rate(S)
         self.gravity = scene_file.gravity(S)
         self.fluid_dt = R["fluid_dt"]
+        self.clock = scene_file.deposit_clock(R)   # t_dep over t (flow time)
         self.fluid_state = yadefoam.flow_state(S["flow"]["model"]) + ("alphaf",)   # what a restart needs
         self.contact_model = scene_file.contact_model(S)
+        if R["morph"] > 1 and self.contact_model != "capture":
+            raise StudyError(f"{kind}: morph = {R['morph']:g} needs [contact] model = \"capture\" (the morphological "
+                             "factor's copies land where a capture event puts a crystal; the full law has none)")
 
     # --- set-up ---------------------------------------------------------------------------------
     def _materials(self):
@@ -401,7 +406,8 @@ class Study:
 
     def ledger_state(self):
         L = self.ledger
-        return dict(injectedCount=L.injectedCount, injectedMass=L.injectedMass, removedCount=L.removedCount,
+        return dict(injectedCount=L.injectedCount, injectedMass=L.injectedMass, addedCount=L.addedCount,
+                    addedMass=L.addedMass, removedCount=L.removedCount,
                     removedMass=L.removedMass, lostReasons=list(L.lostReasons), lostCounts=list(L.lostCounts),
                     lostMasses=list(L.lostMasses))
 
@@ -499,6 +505,8 @@ class Study:
             cap.rollTime, cap.depositMask = self.roll_time, DEPOSIT_MASK
             cap.entrancePoint, cap.entranceNormal = tuple(inj.point), tuple(inj.normal)
             cap.entranceLength = self.numerics["entrance_length"] * d
+            # the morphological factor's copies join the ledger and, like captured crystals, the coupling
+            cap.morphFactor, cap.ledger, cap.coupling, cap.seed = R["morph"], self.ledger, fc, P["seed"]
             next(e for e in O.engines if e.label == "collider").avoidSelfInteractionMask = DEPOSIT_SELF_MASK
             self.tracker.attach(fc)
             self.tracker.case_dir = self.case
@@ -526,6 +534,8 @@ class Study:
                 for key, v in meta.get("capture", {}).items():
                     if key == "sizes":
                         cap.setCapturedSizes({int(n): int(c) for n, c in v.items()})
+                    elif key == "rng":
+                        cap.restoreRng(v)
                     else:
                         setattr(cap, key, v)
             back = set(restored)
@@ -559,8 +569,9 @@ class Study:
                 if self.contact_model == "capture":
                     self._check_capture(t)
                 travel, speed = self._post_capture()
-                out.row("series", dict(t=t, dp_Pa=self.last_dp(), adhered_mass_kg=tr.adheredMass,
+                out.row("series", dict(t=t, t_dep=self.clock * t, dp_Pa=self.last_dp(), adhered_mass_kg=tr.adheredMass,
                                        adhered_count=tr.adheredCount, injected_mass_kg=L.injectedMass,
+                                       added_mass_kg=L.addedMass,
                                        present_mass_kg=L.presentMass(), removed_mass_kg=L.removedMass,
                                        lost_mass_kg=sum(L.lostMasses), n_frozen=tr.nFrozen,
                                        archived_mass_kg=tr.archivedMass if self.contact_model == "capture" else 0.0,
@@ -570,7 +581,7 @@ class Study:
                                        adhered_travel_p90_m=np.percentile(travel, 90) if travel else 0.0,
                                        adhered_speed_median_m_s=np.median(speed) if speed else 0.0,
                                        wall_s=time.time() - self.wall0))
-                out.row("regions", dict(t=t, **{rn: m for rn, m in zip(tr.regionNames, tr.regionMass)}))
+                out.row("regions", dict(t=t, t_dep=self.clock * t, **{rn: m for rn, m in zip(tr.regionNames, tr.regionMass)}))
             if n_done % self.n_of["vtk"] == 0 or last:
                 bs = self.crystals()
                 out.vtk(n_done, bs["pos"], dict(radius=bs["radius"], velocity=bs["vel"],
@@ -642,7 +653,9 @@ class Study:
                     speedSqrtMassSeen=c.speedSqrtMassSeen, approachSqrtMassSeen=c.approachSqrtMassSeen,
                     largestMassSeen=c.largestMassSeen, nSettled=c.nSettled,
                     nSettleTruncated=c.nSettleTruncated, settleTravel=c.settleTravel,
-                    sizes={str(k): v for k, v in c.capturedSizes().items()})
+                    sizes={str(k): v for k, v in c.capturedSizes().items()}, nClones=c.nClones,
+                    cloneDebt=c.cloneDebt, nClonesNoStart=c.nClonesNoStart, nClonesNoLanding=c.nClonesNoLanding,
+                    rng=c.rngState())
 
     def _capture_summary(self):
         """The capture model's counters (empty for the full law)."""
@@ -652,6 +665,8 @@ class Study:
         c = self._capture_engine()
         return dict(captured=c.nCaptured, capture_events=c.nCaptureEvents, joins=c.nJoins,
                     captured_sizes={str(k): v for k, v in sorted(c.capturedSizes().items())},
+                    morph_factor=c.morphFactor, morph_copies=c.nClones, morph_copies_owed=c.cloneDebt,
+                    morph_deferred_no_start=c.nClonesNoStart, morph_deferred_no_landing=c.nClonesNoLanding,
                     agglomerates_in_flight=len(c.groups()), largest_in_flight=c.largestGroup,
                     max_speed_m_s=c.maxSpeedSeen, roll_time_s=c.rollTime,
                     roll_time_linearity=self.roll_measurement["linearity"], settled=c.nSettled, settle_truncated=c.nSettleTruncated,
@@ -670,6 +685,8 @@ class Study:
             accelerations={"contact model": self.contact_model,
                            "softer contacts (E divided by)": R["soften"] if self.contact_model == "full" else "none (no springs)",
                            "injection rate multiplied by": R["injection"],
+                           "morphological factor (deposit growth multiplied by)": R["morph"],
+                           "deposit time over flow time": self.clock,
                            "length simulated / full length": R["length"] / full,
                            "frozen deposits": bool(R["freeze"]),
                            "fluid displaced by crystals in continuity (displacementContinuity)":

@@ -1,0 +1,108 @@
+"""The morphological factor M against M = 1 (issue 14, item 1): the deposit set-up of
+bench/deposit_setup.py with the wall layer, over the same deposit time T (t_dep = M t), for
+M = 1, 3, 10, 30 and seeds 1-3. Error (postproc/acceleration_error.py): the largest relative
+difference over {adhered mass, mass per region, dp rise} against M = 1 at equal t_dep, counted where
+the M = 1 signal exceeds 5 seed spreads. The criterion it is read against: the deposit may change
+by at most EPS per flow-through, M t_ft |d ln Q / d t_dep| <= EPS (Q: dp, adhered mass; t_ft = simulated
+length / mean velocity), measured on the M = 1 runs. Resumes (runs kept in the JSON).
+Writes bench/morph_factor.json.
+    /usr/bin/python3 bench/morph_factor.py [t_dep=0.03] [morphs=1,3,10,30] [seeds=1,2,3]"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, REPO)
+from bench.deposit_setup import dtb_capture_cmd  # noqa: E402
+from postproc import acceleration_error  # noqa: E402
+from postproc.foam_fields import read_csv, region_names  # noqa: E402
+from yade_scripts.scene_tools import parse_args  # noqa: E402
+
+P = parse_args(dict(t_dep=0.03, morphs="1,3,10,30", seeds="1,2,3"), sys.argv[1:])
+OUT = os.path.join(REPO, "bench", "morph_factor.json")
+EPS = 0.1      # the deposit's largest relative change per flow-through
+BUDGET = 0.1   # the error an acceleration may have (issue 14: the studies' 10%)
+work = tempfile.mkdtemp(prefix="morph_factor_")
+done = json.load(open(OUT)) if os.path.exists(OUT) else {}
+done["command"] = "/usr/bin/python3 bench/morph_factor.py " + " ".join(f"{k}={v}" for k, v in P.items())
+runs = done.setdefault("runs", {})
+
+
+def save():
+    done["date"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
+    with open(OUT + ".tmp", "w") as fh:
+        json.dump(done, fh, indent=1)
+    os.replace(OUT + ".tmp", OUT)
+
+
+def run(morph, seed):
+    out = os.path.join(work, f"M{morph:g}_{seed}")
+    cmd = dtb_capture_cmd(out, seed, P["t_dep"] / morph, "deposit.model=wallLayer", f"morph={morph:g}")
+    t0 = time.time()
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    if p.returncode != 0:
+        raise SystemExit(f"{' '.join(cmd)} failed:\n{p.stdout[-3000:]}")
+    s, g = read_csv(os.path.join(out, "series.csv")), read_csv(os.path.join(out, "regions.csv"))
+    info = json.load(open(os.path.join(out, "run.json")))
+    keep = ("t", "t_dep", "dp_Pa", "adhered_mass_kg", "added_mass_kg", "injected_mass_kg", "n_bodies")
+    return dict(wall_s=time.time() - t0, series={k: s[k].tolist() for k in keep},
+                regions={k: g[k].tolist() for k in ["t_dep"] + region_names(g)},
+                flow_through_s=info["simulated_length_m"] / info["mean_velocity"],
+                copies=info["capture"]["morph_copies"], copies_owed=info["capture"]["morph_copies_owed"],
+                captured=info["capture"]["captured"])
+
+
+morphs = [float(m) for m in str(P["morphs"]).split(",")]
+seeds = [int(s) for s in str(P["seeds"]).split(",")]
+for morph in morphs:
+    for seed in seeds:
+        key = f"M{morph:g} seed {seed}"
+        if key not in runs:
+            runs[key] = run(morph, seed)
+            print(key, {k: v for k, v in runs[key].items() if k not in ("series", "regions")}, flush=True)
+            save()
+
+
+def tables(key):
+    r = runs[key]
+    return {k: np.array(v) for k, v in r["series"].items()}, {k: np.array(v) for k, v in r["regions"].items()}
+
+
+ref = [tables(f"M1 seed {s}") for s in seeds]
+# the criterion from M = 1: the deposit's fastest relative change per unit deposit time
+t_ft = runs[f"M1 seed {seeds[0]}"]["flow_through_s"]
+rates = {}
+for name, col in (("dp", "dp_Pa"), ("adhered mass", "adhered_mass_kg")):
+    t = np.mean([s["t_dep"] for s, _ in ref], axis=0)
+    q = np.mean([s[col] for s, _ in ref], axis=0)
+    k = q > 0.1 * q[-1]   # from where the signal is a tenth of its end (not the start's 0 -> something)
+    rates[name] = float(np.max(np.abs(np.gradient(np.log(q[k]), t[k])))) if k.sum() > 2 else float("nan")
+rate = max(rates.values())
+summary = dict(flow_through_s=t_ft, eps=EPS, log_rate_per_s=rates, morph_limit=EPS / (t_ft * rate))
+summary["by_morph"] = {}
+for morph in morphs:
+    if morph == 1:
+        continue
+    acc = [tables(f"M{morph:g} seed {s}") for s in seeds]
+    e = acceleration_error.error(ref, acc)
+    wall = float(np.mean([runs[f"M{morph:g} seed {s}"]["wall_s"] for s in seeds]))
+    e.update(wall_s=wall, speedup=float(np.mean([runs[f"M1 seed {s}"]["wall_s"] for s in seeds])) / wall,
+             change_per_flow_through=morph * t_ft * rate,
+             copies_owed_at_end=float(np.mean([runs[f"M{morph:g} seed {s}"]["copies_owed"] for s in seeds])))
+    summary["by_morph"][f"{morph:g}"] = e
+# the largest M whose error, and every smaller M's, is within the budget (what limits.MORPH_MAX may take)
+ok = 1.0
+for morph in sorted(m for m in morphs if m > 1):
+    if summary["by_morph"][f"{morph:g}"]["error"] > BUDGET:
+        break
+    ok = morph
+summary["morph_limit_within_budget"] = ok
+summary["budget"] = BUDGET
+done["summary"] = summary
+save()
+print(json.dumps(summary, indent=1))

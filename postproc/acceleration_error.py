@@ -1,0 +1,44 @@
+"""The error of an acceleration, defined once (issue 14): the largest relative difference over
+{adhered mass, mass per wall region, dp rise} between the accelerated runs and the direct
+reference at the same deposit time t_dep, on the window both reach. Quantities are the means over
+seeds; a difference counts only where the reference's signal exceeds SIGNAL_OVER_SPREAD times its
+seed spread (standard deviation over seeds), and the result says which did not count."""
+import numpy as np
+
+from postproc.foam_fields import region_names
+
+SIGNAL_OVER_SPREAD = 5.0
+
+
+def quantities(series, regions):
+    """t_dep and {name: values} of one run (series.csv and regions.csv as read_csv gives them)."""
+    q = {"adhered mass": series["adhered_mass_kg"], "dp rise": series["dp_Pa"] - series["dp_Pa"][0]}
+    for n in region_names(regions):
+        if n != "unassigned":
+            q["mass " + n] = regions[n]
+    return series["t_dep"], q
+
+
+def error(reference, runs, n_points=10):
+    """reference, runs: lists over seeds of (series, regions). Compared at n_points deposit times
+    evenly over the window both reach. Returns {error, where, window_s, counted, not_counted}."""
+    if len(reference) < 2:
+        raise ValueError("acceleration_error: the reference needs at least 2 seeds (its spread decides what counts)")
+    ref = [quantities(*r) for r in reference]
+    acc = [quantities(*r) for r in runs]
+    t_end = min(min(t[-1] for t, _ in ref), min(t[-1] for t, _ in acc))
+    ts = np.linspace(t_end / n_points, t_end, n_points)
+    worst, where, counted, not_counted = 0.0, None, [], []
+    for name in ref[0][1]:
+        R = np.array([np.interp(ts, t, q[name]) for t, q in ref])
+        A = np.array([np.interp(ts, t, q.get(name, np.zeros_like(t))) for t, q in acc])
+        mean, spread = R.mean(axis=0), R.std(axis=0, ddof=1)
+        ok = np.abs(mean) > SIGNAL_OVER_SPREAD * spread
+        (counted if ok.any() else not_counted).append(name)
+        if not ok.any():
+            continue
+        rel = np.abs(A.mean(axis=0)[ok] - mean[ok]) / np.abs(mean[ok])
+        k = int(np.argmax(rel))
+        if rel[k] > worst:
+            worst, where = float(rel[k]), dict(quantity=name, t_dep_s=float(ts[ok][k]))
+    return dict(error=worst, where=where, window_s=float(t_end), counted=counted, not_counted=not_counted)

@@ -1,0 +1,95 @@
+"""Every limit the studies enforce, in one place, each with the measurement it comes from
+(issue 14, item 4). `check(study)` runs before a run starts (yade_scripts/study.py) and refuses a
+setting beyond a limit with a message naming the setting, its value, the limit and its source.
+Limits measured one factor at a time do not bound combinations: COMBINATIONS lists the ones that
+were measured together.
+
+Checked elsewhere, listed here so this is the one table of them (`table()`):
+- the capture model's validity (yade_scripts/capture_validity.py: a priori and during the run);
+- CaptureEngine's swept step (a crystal may move at most sweptFraction x the smallest adhesive
+  range per DEM step, relative to a capture surface: checked every step, yade_plugin/Capture.hpp)."""
+import math
+
+# held drag: the fluid's force of an exchange is held until the next; the settling sphere stays
+# within 0.5% at 1 relaxation time m/beta per exchange and diverges at 2 (bench/drag_relaxation.json)
+HELD_INTERVAL_OVER_TAU = 1.0
+# relaxed drag: within 0.7% up to 10 m/beta; at 30 the mean holds but the velocity fluctuates by
+# 1% (particle Courant number 0.8): bench/drag_relaxation.json, largest_interval_relaxed_over_tau
+RELAXED_INTERVAL_OVER_TAU = 10.0
+# relaxed drag: the fluid velocity a crystal is driven by goes stale as it crosses cells; measured
+# up to a particle Courant number of 0.8 (bench/drag_relaxation.json, relaxed 30)
+RELAXED_PARTICLE_COURANT = 0.8
+# held flow: re-solved once the deposit's drag changed by this fraction of dp x A; 0.01 stays
+# within 1.32% of the transient solve, 0.02 and 0.04 miss a jump by 14.6% (bench/flow_hold.json)
+FLOW_HOLD_MAX = 0.01
+# the morphological factor, per scene kind: the largest M measured within the error budget on the
+# scene's deposit set-up (bench/morph_factor.json); a kind not measured takes none (M = 1 only)
+MORPH_MAX = {}
+
+COMBINATIONS = ("capture model + wall layer + entrance (bench/deposit_cost.json, bench/morph_factor.json)",
+                "capture model + held flow 0.005-0.04 (bench/flow_hold.json)",
+                "relaxed drag alone (bench/drag_relaxation.json: settling sphere, no deposit)")
+
+
+class LimitError(ValueError):
+    pass
+
+
+def relaxation_time(S):
+    """Stokes relaxation time of a crystal, rho_p d^2 / (18 mu) [s]: m/beta as Re_p -> 0 (at larger
+    Re_p the drag is larger and m/beta shorter, so above Re_p ~ 1 this is not conservative)."""
+    return S["crystals"]["rho"] * S["crystals"]["d"] ** 2 / (18 * S["fluid"]["mu"])
+
+
+def check(kind, S, R, numerics, mean_velocity, cell_size):
+    """Refuses the run's settings beyond a measured limit. S: scene, R: run scale, numerics: the
+    [numerics] in force, mean_velocity [m/s] and cell_size [m] (a typical fluid cell's edge) of the
+    geometry."""
+    tau = relaxation_time(S)
+    relaxed = S["forces"]["drag_coupling"] == "relaxed"
+    limit = RELAXED_INTERVAL_OVER_TAU if relaxed else HELD_INTERVAL_OVER_TAU
+    ratio = R["fluid_dt"] / tau
+    if ratio > limit:
+        raise LimitError(f"fluid_dt = {R['fluid_dt']:.3g} s is {ratio:.3g} crystal relaxation times (Stokes, {tau:.3g} s); "
+                         f"the limit with [forces] drag_coupling = \"{S['forces']['drag_coupling']}\" is {limit:g} "
+                         "(bench/drag_relaxation.json)" + ("" if relaxed else "; \"relaxed\" allows 10"))
+    if relaxed:
+        courant = 2 * mean_velocity * R["fluid_dt"] / cell_size   # the fastest crystal: twice the mean velocity
+        if courant > RELAXED_PARTICLE_COURANT:
+            raise LimitError(f"fluid_dt = {R['fluid_dt']:.3g} s gives a particle Courant number of {courant:.3g} (2 U dt / cell "
+                             f"{cell_size:.3g} m); the limit of the relaxed drag is {RELAXED_PARTICLE_COURANT:g} "
+                             "(bench/drag_relaxation.json)")
+    if numerics["flow_hold"] > FLOW_HOLD_MAX:
+        raise LimitError(f"[numerics] flow_hold = {numerics['flow_hold']:g} is beyond the measured {FLOW_HOLD_MAX:g} "
+                         "(0.02 missed a dp jump by 14.6%: bench/flow_hold.json)")
+    if R["morph"] > 1:
+        m_max = MORPH_MAX.get(kind, 1.0)
+        if R["morph"] > m_max:
+            raise LimitError(f"morph = {R['morph']:g} is beyond the largest morphological factor measured within the error "
+                             f"budget for '{kind}' scenes, {m_max:g} (bench/morph_factor.json)")
+
+
+def soften_limit(S, R, overlap_limit):
+    """The largest contact softening at which a crystal pulled over the wall range overlaps the wall
+    by at most overlap_limit d (beyond about half a radius crystals tunnel through: measured, see
+    the scene files' [numerics] overlap_limit); returns (overlap over d at R's softening, the limit)."""
+    from yade_scripts import scene_file
+    d, k = S["crystals"]["d"], S["contact"]
+    # constant adhesion pulls a crystal over the whole wall range: it arrives at
+    # v = sqrt(2 F_adh delta_pw / m) and stops within sqrt(2 F_adh delta_pw / K1), K1 = E r
+    overlap = math.sqrt(2 * scene_file.adhesion_force(S) * k["range_pw"] / (k["E"] / R["soften"] * d / 2))
+    return overlap / d, R["soften"] * (overlap_limit * d / overlap) ** 2
+
+
+def table():
+    """The limits as rows (what, limit, source) for the README and the reports."""
+    return [("exchange interval, held drag", f"{HELD_INTERVAL_OVER_TAU:g} relaxation time", "bench/drag_relaxation.json"),
+            ("exchange interval, relaxed drag", f"{RELAXED_INTERVAL_OVER_TAU:g} relaxation times", "bench/drag_relaxation.json"),
+            ("particle Courant number, relaxed drag", f"{RELAXED_PARTICLE_COURANT:g}", "bench/drag_relaxation.json"),
+            ("[numerics] flow_hold", f"{FLOW_HOLD_MAX:g}", "bench/flow_hold.json"),
+            ("morphological factor", ", ".join(f"{k}: {v:g}" for k, v in MORPH_MAX.items()) or "1 (none measured)",
+             "bench/morph_factor.json"),
+            ("contact softening", "crystal-wall overlap <= [numerics] overlap_limit d", "scene files, yade_scripts/limits.py"),
+            ("DEM step", "safety <= 1 x the critical step", "yade_scripts/scene_file.py (FRACTION), study.py (override)"),
+            ("capture model", "energy and moment margins", "yade_scripts/capture_validity.py"),
+            ("capture swept step", "sweptFraction x smallest range per step", "yade_plugin/Capture.hpp")]
