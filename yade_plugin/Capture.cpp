@@ -324,14 +324,27 @@ void CaptureEngine::settleCrystal(Body::id_t id, const Vector3r& inside)
 			if (best < 0 || P[k].gap(y) < P[best].gap(y)) best = int(k);
 		return best;
 	};
+	// the deposit pulls that can matter within 2 r of where they were gathered (a gap changes by at
+	// most the distance moved): the loop below tests only these, gathered again after r of travel
+	// (the same result as testing all P, which a dense deposit makes hundreds long)
+	std::vector<int> A;
+	Vector3r         x0;
+	auto             gather = [&]() {
+                A.clear();
+                x0 = x;
+                for (size_t k = 0; k < P.size(); ++k)
+                        if (k < nWall || P[k].gap(x) <= math::max(P[k].range, Real(0)) + 2 * r) A.push_back(int(k));
+	};
+	gather();
 	Real travel = 0;
 	for (int iter = 0; !on.empty() && iter < 100 + int(10 * maxTravel / (settleStep * r)); ++iter) {
+		if ((x - x0).norm() > r) gather();
 		// the pulls: the nearest wall element within range, each deposit crystal within range
 		Vector3r  G  = Vector3r::Zero();
 		const int kw = nearestWall(x);
 		if (kw >= 0 && P[kw].gap(x) <= P[kw].range) G += P[kw].force * P[kw].w;
-		for (size_t k = nWall; k < P.size(); ++k)
-			if (P[k].gap(x) <= P[k].range) G += P[k].force * P[k].towards(x);
+		for (const int k : A)
+			if (k >= int(nWall) && P[k].gap(x) <= P[k].range) G += P[k].force * P[k].towards(x);
 		// a contact the pulls lift it off is left (one of two or more)
 		if (on.size() > 1)
 			on.erase(std::remove_if(on.begin(), on.end(), [&](int k) { return G.dot(P[k].towards(x)) < 0; }), on.end());
@@ -352,9 +365,15 @@ void CaptureEngine::settleCrystal(Body::id_t id, const Vector3r& inside)
 		if (t.norm() * r <= muR * rollR * (G - t).norm() || t.norm() <= 1e-12 * G.norm()) break;
 		const Vector3r xn = project(x + settleStep * r * t.normalized());
 		// a new contact within the step: bisect to it
+		// a new contact within the step can only be one within about the step's length (the bisection
+		// below tests only those)
+		std::vector<int> B;
+		const Real       stepReach = 2 * (xn - x).norm() + tol;
+		for (const int k : A)
+			if (P[k].gap(x) < stepReach && std::find(on.begin(), on.end(), k) == on.end()) B.push_back(k);
 		auto touches = [&](const Vector3r& y) {
-			for (size_t k = 0; k < P.size(); ++k)
-				if (std::find(on.begin(), on.end(), int(k)) == on.end() && P[k].gap(y) < 0) return true;
+			for (const int k : B)
+				if (P[k].gap(y) < 0) return true;
 			return false;
 		};
 		Vector3r next = xn;
@@ -365,8 +384,8 @@ void CaptureEngine::settleCrystal(Body::id_t id, const Vector3r& inside)
 				(touches(project(x + mid * (xn - x))) ? hi : lo) = mid;
 			}
 			next = project(x + lo * (xn - x));
-			for (size_t k = 0; k < P.size(); ++k)
-				if (std::find(on.begin(), on.end(), int(k)) == on.end() && P[k].gap(next) <= tol) on.push_back(int(k));
+			for (const int k : B)
+				if (P[k].gap(next) <= tol) on.push_back(k);
 		}
 		travel += (next - x).norm();
 		x = next;
