@@ -27,7 +27,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from coupling import yadefoam  # noqa: E402
-from yade_scripts import capture_roll, capture_validity, scene_file  # noqa: E402
+from yade_scripts import capture_roll, capture_validity, limits, scene_file  # noqa: E402
 from yade_scripts.captured_deposit import CapturedDeposit  # noqa: E402
 from yade_scripts import scene_tools as st  # noqa: E402
 
@@ -202,15 +202,11 @@ class Study:
         from yade import O
         S, R, N = self.scene, self.scale, self.numerics
         c, k = S["crystals"], S["contact"]
-        d = c["d"]
-        # constant adhesion pulls a crystal over the whole wall range: it arrives at
-        # v = sqrt(2 F_adh delta_pw / m) and stops within sqrt(2 F_adh delta_pw / K1), K1 = E r
-        overlap = math.sqrt(2 * scene_file.adhesion_force(S) * k["range_pw"] / (k["E"] / R["soften"] * d / 2))
-        if self.contact_model == "full" and overlap > N["overlap_limit"] * d:
+        overlap, soften_max = limits.soften_limit(S, R, N["overlap_limit"])
+        if self.contact_model == "full" and overlap > N["overlap_limit"]:
             raise StudyError(f"{self.kind}: [scales.{self.params['scale']}] soften = {R['soften']:g} is too soft: a crystal "
-                             f"pulled over the wall range hits the wall with an overlap of {overlap / d:.2f} d (limit "
-                             f"[numerics] overlap_limit = {N['overlap_limit']:g} d); use soften <= "
-                             f"{R['soften'] * (N['overlap_limit'] * d / overlap) ** 2:.3g}")
+                             f"pulled over the wall range hits the wall with an overlap of {overlap:.2f} d (limit "
+                             f"[numerics] overlap_limit = {N['overlap_limit']:g} d); use soften <= {soften_max:.3g}")
 
         def material(e):
             return st.adhesive_material(k["E"] / R["soften"], e, k["mu_s"], k["mu_d"], c["f_adh"], k["range_pp"],
@@ -431,6 +427,10 @@ class Study:
         d, dt = c["d"], self.fluid_dt
         self.out = out = StudyOutputs(self.out_dir, P["resume"])
         self.n_of = {key: max(1, int(round(R[key + "_dt"] / dt))) for key in ("output", "vtk", "checkpoint")}
+        try:   # every measured limit (yade_scripts/limits.py), before anything is built
+            limits.check(self.kind, S, R, N, geo.mean_velocity, (geo.volume / geo.n_cells) ** (1.0 / 3.0))
+        except limits.LimitError as e:
+            raise StudyError(f"{self.kind}: {e}")
         self._materials()
         self._walls_and_step(geo)
         self.validity = {}
