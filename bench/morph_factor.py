@@ -23,7 +23,7 @@ from postproc import acceleration_error  # noqa: E402
 from postproc.foam_fields import read_csv, region_names  # noqa: E402
 from yade_scripts.scene_tools import parse_args  # noqa: E402
 
-P = parse_args(dict(t_dep=0.03, morphs="1,3,10,30", seeds="1,2,3"), sys.argv[1:])
+P = parse_args(dict(t_dep=0.03, morphs="1,3,10,30", seeds="1,2,3", spinup=0.012), sys.argv[1:])
 OUT = os.path.join(REPO, "bench", "morph_factor.json")
 EPS = 0.1      # the deposit's largest relative change per flow-through
 BUDGET = 0.1   # the error an acceleration may have (issue 14: the studies' 10%)
@@ -42,7 +42,9 @@ def save():
 
 def run(morph, seed):
     out = os.path.join(work, f"M{morph:g}_{seed}")
-    cmd = dtb_capture_cmd(out, seed, P["t_dep"] / morph, "deposit.model=wallLayer", f"morph={morph:g}")
+    ts = min(P["spinup"], P["t_dep"])   # flow time at M = 1 first (the crystals reach the deposit sites)
+    cmd = dtb_capture_cmd(out, seed, ts + (P["t_dep"] - ts) / morph, "deposit.model=wallLayer", f"morph={morph:g}",
+                          f"morph_spinup={ts:g}", "beyond_limits=1")
     t0 = time.time()
     p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     if p.returncode != 0:
@@ -61,7 +63,7 @@ morphs = [float(m) for m in str(P["morphs"]).split(",")]
 seeds = [int(s) for s in str(P["seeds"]).split(",")]
 for morph in morphs:
     for seed in seeds:
-        key = f"M{morph:g} seed {seed}"
+        key = f"M{morph:g} seed {seed}" if morph == 1 else f"M{morph:g} spinup {P['spinup']:g} seed {seed}"
         if key not in runs:
             runs[key] = run(morph, seed)
             print(key, {k: v for k, v in runs[key].items() if k not in ("series", "regions")}, flush=True)
@@ -80,7 +82,7 @@ rates = {}
 for name, col in (("dp", "dp_Pa"), ("adhered mass", "adhered_mass_kg")):
     t = np.mean([s["t_dep"] for s, _ in ref], axis=0)
     q = np.mean([s[col] for s, _ in ref], axis=0)
-    k = q > 0.1 * q[-1]   # from where the signal is a tenth of its end (not the start's 0 -> something)
+    k = t >= 0.5 * t[-1]   # the developed deposit: the window's second half
     rates[name] = float(np.max(np.abs(np.gradient(np.log(q[k]), t[k])))) if k.sum() > 2 else float("nan")
 rate = max(rates.values())
 summary = dict(flow_through_s=t_ft, eps=EPS, log_rate_per_s=rates, morph_limit=EPS / (t_ft * rate))
@@ -88,13 +90,24 @@ summary["by_morph"] = {}
 for morph in morphs:
     if morph == 1:
         continue
-    acc = [tables(f"M{morph:g} seed {s}") for s in seeds]
-    e = acceleration_error.error(ref, acc)
-    wall = float(np.mean([runs[f"M{morph:g} seed {s}"]["wall_s"] for s in seeds]))
+    keys = [f"M{morph:g} spinup {P['spinup']:g} seed {s}" for s in seeds]
+    acc = [tables(k) for k in keys]
+    e = acceleration_error.error(ref, acc, t_from=P["spinup"])   # after the spin-up, where the runs differ
+    wall = float(np.mean([runs[k]["wall_s"] for k in keys]))
     e.update(wall_s=wall, speedup=float(np.mean([runs[f"M1 seed {s}"]["wall_s"] for s in seeds])) / wall,
              change_per_flow_through=morph * t_ft * rate,
-             copies_owed_at_end=float(np.mean([runs[f"M{morph:g} seed {s}"]["copies_owed"] for s in seeds])))
+             copies_owed_at_end=float(np.mean([runs[k]["copies_owed"] for k in keys])),
+             copies_at_end=float(np.mean([runs[k]["copies"] for k in keys])))
     summary["by_morph"][f"{morph:g}"] = e
+# the same without the spin-up (runs of the first measurement, kept): the deposit then starts M
+# times later in deposit time (the crystals' transit is flow time)
+summary["by_morph_no_spinup"] = {}
+for morph in morphs:
+    keys = [f"M{morph:g} seed {s}" for s in seeds]
+    if morph > 1 and all(k in runs for k in keys):
+        e = acceleration_error.error(ref, [tables(k) for k in keys])
+        e["copies_owed_at_end"] = float(np.mean([runs[k]["copies_owed"] for k in keys]))
+        summary["by_morph_no_spinup"][f"{morph:g}"] = e
 # the largest M whose error, and every smaller M's, is within the budget (what limits.MORPH_MAX may take)
 ok = 1.0
 for morph in sorted(m for m in morphs if m > 1):

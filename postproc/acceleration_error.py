@@ -19,15 +19,17 @@ def quantities(series, regions):
     return series["t_dep"], q
 
 
-def error(reference, runs, n_points=10):
+def error(reference, runs, n_points=10, t_from=0.0):
     """reference, runs: lists over seeds of (series, regions). Compared at n_points deposit times
-    evenly over the window both reach. Returns {error, where, window_s, counted, not_counted}."""
+    evenly over the window both reach (after t_from, if given: where the runs differ). Returns
+    {error, where, window_s, counted, not_counted}."""
     if len(reference) < 2:
         raise ValueError("acceleration_error: the reference needs at least 2 seeds (its spread decides what counts)")
     ref = [quantities(*r) for r in reference]
     acc = [quantities(*r) for r in runs]
     t_end = min(min(t[-1] for t, _ in ref), min(t[-1] for t, _ in acc))
-    ts = np.linspace(t_end / n_points, t_end, n_points)
+    t0 = t_from if t_from > 0 else t_end / n_points
+    ts = np.linspace(t0, t_end, n_points)
     worst, where, counted, not_counted = 0.0, None, [], []
     for name in ref[0][1]:
         R = np.array([np.interp(ts, t, q[name]) for t, q in ref])

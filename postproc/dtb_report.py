@@ -40,19 +40,21 @@ def analyse(folder):
     fit = fit_power_time(t, dp)
     # lab-time reading: the deposit clock t_dep = M k t (morphological factor M: each capture adds M
     # crystals; injection factor k: deposition is rate-limited, so k times the crystals run k times faster)
-    k = scene_file.deposit_clock(dict(scene_file.SCALE_DEFAULTS, **run["scale"]))
-    fit_lab = fit_power_time(t * k, dp)
+    R = dict(scene_file.SCALE_DEFAULTS, **run["scale"])
+    t_dep = scene_file.deposit_time(R, t)
+    k = float(t_dep[-1] / t[-1])   # deposit time over flow time at the end
+    fit_lab = fit_power_time(t_dep, dp)
     T = seed["t_extrapolate"]
     # A t^(B t) turns at t = 1/e (ln t < 0 below 1 s): a span much shorter than a second does not
     # identify B for lab times, so no extrapolation is claimed from it
-    span_lab = float(t[-1] * k)
+    span_lab = float(t_dep[-1])
     extrapolable = span_lab >= 1.0
     g = S["geometry"]["coil"]
     full_clean = clean_dp(S, run) * g["length"] / run["scale"]["length"]
     res = dict(
         title=run["title"], folder=folder, scale=run["scale_name"], t_end=float(t[-1]), fit=fit, fit_lab_time=fit_lab,
         clean_dp_Pa=float(dp[0]), final_dp_Pa=float(dp[-1]), rise_percent=float(100 * (dp[-1] / dp[0] - 1)),
-        lab_time_span_s=span_lab, extrapolable=extrapolable, deposit_clock=float(k),
+        lab_time_span_s=span_lab, extrapolable=extrapolable, deposit_clock=k, run_scale=R,
         extrapolated_relative_rise=float(power_time(T, 1.0, fit_lab["B"])),
         full_coil_clean_dp_correlation_Pa=float(full_clean), full_coil_length_m=g["length"],
         seed_relative_rise=float(power_time(T, 1.0, seed["B"])), t_extrapolate=T, seed=seed,
@@ -158,7 +160,7 @@ def plots(res, t, dp, series, regions, names, folder):
     if res["extrapolable"]:
         ax[1].plot(tl, power_time(tl, 1.0, fl["B"]), label=f"ours, lab time = {k:g} x simulated (B={fl['B']:.3g})")
     else:
-        ax[1].plot(k * t, dp / res["clean_dp_Pa"], ".", ms=2, label=f"ours (lab time = {k:g} x simulated; too short to extrapolate)")
+        ax[1].plot(scene_file.deposit_time(res["run_scale"], t), dp / res["clean_dp_Pa"], ".", ms=2, label=f"ours (lab time = {k:g} x simulated at the end; too short to extrapolate)")
     ax[1].plot(tl, power_time(tl, 1.0, seed["B"]), "--", label=f"seed fit (B={seed['B']:.3g})")
     ax[1].set(xlabel="lab time [s]", ylabel="dp / dp(clean)", title=f"extrapolation to {res['t_extrapolate']:g} s")
     ax[1].legend(fontsize=8)

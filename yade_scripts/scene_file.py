@@ -81,9 +81,9 @@ SCENES = {  # each scene kind's own sections
 SCALE = {"length": POSITIVE, "t_end": POSITIVE, "soften": (lambda v: v >= 1, ">= 1", float),
          "injection": POSITIVE, "freeze": (lambda v: v in (0, 1), "0 or 1", float), "fluid_dt": POSITIVE,
          "output_dt": POSITIVE, "vtk_dt": POSITIVE, "checkpoint_dt": POSITIVE,
-         "morph": (lambda v: v >= 1, ">= 1", float)}
+         "morph": (lambda v: v >= 1, ">= 1", float), "morph_spinup": NON_NEGATIVE}
 # scale keys that may be left out, with their values then
-SCALE_DEFAULTS = {"morph": 1.0}
+SCALE_DEFAULTS = {"morph": 1.0, "morph_spinup": 0.0}
 TOP = {"scene", "title", "gravity", "geometry", "scales"} | set(SHARED)
 
 
@@ -231,11 +231,17 @@ def scale(S, name):
     return dict(SCALE_DEFAULTS, **S["scales"][name])
 
 
-def deposit_clock(R):
-    """Deposit time over flow time of run scale R: the morphological factor M (each capture adds M
-    crystals' volume) times the injection factor (k times the crystals, read as k times faster
-    deposition: rate-limited). The deposit's quantities are read against t_dep = this x t."""
-    return R["morph"] * R["injection"]
+def deposit_time(R, t):
+    """Deposit time t_dep at flow time t (s, a number or an array) of run scale R: the
+    morphological factor M (each capture adds M crystals' volume) applies after the spin-up
+    morph_spinup (flow time at M = 1: the deposit starts where the crystals reach it, not M times
+    later), and the injection factor k multiplies both (k times the crystals, read as k times faster
+    deposition: rate-limited). The deposit's quantities are read against t_dep."""
+    import numpy as np
+    ts = R["morph_spinup"]
+    t = np.asarray(t, float)
+    out = R["injection"] * np.where(t <= ts, t, ts + R["morph"] * (t - ts))
+    return float(out) if out.ndim == 0 else out
 
 
 def force_models(S):

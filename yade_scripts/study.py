@@ -133,7 +133,7 @@ def _hms(s):
 
 # command-line keys of every study runner (0 for an override: keep the scale's value)
 ARGS = dict(scene="", scale="default", out="", resume=False, t_end=0.0, soften=0.0, injection=0.0, morph=0.0, n_procs=1,
-            seed=1, safety=0.0)
+            seed=1, safety=0.0, morph_spinup=-1.0, beyond_limits=False)
 OVERRIDES = ("t_end", "soften", "injection", "morph")   # of the run scale; t_end is flow time
 
 
@@ -173,6 +173,8 @@ class Study:
                                  "or 0 for the scale's value)")
             if P[key] > 0:
                 R[key] = P[key]
+        if P["morph_spinup"] >= 0:   # -1: the scale's value
+            R["morph_spinup"] = P["morph_spinup"]
         self.scale = R
         self.numerics = N = dict(S["numerics"])
         if P["safety"] != 0:
@@ -187,7 +189,6 @@ class Study:
         self.flow_rate = scene_file.flow_rate(S)
         self.gravity = scene_file.gravity(S)
         self.fluid_dt = R["fluid_dt"]
-        self.clock = scene_file.deposit_clock(R)   # t_dep over t (flow time)
         self.fluid_state = yadefoam.flow_state(S["flow"]["model"]) + ("alphaf",)   # what a restart needs
         self.contact_model = scene_file.contact_model(S)
         if R["morph"] > 1 and self.contact_model != "capture":
@@ -427,10 +428,14 @@ class Study:
         d, dt = c["d"], self.fluid_dt
         self.out = out = StudyOutputs(self.out_dir, P["resume"])
         self.n_of = {key: max(1, int(round(R[key + "_dt"] / dt))) for key in ("output", "vtk", "checkpoint")}
+        self.beyond_limits = None
         try:   # every measured limit (yade_scripts/limits.py), before anything is built
             limits.check(self.kind, S, R, N, geo.mean_velocity, (geo.volume / geo.n_cells) ** (1.0 / 3.0))
         except limits.LimitError as e:
-            raise StudyError(f"{self.kind}: {e}")
+            if not P["beyond_limits"]:
+                raise StudyError(f"{self.kind}: {e} (beyond_limits=1 runs it anyway, for a bench that measures the limit)")
+            print(f"{self.kind}: WARNING: beyond a measured limit: {e}", file=sys.stderr)
+            self.beyond_limits = str(e)
         self._materials()
         self._walls_and_step(geo)
         self.validity = {}
@@ -556,7 +561,10 @@ class Study:
         n_done = int(round(t0 / dt))
         progress = Progress(t0, self.scale["t_end"])
         self.wall0 = time.time()
+        cap = self._capture_engine()
         while n_done < n_total:
+            if cap is not None:   # the morphological factor after its spin-up (flow time)
+                cap.morphFactor = self.scale["morph"] if n_done * dt >= self.scale["morph_spinup"] - 1e-12 else 1.0
             n_next = min([n_total] + [(n_done // n + 1) * n for n in self.n_of.values()])   # next output of any kind
             O.run((n_next - n_done) * self.sub, True)
             n_done = n_next
@@ -569,7 +577,7 @@ class Study:
                 if self.contact_model == "capture":
                     self._check_capture(t)
                 travel, speed = self._post_capture()
-                out.row("series", dict(t=t, t_dep=self.clock * t, dp_Pa=self.last_dp(), adhered_mass_kg=tr.adheredMass,
+                out.row("series", dict(t=t, t_dep=scene_file.deposit_time(self.scale, t), dp_Pa=self.last_dp(), adhered_mass_kg=tr.adheredMass,
                                        adhered_count=tr.adheredCount, injected_mass_kg=L.injectedMass,
                                        added_mass_kg=L.addedMass,
                                        present_mass_kg=L.presentMass(), removed_mass_kg=L.removedMass,
@@ -581,7 +589,7 @@ class Study:
                                        adhered_travel_p90_m=np.percentile(travel, 90) if travel else 0.0,
                                        adhered_speed_median_m_s=np.median(speed) if speed else 0.0,
                                        wall_s=time.time() - self.wall0))
-                out.row("regions", dict(t=t, t_dep=self.clock * t, **{rn: m for rn, m in zip(tr.regionNames, tr.regionMass)}))
+                out.row("regions", dict(t=t, t_dep=scene_file.deposit_time(self.scale, t), **{rn: m for rn, m in zip(tr.regionNames, tr.regionMass)}))
             if n_done % self.n_of["vtk"] == 0 or last:
                 bs = self.crystals()
                 out.vtk(n_done, bs["pos"], dict(radius=bs["radius"], velocity=bs["vel"],
@@ -686,7 +694,8 @@ class Study:
                            "softer contacts (E divided by)": R["soften"] if self.contact_model == "full" else "none (no springs)",
                            "injection rate multiplied by": R["injection"],
                            "morphological factor (deposit growth multiplied by)": R["morph"],
-                           "deposit time over flow time": self.clock,
+                           "morphological factor from flow time [s]": R["morph_spinup"],
+                           "deposit time over flow time at the end": scene_file.deposit_time(R, self.t_end) / self.t_end,
                            "length simulated / full length": R["length"] / full,
                            "frozen deposits": bool(R["freeze"]),
                            "fluid displaced by crystals in continuity (displacementContinuity)":
@@ -697,7 +706,7 @@ class Study:
             region_area_m2=self.region_area, tube_volume_m3=geo.volume, simulated_length_m=R["length"],
             resumed_from=t0, wall_seconds_this_run=wall, ledger=self.ledger_state(), present_mass_kg=self.ledger.presentMass(),
             entrance_length_m=self.numerics["entrance_length"] * S["crystals"]["d"], entrance_wall_m=self.entrance_m,
-            injection_deferred=self.injector.deferred,
+            injection_deferred=self.injector.deferred, beyond_limits=self.beyond_limits,
             **info))
         print(f"{self.kind}: {self.name} scale {P['scale']}: t = {self.t_end:.4g} s in {wall:.0f} s; outputs in {self.out_dir}")
         if self.injector.deferred:
