@@ -87,7 +87,7 @@ def table():
             ("exchange interval, relaxed drag", f"{RELAXED_INTERVAL_OVER_TAU:g} relaxation times", "bench/drag_relaxation.json"),
             ("particle Courant number, relaxed drag", f"{RELAXED_PARTICLE_COURANT:g}", "bench/drag_relaxation.json"),
             ("[numerics] flow_hold", f"{FLOW_HOLD_MAX:g}", "bench/flow_hold.json"),
-            ("morphological factor", ", ".join(f"{k}: {v:g}" for k, v in MORPH_MAX.items()) or "1 (none measured)",
+            ("morphological factor", ", ".join(f"{k}: {v:g}" for k, v in MORPH_MAX.items()) or "1 (none validated)",
              "bench/morph_factor.json"),
             ("contact softening", "crystal-wall overlap <= [numerics] overlap_limit d", "scene files, yade_scripts/limits.py"),
             ("DEM step", "safety <= 1 x the critical step", "yade_scripts/scene_file.py (FRACTION), study.py (override)"),
