@@ -36,7 +36,7 @@ sys.path.insert(0, REPO)
 from bench.stats import spread  # noqa: E402
 from postproc.foam_fields import read_csv, region_names  # noqa: E402
 from yade_scripts import capture_validity, scene_file  # noqa: E402
-from yade_scripts.scene_tools import parse_args  # noqa: E402
+from yade_scripts.scene_tools import parse_args, write_json  # noqa: E402
 
 P = parse_args(dict(parts="sticking,dtb,softening", seeds="1,2,3", t_end=4e-3, injection=1.0, work="", runs="full,full1,capture"),
                sys.argv[1:])
@@ -50,9 +50,7 @@ done["command"] = "/usr/bin/python3 bench/capture_vs_full.py " + " ".join(f"{k}=
 
 def save():
     done["date"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
-    with open(OUT + ".tmp", "w") as fh:
-        json.dump(done, fh, indent=1)
-    os.replace(OUT + ".tmp", OUT)
+    write_json(OUT, done)
 
 
 def yade(script, args):

@@ -20,7 +20,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.deposit_setup import dtb_capture_cmd  # noqa: E402
 from postproc.foam_fields import read_csv  # noqa: E402
-from yade_scripts.scene_tools import parse_args  # noqa: E402
+from yade_scripts.scene_tools import parse_args, write_json  # noqa: E402
 
 P = parse_args(dict(t_end=0.03, seeds="1"), sys.argv[1:])
 OUT = os.path.join(REPO, "bench", "deposit_cost.json")
@@ -71,6 +71,4 @@ for seed in [int(x) for x in str(P["seeds"]).split(",")]:
             runs[key] = run(model, seed)
             print(key, runs[key], flush=True)
             done["date"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
-            with open(OUT + ".tmp", "w") as fh:
-                json.dump(done, fh, indent=1)
-            os.replace(OUT + ".tmp", OUT)
+            write_json(OUT, done)

@@ -21,7 +21,7 @@ sys.path.insert(0, REPO)
 from bench.deposit_setup import dtb_capture_cmd  # noqa: E402
 from postproc import acceleration_error  # noqa: E402
 from postproc.foam_fields import read_csv, region_names  # noqa: E402
-from yade_scripts.scene_tools import parse_args  # noqa: E402
+from yade_scripts.scene_tools import parse_args, write_json  # noqa: E402
 
 P = parse_args(dict(t_dep=0.03, morphs="1,3,10,30", seeds="1,2,3", spinup=0.012), sys.argv[1:])
 OUT = os.path.join(REPO, "bench", "morph_factor.json")
@@ -35,9 +35,7 @@ runs = done.setdefault("runs", {})
 
 def save():
     done["date"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
-    with open(OUT + ".tmp", "w") as fh:
-        json.dump(done, fh, indent=1)
-    os.replace(OUT + ".tmp", OUT)
+    write_json(OUT, done)
 
 
 def run(morph, seed):
