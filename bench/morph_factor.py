@@ -97,11 +97,11 @@ for morph in morphs:
              copies_owed_at_end=float(np.mean([runs[k]["copies_owed"] for k in keys])),
              copies_at_end=float(np.mean([runs[k]["copies"] for k in keys])))
     summary["by_morph"][f"{morph:g}"] = e
-# the same without the spin-up (runs of the first measurement, kept): the deposit then starts M
-# times later in deposit time (the crystals' transit is flow time)
+# the same without the spin-up, if measured (spinup=0): the deposit then starts M times later in
+# deposit time (the crystals' transit is flow time)
 summary["by_morph_no_spinup"] = {}
 for morph in morphs:
-    keys = [f"M{morph:g} seed {s}" for s in seeds]
+    keys = [f"M{morph:g} spinup 0 seed {s}" for s in seeds]
     if morph > 1 and all(k in runs for k in keys):
         e = acceleration_error.error(ref, [tables(k) for k in keys])
         e["copies_owed_at_end"] = float(np.mean([runs[k]["copies_owed"] for k in keys]))

@@ -521,11 +521,11 @@ void CaptureEngine::addClones(Body::id_t id, const Vector3r& normal, const Vecto
 		bool placed       = false;   // dynamic until placed: not yet a deposit crystal to itself
 		bool started      = false;
 		for (int k = 0; k < maxCloneTries && !placed; ++k) {
-			// from beside where the crystal was in flight (or up to 4 diameters farther back: its own
-			// earlier copies may sit there), along the normal it was captured along; later tries
-			// closer to its own path, which was free
+			// from beside where the crystal was in flight, or farther back (a diameter more each try:
+			// its own earlier copies, or the deposit around the path, may sit there), along the normal it
+			// was captured along; later tries closer to its own path, which was free
 			const Real shrink = 1 - Real(k) / maxCloneTries;
-			const Real rho = morphSpread * 2 * r * std::sqrt(U(rng)) * shrink, th = 2 * M_PI * U(rng), back = 2 * r * (k % 5);
+			const Real rho = morphSpread * 2 * r * std::sqrt(U(rng)) * shrink, th = 2 * M_PI * U(rng), back = 2 * r * k;
 			const Vector3r S   = inside - back * nn + rho * (std::cos(th) * e1 + std::sin(th) * e2);
 			if (!freeAt(S, r, inside)) continue;
 			started       = true;
