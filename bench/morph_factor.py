@@ -35,7 +35,7 @@ runs = done.setdefault("runs", {})
 
 def save():
     done["date"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
-    write_json(OUT, done)
+    write_json(OUT, done, indent=None)   # the runs' series: one line, not one per number
 
 
 def run(morph, seed):
@@ -50,8 +50,10 @@ def run(morph, seed):
     s, g = read_csv(os.path.join(out, "series.csv")), read_csv(os.path.join(out, "regions.csv"))
     info = json.load(open(os.path.join(out, "run.json")))
     keep = ("t", "t_dep", "dp_Pa", "adhered_mass_kg", "added_mass_kg", "injected_mass_kg", "n_bodies")
-    return dict(wall_s=time.time() - t0, series={k: s[k].tolist() for k in keep},
-                regions={k: g[k].tolist() for k in ["t_dep"] + region_names(g)},
+    def short(a):   # 7 significant digits: the JSON stays small
+        return [float(f"{x:.7g}") for x in a]
+    return dict(wall_s=time.time() - t0, series={k: short(s[k]) for k in keep},
+                regions={k: short(g[k]) for k in ["t_dep"] + region_names(g)},
                 flow_through_s=info["simulated_length_m"] / info["mean_velocity"],
                 copies=info["capture"]["morph_copies"], copies_owed=info["capture"]["morph_copies_owed"],
                 captured=info["capture"]["captured"])

@@ -120,10 +120,11 @@ def dem_engines(coupling_engine=None, gravity=(0, 0, 0), range_factor=1.0, wall_
     return engines
 
 
-def write_json(path, data):
-    """Writes atomically, so an interrupted run never leaves a half-written result."""
+def write_json(path, data, indent=1):
+    """Writes atomically, so an interrupted run never leaves a half-written result (indent=None:
+    one line, for a bench that keeps its runs' time series)."""
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
     tmp = path + ".tmp"
     with open(tmp, "w") as fh:
-        json.dump(data, fh, indent=1)
+        json.dump(data, fh, indent=indent)
     os.replace(tmp, path)
