@@ -36,7 +36,7 @@ P = st.parse_args(dict(
     deposit_file=0,
     # how the fluid feels deposit crystals: particles, or wallLayer (a porous wall layer of that
     # porosity; 0: the lining's own, 1 - packing); wallLayer implies deposit_file=1
-    deposit_model="particles", porosity=0.0), sys.argv[2:])
+    deposit_model="particles", porosity=0.0, n_procs=1), sys.argv[2:])
 if case_name not in ("lined", "sparse"):
     raise SystemExit(f"unknown case '{case_name}'; known: lined, sparse")
 out = os.path.abspath(P["out"])
@@ -75,7 +75,7 @@ yadefoam.prepare_case("conduit", case, tube, yadefoam.case_values(
     rho=P["rho_f"], mu=P["mu_f"], initial_U=tube.initial_velocity(tube.cell_centres()),
     inlet_U=lambda m: m.inlet_velocity(), end_time=1e9, fluid_dt=P["fluid_dt"], tol=1e-12,
     alpha_min=P["alpha_min"], void_fraction=vf, force_models=models, velocity_interpolation=P["interpolation"],
-    displacement=False, two_way=bool(P["two_way"]), deposit=deposit))   # a fixed deposit displaces nothing; alpha_f jumps once, at the first exchange
+    displacement=False, two_way=bool(P["two_way"]), deposit=deposit), n_procs=int(P["n_procs"]))   # a fixed deposit displaces nothing; alpha_f jumps once, at the first exchange
 
 mat = st.adhesive_material(1e7, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 2795.0)
 O.materials.append(mat)
@@ -89,21 +89,24 @@ else:
 for i in ids:
     O.bodies[i].dynamic = False
 O.dt = P["fluid_dt"]
-fc = yadefoam.start_fluid(case, ids, 1)
+fc = yadefoam.start_fluid(case, ids, int(P["n_procs"]))
 O.engines = st.dem_engines(fc)
 O.run(P["fluid_steps"], True)
 F = np.array([O.forces.f(i) for i in ids[1:]]).reshape(-1, 3)   # (none with deposit_file)
 T = np.array([O.forces.t(i) for i in ids[1:]]).reshape(-1, 3)
 yadefoam.stop_fluid(fc)
 
-# axial pressure gradient in the core (r < R/2) over the middle third
-p_path = yadefoam.written_field(case, "p")
-last = os.path.basename(os.path.dirname(p_path))
-p = foam_fields.read_internal_field(p_path)
+# the solver's inlet-outlet drop at its last step (any number of ranks)
+dp_end = float(foam_fields.read_csv(os.path.join(case, "postProcessing", "pressureDrop.csv"))["dp_Pa"][-1])
 c = tube.cell_centres()
-sel = (np.hypot(c[:, 1], c[:, 2]) < R / 2) & (c[:, 0] > L / 3) & (c[:, 0] < 2 * L / 3)
-grad = float(np.polyfit(c[sel, 0], p[sel] * P["rho_f"], 1)[0])   # p is kinematic
-res = dict(params=P, n=len(centres), dpdx=grad, time=last, U=P["U"],
+grad, last = float("nan"), None
+if int(P["n_procs"]) == 1:   # axial pressure gradient in the core (r < R/2) over the middle third (serial fields)
+    p_path = yadefoam.written_field(case, "p")
+    last = os.path.basename(os.path.dirname(p_path))
+    p = foam_fields.read_internal_field(p_path)
+    sel = (np.hypot(c[:, 1], c[:, 2]) < R / 2) & (c[:, 0] > L / 3) & (c[:, 0] < 2 * L / 3)
+    grad = float(np.polyfit(c[sel, 0], p[sel] * P["rho_f"], 1)[0])   # p is kinematic
+res = dict(params=P, n=len(centres), dpdx=grad, dp_end=dp_end, time=last, U=P["U"],
            wall_shear_rate=4 * P["U"] / R, dpdx_poiseuille=-8 * P["mu_f"] * P["U"] / R ** 2,
            packing=packing)
 if P["deposit_model"] == "wallLayer":

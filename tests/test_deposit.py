@@ -92,6 +92,18 @@ def test_deposit_crystals_out_of_the_dem_are_felt_alike(tmp_path):
     assert abs(b["dpdx"] - a["dpdx"]) < 1e-8 * abs(a["dpdx"]), (a["dpdx"], b["dpdx"])
 
 
+def test_deposit_crystals_out_of_the_dem_are_read_alike_on_two_fluid_ranks(tmp_path):
+    """The deposit file on 2 fluid ranks (the solver reads constant/depositCrystals from the case,
+    not from processorN/constant, where it was silently empty): the same two-layer lining gives the
+    same pressure drop on 1 and 2 ranks to 1e-5 (linear solvers 1e-12; the pipe's 2-rank test
+    agrees to 1e-6), and well above the clean tube's (an empty deposit on either rank fails it)."""
+    one = deposit_case("lined_np1", tmp_path, ["layers=2", "deposit_file=1"])
+    two = deposit_case("lined_np2", tmp_path, ["layers=2", "deposit_file=1", "n_procs=2"])
+    clean = deposit_case("lined_clean0", tmp_path, ["layers=0"])
+    assert abs(two["dp_end"] - one["dp_end"]) < 1e-5 * abs(one["dp_end"]), (one["dp_end"], two["dp_end"])
+    assert one["dp_end"] > 1.5 * clean["dp_end"], (one["dp_end"], clean["dp_end"])
+
+
 def test_held_flow_follows_the_transient_solve_on_a_growing_deposit(tmp_path):
     """The flow at the deposit's pace (flowHold, issue 13 item 2): one shell of crystals lining the
     wall joins in four batches, inlet to outlet (a deposit history replayed by the solver alone,
