@@ -116,6 +116,7 @@ def test_resume_with_other_fluid_ranks_is_refused(tmp_path):
     (["soften=0.5"], "soften = 0.5 is invalid"),
     (["scale=huge"], "scale 'huge' is not in the scene file"),
     (["morph=0.5"], "morph = 0.5 is invalid"),
+    (["morph_spinup=-2"], "morph_spinup = -2.0 is invalid"),
     (["morph=3"], "morph = 3 needs [contact] model = \"capture\""),
     (["numerics.flow_hold=0.05"], "flow_hold = 0.05 is beyond the measured 0.01"),
 ])

@@ -109,7 +109,7 @@ public:
 		((shared_ptr<MassLedger>, ledger, , , "Ledger the copies are recorded in (MassLedger.addedMass); required when morphFactor > 1."))
 		((shared_ptr<Engine>, coupling, , , "FoamCoupling engine the copies join (optional: a deposit felt as particles)."))
 		((long, nClones, 0, , "Copies placed by the morphological factor; set on resume."))
-		((Real, cloneDebt, 0, , "Copies owed: (M - 1) per captured crystal minus those placed; a copy without room at its capture is placed at a later one (nClones + cloneDebt = (M - 1) nCaptured); set on resume."))
+		((Real, cloneDebt, 0, , "Copies owed: (M - 1) per crystal captured while morphFactor = M, minus those placed; a copy without room at its capture is placed at a later one; set on resume."))
 		((long, nClonesNoStart, 0, , "Placements deferred for want of a free start within maxCloneTries tries; set on resume."))
 		((long, nClonesNoLanding, 0, , "Placements deferred with a free start but nothing to land on; set on resume.")),
 		/*init*/,

@@ -173,7 +173,9 @@ class Study:
                                  "or 0 for the scale's value)")
             if P[key] > 0:
                 R[key] = P[key]
-        if P["morph_spinup"] >= 0:   # -1: the scale's value
+        if P["morph_spinup"] != ARGS["morph_spinup"]:   # -1: the scale's value
+            if P["morph_spinup"] < 0:
+                raise StudyError(f"{kind}: morph_spinup = {P['morph_spinup']} is invalid (>= 0 s of flow time)")
             R["morph_spinup"] = P["morph_spinup"]
         self.scale = R
         self.numerics = N = dict(S["numerics"])
@@ -511,7 +513,8 @@ class Study:
             cap.entrancePoint, cap.entranceNormal = tuple(inj.point), tuple(inj.normal)
             cap.entranceLength = self.numerics["entrance_length"] * d
             # the morphological factor's copies join the ledger and, like captured crystals, the coupling
-            cap.morphFactor, cap.ledger, cap.coupling, cap.seed = R["morph"], self.ledger, fc, P["seed"]
+            # (the factor itself is set by the run loop: 1 during the spin-up)
+            cap.ledger, cap.coupling, cap.seed = self.ledger, fc, P["seed"]
             next(e for e in O.engines if e.label == "collider").avoidSelfInteractionMask = DEPOSIT_SELF_MASK
             self.tracker.attach(fc)
             self.tracker.case_dir = self.case
