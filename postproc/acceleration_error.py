@@ -44,3 +44,55 @@ def error(reference, runs, n_points=10, t_from=0.0):
         if rel[k] > worst:
             worst, where = float(rel[k]), dict(quantity=name, t_dep_s=float(ts[ok][k]))
     return dict(error=worst, where=where, window_s=float(t_end), counted=counted, not_counted=not_counted)
+
+
+# The measured ladder (bench/acceleration_ladder.py): a study report lists the rungs its run used
+# with their error from here.
+LADDER = "bench/acceleration_ladder.json"
+
+
+def rungs_used(run):
+    """The ladder rungs a run used, [(rung, setting)], from its run.json (dict). Rung names are the
+    ladder's; a setting the ladder did not measure keeps its own name."""
+    S, R = run["scene_data"], run["scale"]
+    out = []
+    if run["contact_model"] == "full":
+        k = R["soften"]
+        if k != 1:
+            out.append(("soften 4" if k == 4 else "make dtb today" if (k, R["injection"]) == (10, 5) else
+                        f"soften {k:g}", f"E / {k:g}"))
+    else:
+        out.append(("capture", "capture events"))
+    if S["deposit"]["model"] == "wallLayer":
+        out.append(("deposits out", "wall layer"))
+    if run["numerics"]["flow_hold"] > 0:
+        out.append(("held flow" if run["numerics"]["flow_hold"] == 0.01 else
+                    f"held flow {run['numerics']['flow_hold']:g}", f"flow_hold {run['numerics']['flow_hold']:g}"))
+    if S["forces"]["drag_coupling"] == "relaxed":
+        out.append(("relaxed drag", f"exchange every {run['fluid_dt']:g} s"))
+    if R["morph"] > 1:
+        out.append((f"M {R['morph']:g}", f"morph {R['morph']:g} after {R['morph_spinup']:g} s"))
+    if R["injection"] != 1 and not (run["contact_model"] == "full" and (R["soften"], R["injection"]) == (10, 5)):
+        out.append((f"injection {R['injection']:g}", f"crystal rate x {R['injection']:g}"))
+    return out
+
+
+def ladder_errors(rungs, path):
+    """{rung: (error, how)} for the rungs of rungs_used, from the ladder JSON at path (error None:
+    not measured). The short window's error is against the direct reference; the long window's
+    is bounded by its error against "deposits out" plus that rung's own."""
+    import json
+    import os
+    if not os.path.exists(path):
+        return {r: (None, f"not measured ({path} missing)") for r, _ in rungs}
+    summary = json.load(open(path)).get("summary", {})
+    short, long = (summary.get(w, {}).get("rungs", {}) for w in ("short", "long"))
+    out = {}
+    for r, _ in rungs:
+        if "error_bound_vs_direct" in long.get(r, {}):
+            out[r] = (long[r]["error_bound_vs_direct"], f"bound vs the direct reference, {1e3 * summary['long']['t_dep']:g} ms")
+        elif "error" in short.get(r, {}):
+            out[r] = (short[r]["error"], f"vs the direct reference, {1e3 * summary['short']['t_dep']:g} ms")
+        else:
+            out[r] = (None, "not measured by the ladder")
+    return out

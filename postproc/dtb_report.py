@@ -8,7 +8,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from postproc import landing, mass_budget  # noqa: E402
+from postproc import acceleration_error, landing, mass_budget  # noqa: E402
 from postproc.fit import fit_power_time, power_time  # noqa: E402
 from postproc.foam_fields import read_csv, region_names  # noqa: E402
 from yade_scripts import scene_file  # noqa: E402
@@ -63,7 +63,7 @@ def analyse(folder):
                                   - series["present_mass_kg"][-1]
                                   - series["removed_mass_kg"][-1] - series["lost_mass_kg"][-1]
                                   - (series["archived_mass_kg"][-1] if "archived_mass_kg" in series else 0.0))),
-        accelerations=run["accelerations"], dem_dt=run["dem_dt"], dem_dt_crit=run["dem_dt_crit"],
+        rungs=rungs_text_rows(run), accelerations=run["accelerations"], dem_dt=run["dem_dt"], dem_dt_crit=run["dem_dt_crit"],
         dean_number=run["dean_number"], wall_seconds=float(series["wall_s"][-1]), clean_dp_correlation_Pa=clean_dp(S, run),
         injection_deferred=int(run.get("injection_deferred", 0)), entrance_length_m=float(run.get("entrance_length_m", 0.0)),
         entrance_wall_m=float(run.get("entrance_wall_m", 0.0)))
@@ -78,6 +78,14 @@ def analyse(folder):
     res["physics"] = dict(forces=S["forces"], mu_r=S["contact"].get("mu_r", 0.0),
                           contact_model=run.get("contact_model", "full"), capture=run.get("capture", {}))
     return res, t, dp, series, regions, names
+
+
+def rungs_text_rows(run):
+    """The ladder rungs the run used with their measured error (bench/acceleration_ladder.json)."""
+    used = acceleration_error.rungs_used(run)
+    repo = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    err = acceleration_error.ladder_errors(used, os.path.join(repo, acceleration_error.LADDER))
+    return [dict(rung=r, setting=s, error=err[r][0], how=err[r][1]) for r, s in used]
 
 
 def landing_of(S, run, folder):
@@ -218,6 +226,10 @@ def budget_text(res):
 """
 
 
+def pct(x):
+    return "not measured" if x is None else f"{100 * x:.0f}%"
+
+
 def report(res, folder):
     f, fl, seed = res["fit"], res["fit_lab_time"], res["seed"]
     S_len = res["full_coil_length_m"]
@@ -226,6 +238,8 @@ def report(res, folder):
            f"{res['lab_time_span_s']:.3g} s of lab time, below the t = 1/e turn of t^(B t), so B is not "
            "the seed's growth exponent (use a larger scale)")
     acc = "\n".join(f"| {k} | {v} |" for k, v in res["accelerations"].items())
+    rungs = "\n".join(f"| {r['rung']} | {r['setting']} | {pct(r['error'])} | {r['how']} |"
+                      for r in res["rungs"]) or "| none (the direct reference) | | 0 | |"
     reg = res["regions_final_kg"]
     inner = sum(v for n, v in reg.items() if n.endswith("inner"))
     outer = sum(v for n, v in reg.items() if n.endswith("outer"))
@@ -239,6 +253,14 @@ Dean number {res['dean_number']:.0f}; DEM step {res['dem_dt']:.3g} s (critical {
 | acceleration | factor |
 |---|---|
 {acc}
+
+Rungs of the acceleration ladder this run used, with the error the ladder measured
+(`bench/acceleration_ladder.json`: largest relative difference over adhered mass, mass per region
+and dp rise against the direct reference, 3 seeds):
+
+| rung | setting | error | measured |
+|---|---|---|---|
+{rungs}
 
 ## Pressure drop
 

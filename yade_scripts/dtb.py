@@ -3,7 +3,7 @@ of a scene file, laminar coupled flow, deposits per wall region, pressure drop o
 
     bin/yade -n -x yade_scripts/dtb.py scene=yade_scripts/scenes/dtb_case_I.toml scale=default out=runs/dtb_I
     ... resume=1        continues from the last checkpoint (outputs written so far are kept)
-    ... t_end=, soften=, injection=   override the scale's values (bench/dtb_accelerations.py)
+    ... t_end=, soften=, injection=, morph=, morph_spinup=, fluid_dt=   override the scale's values (bench/acceleration_ladder.py)
     ... n_procs=2       the fluid on 2 ranks; seed=, safety= (see yade_scripts/study.py)
 
 Writes in <out>: series.csv, regions.csv, vtk/, case/, checkpoint.{json,npz}, run.json (the

@@ -132,9 +132,9 @@ def _hms(s):
 
 
 # command-line keys of every study runner (0 for an override: keep the scale's value)
-ARGS = dict(scene="", scale="default", out="", resume=False, t_end=0.0, soften=0.0, injection=0.0, morph=0.0, n_procs=1,
+ARGS = dict(scene="", scale="default", out="", resume=False, t_end=0.0, soften=0.0, injection=0.0, morph=0.0, fluid_dt=0.0, n_procs=1,
             seed=1, safety=0.0, morph_spinup=-1.0, beyond_limits=False)
-OVERRIDES = ("t_end", "soften", "injection", "morph")   # of the run scale; t_end is flow time
+OVERRIDES = ("t_end", "soften", "injection", "morph", "fluid_dt")   # of the run scale; t_end is flow time
 
 
 class StudyError(SystemExit):

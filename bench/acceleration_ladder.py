@@ -1,0 +1,203 @@
+"""The acceleration ladder (issue 14, item 2): every rung the DTB can use, measured in one run on
+this machine, 3 seeds each, on the deposit set-up of bench/deposit_setup.py (case I, 5 mm piece,
+crystal rate unscaled, mu_r 0.2, frozen deposits on).
+
+Two windows of deposit time t_dep:
+- short (t_short): the direct reference (full law, unsoftened, deposit as particles, flow solved
+  every step, held drag, M = 1) against every rung, same window: error and speed-up against
+  the direct reference. The window is what the reference reaches in about 20 minutes per seed
+  (3 seeds in 1 hour).
+- long (t_long): the capture-model rungs against "deposits out" (capture + wall layer), the
+  cheapest rung validated on the short window, over a window where the deposit develops.
+  error_bound_vs_direct adds the short-window error of "deposits out" (triangle inequality).
+Error: postproc/acceleration_error.py (largest relative difference over adhered mass, mass per
+region and dp rise at equal t_dep, counted where the reference exceeds 5 seed spreads). Wall
+time: the run loop's (run.json wall_seconds_this_run). Speed-up: the reference's wall time per
+second of t_dep over the rung's, seed by seed (median, min, max). Runs are kept in the JSON and
+skipped when found, so an interrupted ladder resumes. Writes bench/acceleration_ladder.json.
+    /usr/bin/python3 bench/acceleration_ladder.py [t_short=0.004] [t_long=0.03] [seeds=1,2,3]
+        [spinup_short=0.001] [spinup_long=0.012] [windows=short,long] [out=bench/acceleration_ladder.json]"""
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, REPO)
+from bench.deposit_setup import dtb_capture_cmd  # noqa: E402
+from bench.stats import spread  # noqa: E402
+from postproc import acceleration_error  # noqa: E402
+from postproc.foam_fields import read_csv, region_names  # noqa: E402
+from yade_scripts.scene_tools import parse_args, write_json  # noqa: E402
+
+P = parse_args(dict(t_short=0.004, t_long=0.03, seeds="1,2,3", spinup_short=0.001, spinup_long=0.012,
+                    windows="short,long", out=os.path.join("bench", "acceleration_ladder.json")), sys.argv[1:])
+OUT = os.path.join(REPO, P["out"])
+BUDGET = 0.1   # the studies' error budget (issue 14)
+# the relaxed drag's exchange interval: at the limit of a particle Courant number 2 U dt / cell of
+# 0.8 with the 84 um cells of the O-grid (yade_scripts/limits.py), about twice the held default 2e-5 s
+RELAXED_DT = 3.9e-5
+CAPTURE = ["contact.model=capture"]
+OUT_OF_DEM = CAPTURE + ["deposit.model=wallLayer"]
+# name, what it changes, its arguments (after bench/deposit_setup.py's), the injection factor k
+# and whether M applies (for t_end from t_dep). The full law needs contact.model=full (the set-up
+# selects the capture model).
+RUNGS = [
+    ("direct", "full law, unsoftened, particles, flow every step, held drag, M 1",
+     ["contact.model=full", "soften=1"], 1.0, False),
+    ("soften 4", "full law, E / 4", ["contact.model=full", "soften=4"], 1.0, False),
+    ("make dtb today", "full law, E / 10, injection x5 (scale default as shipped)",
+     ["contact.model=full", "soften=10", "injection=5"], 5.0, False),
+    ("capture", "capture events, deposit crystals stay coupled particles", CAPTURE, 1.0, False),
+    ("deposits out", "capture + wall layer (buried crystals out of YADE)", OUT_OF_DEM, 1.0, False),
+    ("held flow", "deposits out + flow held until the deposit's drag changes by 1%",
+     OUT_OF_DEM + ["numerics.flow_hold=0.01"], 1.0, False),
+    ("relaxed drag", f"deposits out + drag relaxed at every DEM step, exchange every {RELAXED_DT:g} s",
+     OUT_OF_DEM + ["forces.drag_coupling=relaxed", f"fluid_dt={RELAXED_DT:g}"], 1.0, False),
+    ("M 3", "deposits out + morphological factor 3", OUT_OF_DEM + ["morph=3"], 1.0, True),
+    ("M 10", "deposits out + morphological factor 10", OUT_OF_DEM + ["morph=10"], 1.0, True),
+    ("M 30", "deposits out + morphological factor 30", OUT_OF_DEM + ["morph=30"], 1.0, True),
+    ("combined M 3", "deposits out + held flow + relaxed drag + M 3",
+     OUT_OF_DEM + ["numerics.flow_hold=0.01", "forces.drag_coupling=relaxed", f"fluid_dt={RELAXED_DT:g}", "morph=3"],
+     1.0, True),
+    ("combined M 10", "deposits out + held flow + relaxed drag + M 10",
+     OUT_OF_DEM + ["numerics.flow_hold=0.01", "forces.drag_coupling=relaxed", f"fluid_dt={RELAXED_DT:g}", "morph=10"],
+     1.0, True),
+]
+FULL = {"direct", "soften 4", "make dtb today"}
+WINDOWS = {"short": dict(t_dep=P["t_short"], spinup=P["spinup_short"], reference="direct", rungs=[r[0] for r in RUNGS]),
+           "long": dict(t_dep=P["t_long"], spinup=P["spinup_long"], reference="deposits out",
+                        rungs=[r[0] for r in RUNGS if r[0] not in FULL])}
+work = tempfile.mkdtemp(prefix="acceleration_ladder_")
+done = json.load(open(OUT)) if os.path.exists(OUT) else {}
+done["command"] = "/usr/bin/python3 bench/acceleration_ladder.py " + " ".join(f"{k}={v}" for k, v in P.items())
+runs = done.setdefault("runs", {})
+
+
+def save():
+    done["date"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
+    write_json(OUT, done, indent=None)   # the runs' series: one line
+
+
+def flow_time(t_dep, k, morph, spinup):
+    """Flow time that reaches deposit time t_dep (the inverse of scene_file.deposit_time)."""
+    t = t_dep / k
+    return t if morph == 1 or t <= spinup else spinup + (t - spinup) / morph
+
+
+def run(name, window, seed):
+    _, _, args, k, uses_m = next(r for r in RUNGS if r[0] == name)
+    W = WINDOWS[window]
+    morph = float(next((a.split("=")[1] for a in args if a.startswith("morph=")), 1))
+    out = os.path.join(work, f"{window}_{name.replace(' ', '_')}_{seed}")
+    extra = list(args)
+    if uses_m:
+        extra += [f"morph_spinup={W['spinup']:g}", "beyond_limits=1"]   # M > 1 is measured here, not yet allowed
+    cmd = dtb_capture_cmd(out, seed, flow_time(W["t_dep"], k, morph, W["spinup"]), *extra)
+    t0 = time.time()
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    stopped = None
+    if p.returncode != 0:
+        # the capture model leaving its validity stops a run with its outputs kept: compare what it reached
+        m = re.search(r"(\[contact\] model = \"capture\" is not valid at t = \S+ s[^\n]*)", p.stdout)
+        if not m:
+            raise SystemExit(f"{' '.join(cmd)} failed:\n{p.stdout[-3000:]}")
+        stopped = m.group(1)
+    s, g = read_csv(os.path.join(out, "series.csv")), read_csv(os.path.join(out, "regions.csv"))
+    info = json.load(open(os.path.join(out, "run.json")))
+
+    def short(a):   # 7 significant digits keep the JSON small
+        return [float(f"{x:.7g}") for x in a]
+    keep = ("t", "t_dep", "dp_Pa", "adhered_mass_kg", "injected_mass_kg", "n_bodies")
+    return dict(wall_s=float(info["wall_seconds_this_run"]), process_s=time.time() - t0, t_dep_end=float(s["t_dep"][-1]),
+                stopped=stopped, series={c: short(s[c]) for c in keep},
+                regions={c: short(g[c]) for c in ["t_dep"] + region_names(g)})
+
+
+seeds = [int(s) for s in str(P["seeds"]).split(",")]
+windows = [w for w in str(P["windows"]).split(",") if w]
+for window in windows:
+    for name in WINDOWS[window]["rungs"]:
+        for seed in seeds:
+            key = f"{window}/{name}/{seed}"
+            if key not in runs:
+                runs[key] = run(name, window, seed)
+                r = runs[key]
+                print(key, f"wall {r['wall_s']:.0f} s, t_dep {r['t_dep_end']:.4g} s", r["stopped"] or "", flush=True)
+                save()
+
+
+def tables(key):
+    r = runs[key]
+    return {c: np.array(v) for c, v in r["series"].items()}, {c: np.array(v) for c, v in r["regions"].items()}
+
+
+def per_t_dep(key):
+    return runs[key]["wall_s"] / runs[key]["t_dep_end"]
+
+
+summary = {}
+for window in windows:
+    W = WINDOWS[window]
+    ref = W["reference"]
+    rows = {}
+    for name in W["rungs"]:
+        _, what, args, _, uses_m = next(r for r in RUNGS if r[0] == name)
+        keys = [f"{window}/{name}/{s}" for s in seeds]
+        row = dict(what=what, args=args, wall_s_per_s_t_dep=spread([per_t_dep(k) for k in keys]),
+                   t_dep_reached=spread([runs[k]["t_dep_end"] for k in keys]),
+                   stopped=[runs[k]["stopped"] for k in keys if runs[k]["stopped"]])
+        if name != ref:
+            e = acceleration_error.error([tables(f"{window}/{ref}/{s}") for s in seeds], [tables(k) for k in keys],
+                                         t_from=W["spinup"] if uses_m else 0.0)
+            row.update(error=e["error"], error_where=e["where"], error_window_s=e["window_s"],
+                       counted=e["counted"], not_counted=e["not_counted"],
+                       speedup=spread([per_t_dep(f"{window}/{ref}/{s}") / per_t_dep(k) for s, k in zip(seeds, keys)]))
+        rows[name] = row
+    summary[window] = dict(t_dep=W["t_dep"], spinup=W["spinup"], reference=ref, rungs=rows)
+if "short" in summary and "long" in summary:
+    base = summary["short"]["rungs"]["deposits out"]["error"]
+    for name, row in summary["long"]["rungs"].items():
+        if "error" in row:
+            row["error_bound_vs_direct"] = row["error"] + base
+# item 3's targets against the measured rates: the long window's wall time per second of t_dep is a
+# lower bound for longer runs (the cost still grows with the deposit: bench/deposit_cost.json); the
+# whole coil has COIL_OVER_PIECE times the piece's cells and crystals in flight
+COIL_OVER_PIECE = 0.26 / 5e-3
+targets = dict(note="projections from the long window's wall time per s of t_dep (lower bounds: the cost grows with "
+                    "the deposit); the paper scale is the whole 0.26 m coil, taken as 52 times the 5 mm piece's work",
+               make_dtb=dict(t_dep_s=2.0, wall_limit_s=1200.0), paper_case_I=dict(t_dep_s=27.0, wall_limit_s=7200.0),
+               rungs={})
+if "long" in summary:
+    for name, row in summary["long"]["rungs"].items():
+        rate = row["wall_s_per_s_t_dep"]["median"]
+        err = row.get("error_bound_vs_direct", summary.get("short", {}).get("rungs", {}).get(name, {}).get("error"))
+        targets["rungs"][name] = dict(error_bound_vs_direct=err, within_budget=err is not None and err <= BUDGET,
+                                      make_dtb_wall_s=2.0 * rate, paper_case_I_wall_s=27.0 * rate * COIL_OVER_PIECE)
+done["targets"] = targets
+done["summary"] = summary
+done["budget"] = BUDGET
+save()
+
+
+def pct(x):
+    return "-" if x is None else f"{100 * x:.0f}%"
+
+
+# the README table: one row per rung and window
+lines = ["| window | rung | what | wall s per s of t_dep | speed-up vs its reference | error vs its reference | counted |",
+         "|---|---|---|---|---|---|---|"]
+for window, W in summary.items():
+    for name, row in W["rungs"].items():
+        w, sp = row["wall_s_per_s_t_dep"], row.get("speedup")
+        spd = "reference" if sp is None else f"{sp['median']:.2f} ({sp['min']:.2f}-{sp['max']:.2f})"
+        cnt = "-" if "counted" not in row else f"{len(row['counted'])} of {len(row['counted']) + len(row['not_counted'])}"
+        lines.append(f"| {window} {W['t_dep'] * 1e3:g} ms | {name} | {row['what']} | {w['median']:.3g} | {spd} | "
+                     f"{pct(row.get('error'))} | {cnt} |")
+print("\n".join(lines))
+print(json.dumps(targets, indent=1))
