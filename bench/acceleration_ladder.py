@@ -160,11 +160,17 @@ for window in windows:
                        speedup=spread([per_t_dep(f"{window}/{ref}/{s}") / per_t_dep(k) for s, k in zip(seeds, keys)]))
         rows[name] = row
     summary[window] = dict(t_dep=W["t_dep"], spinup=W["spinup"], reference=ref, rungs=rows)
+def resolved(row):
+    """The rung's error, or None where no quantity of the reference rose above 5 seed spreads."""
+    return row["error"] if row.get("counted") else None
+
+
 if "short" in summary and "long" in summary:
-    base = summary["short"]["rungs"]["deposits out"]["error"]
+    # the long window's reference is bounded by its own short-window error
+    base = resolved(summary["short"]["rungs"]["deposits out"])
     for name, row in summary["long"]["rungs"].items():
-        if "error" in row:
-            row["error_bound_vs_direct"] = row["error"] + base
+        own = 0.0 if name == "deposits out" else resolved(row)
+        row["error_bound_vs_direct"] = None if base is None or own is None else own + base
 # item 3's targets against the measured rates: the long window's wall time per second of t_dep is a
 # lower bound for longer runs (the cost still grows with the deposit: bench/deposit_cost.json); the
 # whole coil has COIL_OVER_PIECE times the piece's cells and crystals in flight
@@ -176,7 +182,7 @@ targets = dict(note="projections from the long window's wall time per s of t_dep
 if "long" in summary:
     for name, row in summary["long"]["rungs"].items():
         rate = row["wall_s_per_s_t_dep"]["median"]
-        err = row.get("error_bound_vs_direct", summary.get("short", {}).get("rungs", {}).get(name, {}).get("error"))
+        err = row.get("error_bound_vs_direct")
         targets["rungs"][name] = dict(error_bound_vs_direct=err, within_budget=err is not None and err <= BUDGET,
                                       make_dtb_wall_s=2.0 * rate, paper_case_I_wall_s=27.0 * rate * COIL_OVER_PIECE)
 done["targets"] = targets
@@ -185,19 +191,23 @@ done["budget"] = BUDGET
 save()
 
 
-def pct(x):
-    return "-" if x is None else f"{100 * x:.0f}%"
+def pct(row, key="error"):
+    if key not in row:
+        return "-"
+    if not row.get("counted", True):
+        return "not resolved"
+    return "-" if row[key] is None else f"{100 * row[key]:.0f}%"
 
 
 # the README table: one row per rung and window
-lines = ["| window | rung | what | wall s per s of t_dep | speed-up vs its reference | error vs its reference | counted |",
-         "|---|---|---|---|---|---|---|"]
+lines = ["| window | rung | what | wall s per s of t_dep | speed-up vs its reference | error vs its reference | "
+         "error bound vs direct | quantities counted |", "|---|---|---|---|---|---|---|---|"]
 for window, W in summary.items():
     for name, row in W["rungs"].items():
         w, sp = row["wall_s_per_s_t_dep"], row.get("speedup")
         spd = "reference" if sp is None else f"{sp['median']:.2f} ({sp['min']:.2f}-{sp['max']:.2f})"
         cnt = "-" if "counted" not in row else f"{len(row['counted'])} of {len(row['counted']) + len(row['not_counted'])}"
         lines.append(f"| {window} {W['t_dep'] * 1e3:g} ms | {name} | {row['what']} | {w['median']:.3g} | {spd} | "
-                     f"{pct(row.get('error'))} | {cnt} |")
+                     f"{pct(row)} | {pct(row, 'error_bound_vs_direct') if window == 'long' else pct(row)} | {cnt} |")
 print("\n".join(lines))
 print(json.dumps(targets, indent=1))
