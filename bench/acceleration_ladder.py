@@ -70,6 +70,19 @@ RUNGS = [
      1.0, True),
 ]
 FULL = {"direct", "soften 4", "make dtb today"}
+
+
+def parts(name):
+    """The rungs a ladder row combines, named as postproc/acceleration_error.rungs_used names a
+    run's (a study report finds its combination's row by them)."""
+    if name in FULL:
+        return [] if name == "direct" else [name]
+    if name == "capture":
+        return ["capture"]
+    p = ["capture", "deposits out"]
+    if name.startswith("combined"):
+        return p + ["held flow", "relaxed drag", name.split(" ", 1)[1]]
+    return p if name == "deposits out" else p + [name]
 WINDOWS = {"short": dict(t_dep=P["t_short"], spinup=P["spinup_short"], reference="direct", rungs=[r[0] for r in RUNGS]),
            "long": dict(t_dep=P["t_long"], spinup=P["spinup_long"], reference="deposits out",
                         rungs=[r[0] for r in RUNGS if r[0] not in FULL])}
@@ -149,7 +162,7 @@ for window in windows:
     for name in W["rungs"]:
         _, what, args, _, uses_m = next(r for r in RUNGS if r[0] == name)
         keys = [f"{window}/{name}/{s}" for s in seeds]
-        row = dict(what=what, args=args, wall_s_per_s_t_dep=spread([per_t_dep(k) for k in keys]),
+        row = dict(what=what, args=args, parts=parts(name), wall_s_per_s_t_dep=spread([per_t_dep(k) for k in keys]),
                    t_dep_reached=spread([runs[k]["t_dep_end"] for k in keys]),
                    stopped=[runs[k]["stopped"] for k in keys if runs[k]["stopped"]])
         if name != ref:
