@@ -16,7 +16,9 @@ time: the run loop's (run.json wall_seconds_this_run). Speed-up: the reference's
 second of t_dep over the rung's, seed by seed (median, min, max). Runs are kept in the JSON and
 skipped when found, so an interrupted ladder resumes. Writes bench/acceleration_ladder.json.
     /usr/bin/python3 bench/acceleration_ladder.py [t_short=0.004] [t_long=0.03] [seeds=1,2,3]
-        [spinup_short=0.001] [spinup_long=0.012] [windows=short,long] [out=bench/acceleration_ladder.json]"""
+        [spinup_short=0.001] [spinup_long=0.012] [windows=short,long] [out=bench/acceleration_ladder.json]
+        [set="crystals.solid_rate_reading=per_m3_tube_day ..."]   (scene entries for every run: the
+        ladder of another regime, e.g. a calibrated one, into another out=)"""
 import json
 import os
 import re
@@ -36,7 +38,8 @@ from postproc.foam_fields import read_csv, region_names  # noqa: E402
 from yade_scripts.scene_tools import parse_args, write_json  # noqa: E402
 
 P = parse_args(dict(t_short=0.004, t_long=0.03, seeds="1,2,3", spinup_short=0.001, spinup_long=0.012,
-                    windows="short,long", out=os.path.join("bench", "acceleration_ladder.json")), sys.argv[1:])
+                    windows="short,long", out=os.path.join("bench", "acceleration_ladder.json"), set=""),
+               sys.argv[1:])
 OUT = os.path.join(REPO, P["out"])
 BUDGET = 0.1   # the studies' error budget (issue 14)
 # the relaxed drag's exchange interval: at the limit of a particle Courant number 2 U dt / cell of
@@ -108,7 +111,7 @@ def run(name, window, seed):
     W = WINDOWS[window]
     morph = float(next((a.split("=")[1] for a in args if a.startswith("morph=")), 1))
     out = os.path.join(work, f"{window}_{name.replace(' ', '_')}_{seed}")
-    extra = list(args)
+    extra = P["set"].split() + list(args)
     if uses_m:
         extra += [f"morph_spinup={W['spinup']:g}", "beyond_limits=1"]   # M > 1 is measured here, not yet allowed
     cmd = dtb_capture_cmd(out, seed, flow_time(W["t_dep"], k, morph, W["spinup"]), *extra)
@@ -127,8 +130,15 @@ def run(name, window, seed):
     def short(a):   # 7 significant digits keep the JSON small
         return [float(f"{x:.7g}") for x in a]
     keep = ("t", "t_dep", "dp_Pa", "adhered_mass_kg", "injected_mass_kg", "n_bodies")
+    series = {c: short(s[c]) for c in keep}
+    # dp averaged over each output interval from the solver's every-step record: crystals' impacts
+    # make the instantaneous dp of the stiff full law swing by tens of Pa from step to step
+    pd = read_csv(os.path.join(out, "case", "postProcessing", "pressureDrop.csv"))
+    edges = np.concatenate([[0.0], s["t"]])
+    series["dp_avg_Pa"] = short([float(np.mean(pd["dp_Pa"][(pd["time"] > a + 1e-12) & (pd["time"] <= b + 1e-12)]))
+                                 for a, b in zip(edges[:-1], edges[1:])])
     return dict(wall_s=float(info["wall_seconds_this_run"]), process_s=time.time() - t0, t_dep_end=float(s["t_dep"][-1]),
-                stopped=stopped, series={c: short(s[c]) for c in keep},
+                stopped=stopped, folder=out, series=series,
                 regions={c: short(g[c]) for c in ["t_dep"] + region_names(g)})
 
 

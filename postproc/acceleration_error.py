@@ -11,8 +11,10 @@ SIGNAL_OVER_SPREAD = 5.0
 
 
 def quantities(series, regions):
-    """t_dep and {name: values} of one run (series.csv and regions.csv as read_csv gives them)."""
-    q = {"adhered mass": series["adhered_mass_kg"], "dp rise": series["dp_Pa"] - series["dp_Pa"][0]}
+    """t_dep and {name: values} of one run (series.csv and regions.csv as read_csv gives them; dp
+    from "dp_avg_Pa" where given: the mean over each output interval)."""
+    dp = series["dp_avg_Pa"] if "dp_avg_Pa" in series else series["dp_Pa"]
+    q = {"adhered mass": series["adhered_mass_kg"], "dp rise": dp - dp[0]}
     for n in region_names(regions):
         if n != "unassigned":
             q["mass " + n] = regions[n]

@@ -1,0 +1,90 @@
+"""What sets how much the DTB captures (issue 15, the evidence for choosing the calibration
+parameter): one factor at a time on the deposit set-up of bench/deposit_setup.py (case I, 5 mm
+piece, crystal rate unscaled), t_end long enough for crystals to cross the piece (the mean
+transit is 5.9 ms). Per run: the fate of the injected mass (adhered, left through the outlet,
+in flight), the deposit per 0.5 mm segment and, from the segments past the first (the entrance
+and its pile), the capture rate per length lambda of an exponential decay of the flux (the
+deposit rate per segment over the run's last 40%, once the crystals' front has passed the
+piece), read as the fraction the whole 0.26 m coil would capture, 1 - exp(-lambda 0.26 m). What the seed's fit
+implies for comparison: +10% dp at 27 s from narrowing by a uniform layer needs about 4% of the
+crystals captured over the coil (SPEC.md §3, per-m3-solution reading). dp rise per adhered ug.
+Writes bench/dtb_deposition_sensitivity.json (runs kept: resumes).
+    /usr/bin/python3 bench/dtb_deposition_sensitivity.py [t_end=0.01] [seeds=1] [variants=all]"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, REPO)
+from bench.deposit_setup import dtb_capture_cmd  # noqa: E402
+from postproc.foam_fields import read_csv, region_names  # noqa: E402
+from yade_scripts.scene_tools import parse_args, write_json  # noqa: E402
+
+P = parse_args(dict(t_end=0.01, seeds="1", variants="all"), sys.argv[1:])
+OUT = os.path.join(REPO, "bench", "dtb_deposition_sensitivity.json")
+COIL = 0.26
+# name: overrides (after the set-up's capture model, mu_r 0.2, injection 1)
+VARIANTS = {
+    "capture, table-2 ranges": [],
+    "range_pw 20 um": ["contact.range_pw=20e-6"],
+    "range_pw 5 um": ["contact.range_pw=5e-6"],
+    "range_pp 2 um": ["contact.range_pp=2e-6"],
+    "ranges 5 / 2 um": ["contact.range_pw=5e-6", "contact.range_pp=2e-6"],
+    "mu_r 1": ["contact.mu_r=1.0"],
+    "uniform injection": ["numerics.injection_profile=uniform"],
+    # whether contact means sticking: the full law, where drag can roll and lift a crystal off
+    "full law E/10, f_adh 1e5": ["contact.model=full", "soften=10"],
+    "full law E/10, f_adh 1e3": ["contact.model=full", "soften=10", "crystals.f_adh=1e3"],
+    "full law E/10, f_adh 1e2": ["contact.model=full", "soften=10", "crystals.f_adh=1e2"],
+}
+work = tempfile.mkdtemp(prefix="dtb_sensitivity_")
+done = json.load(open(OUT)) if os.path.exists(OUT) else {}
+done["command"] = "/usr/bin/python3 bench/dtb_deposition_sensitivity.py " + " ".join(f"{k}={v}" for k, v in P.items())
+runs = done.setdefault("runs", {})
+
+
+def run(name, seed):
+    out = os.path.join(work, f"{len(runs)}")
+    cmd = dtb_capture_cmd(out, seed, P["t_end"], *VARIANTS[name])
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    if p.returncode != 0:
+        return dict(failed=p.stdout[-1500:])
+    s, g = read_csv(os.path.join(out, "series.csv")), read_csv(os.path.join(out, "regions.csv"))
+    info = json.load(open(os.path.join(out, "run.json")))
+    inj = float(s["injected_mass_kg"][-1])
+    segs = sorted({n[:3] for n in region_names(g) if n != "unassigned"})
+    mass = np.array([sum(g[n] for n in region_names(g) if n.startswith(sg)) for sg in segs])   # [segment, row]
+    per_seg = mass[:, -1]
+    late = g["t"] >= 0.6 * g["t"][-1]
+    rate = (mass[:, -1] - mass[:, late][:, 0]) / (g["t"][-1] - g["t"][late][0])
+    dx = info["simulated_length_m"] / len(segs)
+    # the flux decays past the first segment as exp(-lambda x), and so does each segment's deposit rate
+    k = np.arange(1, len(segs))
+    ok = rate[k] > 0
+    lam = float(-np.polyfit(k[ok] * dx, np.log(rate[k][ok]), 1)[0]) if ok.sum() >= 3 else float("nan")
+    dp = s["dp_Pa"]
+    adh = float(s["adhered_mass_kg"][-1])
+    return dict(wall_s=float(info["wall_seconds_this_run"]), injected_ug=1e9 * inj, adhered_fraction=adh / inj,
+                left_fraction=float(s["removed_mass_kg"][-1]) / inj,
+                in_flight_fraction=float((s["present_mass_kg"][-1] - adh) / inj),
+                first_segment_share=float(per_seg[0] / max(per_seg.sum(), 1e-300)),
+                segments_ug=[float(1e9 * x) for x in per_seg], late_rate_ug_s=[float(1e9 * x) for x in rate],
+                capture_per_m=lam,
+                coil_capture=float(1 - np.exp(-lam * COIL)) if np.isfinite(lam) else None,
+                dp_rise_Pa_per_adhered_ug=float((dp[-1] - dp[0]) / max(1e9 * adh, 1e-30)), dp_rise_percent=float(100 * (dp[-1] / dp[0] - 1)))
+
+
+names = list(VARIANTS) if P["variants"] == "all" else P["variants"].split(",")
+for seed in (int(x) for x in str(P["seeds"]).split(",")):
+    for name in names:
+        key = f"{name} / seed {seed}"
+        if key not in runs:
+            runs[key] = run(name, seed)
+            print(key, {k: v for k, v in runs[key].items() if k != "segments_ug"}, flush=True)
+            done["date"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
+            write_json(OUT, done)
