@@ -169,3 +169,33 @@ def test_landing_bins_widen_downstream_and_cover_the_length():
     from postproc.landing import edges_along
     e = edges_along(5e-3, 0.1e-3)
     assert list(e) == pytest.approx([0, 1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3])
+
+
+def test_report_names_the_rungs_a_run_used_with_the_ladders_error(tmp_path):
+    """postproc/acceleration_error.rungs_used reads a run's settings as ladder rungs, and
+    ladder_errors takes the long window's bound over the short window's error (a rung measured on
+    both is reported with the window where the deposit developed). Catches a rung left out of a
+    report (e.g. the morphological factor), or the error of the wrong window."""
+    import json
+    from postproc import acceleration_error as ae
+    scene = os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml")
+
+    def run(overrides, model, **scale):
+        S = scene_file.load(scene, overrides)
+        R = dict(scene_file.scale(S, "default"), **scale)
+        return dict(scene_data=S, scale=R, contact_model=model, numerics=S["numerics"], fluid_dt=R["fluid_dt"])
+    assert [r for r, _ in ae.rungs_used(run({}, "full", soften=1, injection=1))] == []
+    assert [r for r, _ in ae.rungs_used(run({}, "full"))] == ["make dtb today"]   # the shipped default
+    used = ae.rungs_used(run({"contact.model": "capture", "contact.mu_r": "0.2", "deposit.model": "wallLayer",
+                              "numerics.flow_hold": "0.01", "forces.drag_coupling": "relaxed"}, "capture",
+                             injection=1, morph=3.0, morph_spinup=1e-3))
+    assert [r for r, _ in used] == ["capture", "deposits out", "held flow", "relaxed drag", "M 3"]
+    ladder = tmp_path / "ladder.json"
+    ladder.write_text(json.dumps(dict(summary=dict(
+        short=dict(t_dep=4e-3, rungs={"capture": dict(error=0.05), "M 3": dict(error=0.5)}),
+        long=dict(t_dep=3e-2, rungs={"M 3": dict(error=0.3, error_bound_vs_direct=0.35)})))))
+    err = ae.ladder_errors(used, str(ladder))
+    assert err["capture"][0] == 0.05 and "4 ms" in err["capture"][1]
+    assert err["M 3"][0] == 0.35 and "30 ms" in err["M 3"][1]
+    assert err["relaxed drag"][0] is None and "not measured" in err["relaxed drag"][1]
+    assert all(e is None for e, _ in ae.ladder_errors(used, str(tmp_path / "missing.json")).values())

@@ -117,6 +117,7 @@ def test_resume_with_other_fluid_ranks_is_refused(tmp_path):
     (["scale=huge"], "scale 'huge' is not in the scene file"),
     (["morph=0.5"], "morph = 0.5 is invalid"),
     (["morph_spinup=-2"], "morph_spinup = -2.0 is invalid"),
+    (["fluid_dt=-1e-5"], "fluid_dt = -1e-05 is invalid"),
     (["morph=3"], "morph = 3 needs [contact] model = \"capture\""),
     (["numerics.flow_hold=0.05"], "flow_hold = 0.05 is beyond the measured 0.01"),
 ])
