@@ -96,3 +96,19 @@ def ladder_errors(rungs, path):
         else:
             out[r] = (None, "not measured by the ladder")
     return out
+
+
+def combination_error(rungs, path):
+    """(error, how) of the ladder row that combines exactly the rungs of rungs_used (the long
+    window's bound first), or None if the ladder did not measure that combination."""
+    import json
+    import os
+    if not os.path.exists(path):
+        return None
+    summary = json.load(open(path)).get("summary", {})
+    names = sorted(r for r, _ in rungs)
+    for window, key in (("long", "error_bound_vs_direct"), ("short", "error")):
+        for name, row in summary.get(window, {}).get("rungs", {}).items():
+            if sorted(row.get("parts", [None])) == names and row.get(key) is not None:
+                return row[key], f"ladder row '{name}', {window} window ({1e3 * summary[window]['t_dep']:g} ms)"
+    return None

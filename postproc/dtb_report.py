@@ -85,7 +85,12 @@ def rungs_text_rows(run):
     used = acceleration_error.rungs_used(run)
     repo = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     err = acceleration_error.ladder_errors(used, os.path.join(repo, acceleration_error.LADDER))
-    return [dict(rung=r, setting=s, error=err[r][0], how=err[r][1]) for r, s in used]
+    rows = [dict(rung=r, setting=s, error=err[r][0], how=err[r][1]) for r, s in used]
+    both = acceleration_error.combination_error(used, os.path.join(repo, acceleration_error.LADDER))
+    if len(used) > 1:   # errors of rungs measured one at a time do not bound their combination
+        rows.append(dict(rung="all of the above together", setting="", error=both and both[0],
+                         how=both[1] if both else "this combination was not measured by the ladder"))
+    return rows
 
 
 def landing_of(S, run, folder):

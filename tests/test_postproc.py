@@ -193,9 +193,14 @@ def test_report_names_the_rungs_a_run_used_with_the_ladders_error(tmp_path):
     ladder = tmp_path / "ladder.json"
     ladder.write_text(json.dumps(dict(summary=dict(
         short=dict(t_dep=4e-3, rungs={"capture": dict(error=0.05), "M 3": dict(error=0.5)}),
-        long=dict(t_dep=3e-2, rungs={"M 3": dict(error=0.3, error_bound_vs_direct=0.35)})))))
+        long=dict(t_dep=3e-2, rungs={"M 3": dict(error=0.3, error_bound_vs_direct=0.35),
+                                     "combined M 3": dict(parts=["capture", "deposits out", "held flow", "relaxed drag",
+                                                                 "M 3"], error=0.6, error_bound_vs_direct=0.65)})))))
     err = ae.ladder_errors(used, str(ladder))
     assert err["capture"][0] == 0.05 and "4 ms" in err["capture"][1]
     assert err["M 3"][0] == 0.35 and "30 ms" in err["M 3"][1]
     assert err["relaxed drag"][0] is None and "not measured" in err["relaxed drag"][1]
     assert all(e is None for e, _ in ae.ladder_errors(used, str(tmp_path / "missing.json")).values())
+    # the combination as a whole (rungs measured one at a time do not bound it)
+    assert ae.combination_error(used, str(ladder))[0] == 0.65
+    assert ae.combination_error(used[:2], str(ladder)) is None
