@@ -24,3 +24,17 @@ def fit_power_time(t, y):
     R2 = 1 - (res ** 2).sum() / ((y - y.mean()) ** 2).sum()
     sA, sB = np.sqrt(np.diag(cov))
     return dict(A=float(A), B=float(B), R2=float(R2), sigma_A=float(sA), sigma_B=float(sB))
+
+
+def fit_B_fixed_A(t, y, A):
+    """B of y = A t^(B t) with A given (issue 15: A is the run's own clean dp): least squares of
+    ln(y/A) = B (t ln t) through the origin. Returns dict(B, R2) (R2 of y, as fit_power_time's)."""
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    m = (t > 0) & np.isfinite(y) & (y > 0) & (t != 1.0)
+    if m.sum() < 2:
+        raise ValueError(f"fit_B_fixed_A: need at least 2 points with t > 0, t != 1 and y > 0, got {m.sum()}")
+    x, z = t[m] * np.log(t[m]), np.log(y[m] / A)
+    B = float((x * z).sum() / (x * x).sum())
+    res = y[m] - power_time(t[m], A, B)
+    R2 = 1 - (res ** 2).sum() / ((y[m] - y[m].mean()) ** 2).sum()
+    return dict(B=B, R2=float(R2))

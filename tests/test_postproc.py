@@ -204,3 +204,34 @@ def test_report_names_the_rungs_a_run_used_with_the_ladders_error(tmp_path):
     # the combination as a whole (rungs measured one at a time do not bound it)
     assert ae.combination_error(used, str(ladder))[0] == 0.65
     assert ae.combination_error(used[:2], str(ladder)) is None
+
+
+def test_fit_with_the_clean_dp_fixed_recovers_B():
+    """postproc.fit.fit_B_fixed_A (issue 15: A is the run's own clean dp): the seed's case-I curve
+    with 1% noise on 0-27 s gives B within 3% (2.3 standard errors of B at this noise; the fit
+    with A free is 3.5% off here, and one against t instead of t ln t is off by a factor ln t)."""
+    from postproc.fit import fit_B_fixed_A
+    rng = np.random.default_rng(3)
+    t = np.linspace(0.1, 27.0, 200)
+    y = power_time(t, 9843.0, 1.05e-3) * (1 + 0.01 * rng.standard_normal(t.size))
+    f = fit_B_fixed_A(t, y, 9843.0)
+    assert abs(f["B"] / 1.05e-3 - 1) < 0.03 and f["R2"] > 0.8, f   # a 10% rise in 1% noise: R2 about 0.9
+
+
+def test_calibration_finds_where_a_profile_meets_its_target():
+    """postproc.calibrate.solve on a synthetic profile B(p) = 1e-3 (p / 50)^0.5 measured with 3
+    noisy seeds at 4 values: the value for a target made with p = 20 is recovered within its own
+    95% interval, the interval holds p = 20, and a target outside the profile is refused."""
+    from postproc.calibrate import interval95, solve
+    rng = np.random.default_rng(7)
+    ps = [5.0, 10.0, 40.0, 80.0]
+    truth = 20.0
+    profile = {p: list(1e-3 * (p / 50) ** 0.5 * (1 + 0.03 * rng.standard_normal(3))) for p in ps}
+    target = 1e-3 * (truth / 50) ** 0.5
+    p, (lo, hi), monotone = solve(profile, target)
+    assert monotone and lo < truth < hi and lo < p < hi, (p, lo, hi)
+    assert abs(p / truth - 1) < 0.15, p
+    m, h = interval95([1.0, 2.0, 3.0])   # Student t, 2 degrees of freedom: 4.303 / sqrt(3)
+    assert m == 2.0 and abs(h - 4.303 / 3 ** 0.5) < 1e-3
+    with pytest.raises(ValueError, match="does not reach the target"):
+        solve(profile, 10 * target)
