@@ -21,8 +21,6 @@ skipped when found, so an interrupted ladder resumes. Writes bench/acceleration_
         ladder of another regime, e.g. a calibrated one, into another out=)"""
 import json
 import os
-import re
-import subprocess
 import sys
 import tempfile
 import time
@@ -32,15 +30,15 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.deposit_setup import dtb_capture_cmd  # noqa: E402
+from bench.resumable import Record, run_study  # noqa: E402
 from bench.stats import spread  # noqa: E402
 from postproc import acceleration_error  # noqa: E402
 from postproc.foam_fields import read_csv, region_names  # noqa: E402
-from yade_scripts.scene_tools import parse_args, write_json  # noqa: E402
+from yade_scripts.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(t_short=0.004, t_long=0.03, seeds="1,2,3", spinup_short=0.001, spinup_long=0.012,
                     windows="short,long", out=os.path.join("bench", "acceleration_ladder.json"), set=""),
                sys.argv[1:])
-OUT = os.path.join(REPO, P["out"])
 BUDGET = 0.1   # the studies' error budget (issue 14)
 # the relaxed drag's exchange interval: at the limit of a particle Courant number 2 U dt / cell of
 # 0.8 with the 84 um cells of the O-grid (yade_scripts/limits.py), about twice the held default 2e-5 s
@@ -90,14 +88,8 @@ WINDOWS = {"short": dict(t_dep=P["t_short"], spinup=P["spinup_short"], reference
            "long": dict(t_dep=P["t_long"], spinup=P["spinup_long"], reference="deposits out",
                         rungs=[r[0] for r in RUNGS if r[0] not in FULL])}
 work = tempfile.mkdtemp(prefix="acceleration_ladder_")
-done = json.load(open(OUT)) if os.path.exists(OUT) else {}
-done["command"] = "/usr/bin/python3 bench/acceleration_ladder.py " + " ".join(f"{k}={v}" for k, v in P.items())
-runs = done.setdefault("runs", {})
-
-
-def save():
-    done["date"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
-    write_json(OUT, done, indent=None)   # the runs' series: one line
+rec = Record(P["out"], "bench/acceleration_ladder.py", P, one_line=True)
+done, runs, save = rec.data, rec.runs, rec.save
 
 
 def flow_time(t_dep, k, morph, spinup):
@@ -116,14 +108,7 @@ def run(name, window, seed):
         extra += [f"morph_spinup={W['spinup']:g}", "beyond_limits=1"]   # M > 1 is measured here, not yet allowed
     cmd = dtb_capture_cmd(out, seed, flow_time(W["t_dep"], k, morph, W["spinup"]), *extra)
     t0 = time.time()
-    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    stopped = None
-    if p.returncode != 0:
-        # the capture model leaving its validity stops a run with its outputs kept: compare what it reached
-        m = re.search(r"(\[contact\] model = \"capture\" is not valid at t = \S+ s[^\n]*)", p.stdout)
-        if not m:
-            raise SystemExit(f"{' '.join(cmd)} failed:\n{p.stdout[-3000:]}")
-        stopped = m.group(1)
+    stopped = run_study(cmd)   # a capture run that left its validity: compare what it reached
     s, g = read_csv(os.path.join(out, "series.csv")), read_csv(os.path.join(out, "regions.csv"))
     info = json.load(open(os.path.join(out, "run.json")))
 

@@ -6,42 +6,30 @@ simulated millisecond over the windows 5-15%, 45-55% and 85-95% of the run (from
 wall clock), and their ratio to the first. Writes bench/deposit_cost.json.
     /usr/bin/python3 bench/deposit_cost.py [t_end=0.03] [seeds=1]
 (The crystals in flight take about 6 ms to fill the 5 mm piece: a shorter run measures that, not the deposit.)"""
-import json
 import os
-import re
-import subprocess
 import sys
 import tempfile
-import time
 
 import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.deposit_setup import dtb_capture_cmd  # noqa: E402
+from bench.resumable import Record, run_study  # noqa: E402
 from postproc.foam_fields import read_csv  # noqa: E402
-from yade_scripts.scene_tools import parse_args, write_json  # noqa: E402
+from yade_scripts.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(t_end=0.03, seeds="1"), sys.argv[1:])
-OUT = os.path.join(REPO, "bench", "deposit_cost.json")
 WINDOWS = ((0.05, 0.15), (0.45, 0.55), (0.85, 0.95))
 work = tempfile.mkdtemp(prefix="deposit_cost_")
-done = json.load(open(OUT)) if os.path.exists(OUT) else {}
-done["command"] = "/usr/bin/python3 bench/deposit_cost.py " + " ".join(f"{k}={v}" for k, v in P.items())
-runs = done.setdefault("runs", {})
+rec = Record(os.path.join("bench", "deposit_cost.json"), "bench/deposit_cost.py", P)
+runs = rec.runs
 
 
 def run(model, seed):
     out = os.path.join(work, f"{model}_{seed}")
     cmd = dtb_capture_cmd(out, seed, P["t_end"], f"deposit.model={model}")
-    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    stopped = None
-    if p.returncode != 0:
-        # the capture model leaving its validity stops a run (outputs kept): measure what it reached
-        m = re.search(r"(\[contact\] model = \"capture\" is not valid at t = \S+ s[^\n]*)", p.stdout)
-        if not m:
-            raise SystemExit(f"{' '.join(cmd)} failed:\n{p.stdout[-3000:]}")
-        stopped = m.group(1)
+    stopped = run_study(cmd)   # a capture run that left its validity: measure what it reached
     s = read_csv(os.path.join(out, "series.csv"))
     t, w = s["t"], s["wall_s"]
     per_ms = []
@@ -70,5 +58,4 @@ for seed in [int(x) for x in str(P["seeds"]).split(",")]:
         if key not in runs:
             runs[key] = run(model, seed)
             print(key, runs[key], flush=True)
-            done["date"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
-            write_json(OUT, done)
+            rec.save()

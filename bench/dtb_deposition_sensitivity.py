@@ -12,21 +12,19 @@ Writes bench/dtb_deposition_sensitivity.json (runs kept: resumes).
     /usr/bin/python3 bench/dtb_deposition_sensitivity.py [t_end=0.01] [seeds=1] [variants=all]"""
 import json
 import os
-import subprocess
 import sys
 import tempfile
-import time
 
 import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.deposit_setup import dtb_capture_cmd  # noqa: E402
+from bench.resumable import Record, run_study  # noqa: E402
 from postproc.foam_fields import read_csv, region_names  # noqa: E402
-from yade_scripts.scene_tools import parse_args, write_json  # noqa: E402
+from yade_scripts.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(t_end=0.01, seeds="1", variants="all"), sys.argv[1:])
-OUT = os.path.join(REPO, "bench", "dtb_deposition_sensitivity.json")
 COIL = 0.26
 # name: overrides (after the set-up's capture model, mu_r 0.2, injection 1)
 VARIANTS = {
@@ -43,17 +41,14 @@ VARIANTS = {
     "full law E/10, f_adh 1e2": ["contact.model=full", "soften=10", "crystals.f_adh=1e2"],
 }
 work = tempfile.mkdtemp(prefix="dtb_sensitivity_")
-done = json.load(open(OUT)) if os.path.exists(OUT) else {}
-done["command"] = "/usr/bin/python3 bench/dtb_deposition_sensitivity.py " + " ".join(f"{k}={v}" for k, v in P.items())
-runs = done.setdefault("runs", {})
+rec = Record(os.path.join("bench", "dtb_deposition_sensitivity.json"), "bench/dtb_deposition_sensitivity.py", P)
+runs = rec.runs
 
 
 def run(name, seed):
     out = os.path.join(work, f"{len(runs)}")
     cmd = dtb_capture_cmd(out, seed, P["t_end"], *VARIANTS[name])
-    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    if p.returncode != 0:
-        return dict(failed=p.stdout[-1500:])
+    stopped = run_study(cmd)   # the capture model may leave its validity: what it reached counts, flagged
     s, g = read_csv(os.path.join(out, "series.csv")), read_csv(os.path.join(out, "regions.csv"))
     info = json.load(open(os.path.join(out, "run.json")))
     inj = float(s["injected_mass_kg"][-1])
@@ -69,7 +64,7 @@ def run(name, seed):
     lam = float(-np.polyfit(k[ok] * dx, np.log(rate[k][ok]), 1)[0]) if ok.sum() >= 3 else float("nan")
     dp = s["dp_Pa"]
     adh = float(s["adhered_mass_kg"][-1])
-    return dict(wall_s=float(info["wall_seconds_this_run"]), injected_ug=1e9 * inj, adhered_fraction=adh / inj,
+    return dict(wall_s=float(info["wall_seconds_this_run"]), stopped=stopped, injected_ug=1e9 * inj, adhered_fraction=adh / inj,
                 left_fraction=float(s["removed_mass_kg"][-1]) / inj,
                 in_flight_fraction=float((s["present_mass_kg"][-1] - adh) / inj),
                 first_segment_share=float(per_seg[0] / max(per_seg.sum(), 1e-300)),
@@ -85,6 +80,5 @@ for seed in (int(x) for x in str(P["seeds"]).split(",")):
         key = f"{name} / seed {seed}"
         if key not in runs:
             runs[key] = run(name, seed)
-            print(key, {k: v for k, v in runs[key].items() if k != "segments_ug"}, flush=True)
-            done["date"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
-            write_json(OUT, done)
+            print(key, {k: v for k, v in runs[key].items() if k not in ("segments_ug", "late_rate_ug_s")}, flush=True)
+            rec.save()

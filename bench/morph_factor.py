@@ -9,7 +9,6 @@ Writes bench/morph_factor.json.
     /usr/bin/python3 bench/morph_factor.py [t_dep=0.03] [morphs=1,3,10,30] [seeds=1,2,3]"""
 import json
 import os
-import subprocess
 import sys
 import tempfile
 import time
@@ -19,23 +18,17 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.deposit_setup import dtb_capture_cmd  # noqa: E402
+from bench.resumable import Record, run_study  # noqa: E402
 from postproc import acceleration_error  # noqa: E402
 from postproc.foam_fields import read_csv, region_names  # noqa: E402
-from yade_scripts.scene_tools import parse_args, write_json  # noqa: E402
+from yade_scripts.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(t_dep=0.03, morphs="1,3,10,30", seeds="1,2,3", spinup=0.012), sys.argv[1:])
-OUT = os.path.join(REPO, "bench", "morph_factor.json")
 EPS = 0.1      # the deposit's largest relative change per flow-through
 BUDGET = 0.1   # the error an acceleration may have (issue 14: the studies' 10%)
 work = tempfile.mkdtemp(prefix="morph_factor_")
-done = json.load(open(OUT)) if os.path.exists(OUT) else {}
-done["command"] = "/usr/bin/python3 bench/morph_factor.py " + " ".join(f"{k}={v}" for k, v in P.items())
-runs = done.setdefault("runs", {})
-
-
-def save():
-    done["date"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
-    write_json(OUT, done, indent=None)   # the runs' series: one line, not one per number
+rec = Record(os.path.join("bench", "morph_factor.json"), "bench/morph_factor.py", P, one_line=True)
+done, runs, save = rec.data, rec.runs, rec.save
 
 
 def run(morph, seed):
@@ -44,9 +37,8 @@ def run(morph, seed):
     cmd = dtb_capture_cmd(out, seed, ts + (P["t_dep"] - ts) / morph, "deposit.model=wallLayer", f"morph={morph:g}",
                           f"morph_spinup={ts:g}", "beyond_limits=1")
     t0 = time.time()
-    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    if p.returncode != 0:
-        raise SystemExit(f"{' '.join(cmd)} failed:\n{p.stdout[-3000:]}")
+    if run_study(cmd):
+        raise SystemExit(f"{' '.join(cmd)} left the capture model's validity")
     s, g = read_csv(os.path.join(out, "series.csv")), read_csv(os.path.join(out, "regions.csv"))
     info = json.load(open(os.path.join(out, "run.json")))
     keep = ("t", "t_dep", "dp_Pa", "adhered_mass_kg", "added_mass_kg", "injected_mass_kg", "n_bodies")

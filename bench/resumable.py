@@ -1,0 +1,42 @@
+"""What the long benches share: a JSON record that keeps every finished run, so an interrupted
+bench resumes where it stopped (written atomically after each run), and a study run that may stop
+itself when the capture model leaves its validity (outputs kept: the bench measures what it reached).
+    rec = Record("bench/x.json", "bench/x.py", P)       # rec.runs: {key: result}; rec.data: the whole JSON
+    stopped = run_study(cmd)                             # None, or the validity message
+    rec.save()"""
+import json
+import os
+import re
+import subprocess
+import time
+
+from yade_scripts.scene_tools import write_json
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+class Record:
+    def __init__(self, path, script, params, one_line=False):
+        """path: the JSON (relative to the repo or absolute); script and params make its `command`;
+        one_line: the runs keep time series (one line, not one per number)."""
+        self.path = os.path.join(REPO, path)
+        self.one_line = one_line
+        self.data = json.load(open(self.path)) if os.path.exists(self.path) else {}
+        self.data["command"] = f"/usr/bin/python3 {script} " + " ".join(f"{k}={v}" for k, v in params.items())
+        self.runs = self.data.setdefault("runs", {})
+
+    def save(self):
+        self.data["date"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
+        write_json(self.path, self.data, indent=None if self.one_line else 1)
+
+
+def run_study(cmd):
+    """Runs a study command; returns None, or the capture model's validity message if it stopped
+    there (its outputs are kept); any other failure ends the bench with the log's tail."""
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    if p.returncode == 0:
+        return None
+    m = re.search(r"(\[contact\] model = \"capture\" is not valid at t = \S+ s[^\n]*)", p.stdout)
+    if not m:
+        raise SystemExit(f"{' '.join(cmd)} failed:\n{p.stdout[-3000:]}")
+    return m.group(1)
