@@ -15,8 +15,8 @@ region and dp rise at equal t_dep, counted where the reference exceeds 5 seed sp
 time: the run loop's (run.json wall_seconds_this_run). Speed-up: the reference's wall time per
 second of t_dep over the rung's, seed by seed (median, min, max). Runs are kept in the JSON and
 skipped when found, so an interrupted ladder resumes. Writes bench/acceleration_ladder.json.
-    /usr/bin/python3 bench/acceleration_ladder.py [t_short=0.004] [t_long=0.03] [seeds=1,2,3]
-        [spinup_short=0.001] [spinup_long=0.012] [windows=short,long] [out=bench/acceleration_ladder.json]
+    /usr/bin/python3 bench/acceleration_ladder.py [t_short=0.004] [t_long=0.02] [seeds=1,2,3]
+        [spinup_short=0.001] [spinup_long=0.008] [windows=short,long] [out=bench/acceleration_ladder.json]
         [set="crystals.solid_rate_reading=per_m3_tube_day ..."]   (scene entries for every run: the
         ladder of another regime, e.g. a calibrated one, into another out=)"""
 import json
@@ -36,7 +36,7 @@ from postproc import acceleration_error  # noqa: E402
 from postproc.foam_fields import read_csv, region_names  # noqa: E402
 from yade_scripts.scene_tools import parse_args  # noqa: E402
 
-P = parse_args(dict(t_short=0.004, t_long=0.03, seeds="1,2,3", spinup_short=0.001, spinup_long=0.012,
+P = parse_args(dict(t_short=0.004, t_long=0.02, seeds="1,2,3", spinup_short=0.001, spinup_long=0.008,
                     windows="short,long", out=os.path.join("bench", "acceleration_ladder.json"), set=""),
                sys.argv[1:])
 BUDGET = 0.1   # the studies' error budget (issue 14)
@@ -163,7 +163,11 @@ for window in windows:
         if name != ref:
             e = acceleration_error.error([tables(f"{window}/{ref}/{s}") for s in seeds], [tables(k) for k in keys],
                                          t_from=W["spinup"] if uses_m else 0.0)
-            row.update(error=e["error"], error_where=e["where"], error_window_s=e["window_s"],
+            m = acceleration_error.error([tables(f"{window}/{ref}/{s}") for s in seeds], [tables(k) for k in keys],
+                                         t_from=W["spinup"] if uses_m else 0.0, skip=("dp rise",))
+            row.update(error_masses=m["error"] if m["counted"] else None, error_masses_where=m["where"])
+            row.update(error=e["error"], error_where=e["where"], error_resolution=e["resolution"],
+                       error_window_s=e["window_s"],
                        counted=e["counted"], not_counted=e["not_counted"],
                        speedup=spread([per_t_dep(f"{window}/{ref}/{s}") / per_t_dep(k) for s, k in zip(seeds, keys)]))
         rows[name] = row
@@ -204,18 +208,22 @@ def pct(row, key="error"):
         return "-"
     if not row.get("counted", True):
         return "not resolved"
-    return "-" if row[key] is None else f"{100 * row[key]:.0f}%"
+    if row[key] is None:
+        return "-"
+    res = row.get("error_resolution") if key == "error" else None
+    return f"{100 * row[key]:.0f}%" + (f" (+-{100 * res:.0f}%)" if res is not None else "")
 
 
 # the README table: one row per rung and window
 lines = ["| window | rung | what | wall s per s of t_dep | speed-up vs its reference | error vs its reference | "
-         "error bound vs direct | quantities counted |", "|---|---|---|---|---|---|---|---|"]
+         "of it, masses alone | error bound vs direct | quantities counted |", "|---|---|---|---|---|---|---|---|---|"]
 for window, W in summary.items():
     for name, row in W["rungs"].items():
         w, sp = row["wall_s_per_s_t_dep"], row.get("speedup")
         spd = "reference" if sp is None else f"{sp['median']:.2f} ({sp['min']:.2f}-{sp['max']:.2f})"
         cnt = "-" if "counted" not in row else f"{len(row['counted'])} of {len(row['counted']) + len(row['not_counted'])}"
         lines.append(f"| {window} {W['t_dep'] * 1e3:g} ms | {name} | {row['what']} | {w['median']:.3g} | {spd} | "
-                     f"{pct(row)} | {pct(row, 'error_bound_vs_direct') if window == 'long' else pct(row)} | {cnt} |")
+                     f"{pct(row)} | {pct(row, 'error_masses')} | "
+                     f"{pct(row, 'error_bound_vs_direct') if window == 'long' else pct(row)} | {cnt} |")
 print("\n".join(lines))
 print(json.dumps(targets, indent=1))

@@ -21,10 +21,13 @@ def quantities(series, regions):
     return series["t_dep"], q
 
 
-def error(reference, runs, n_points=10, t_from=0.0):
+def error(reference, runs, n_points=10, t_from=0.0, skip=()):
     """reference, runs: lists over seeds of (series, regions). Compared at n_points deposit times
-    evenly over the window both reach (after t_from, if given: where the runs differ). Returns
-    {error, where, window_s, counted, not_counted}."""
+    evenly over the window both reach (after t_from, if given: where the runs differ); skip: names
+    of quantities left out (e.g. "dp rise", for the masses alone). Returns {error, where,
+    window_s, counted, not_counted, resolution}: resolution is, where the error is largest, two
+    standard errors of the difference of the two seed means over the reference's mean (an error
+    below it is not distinguished from the seeds' scatter)."""
     if len(reference) < 2:
         raise ValueError("acceleration_error: the reference needs at least 2 seeds (its spread decides what counts)")
     ref = [quantities(*r) for r in reference]
@@ -32,8 +35,8 @@ def error(reference, runs, n_points=10, t_from=0.0):
     t_end = min(min(t[-1] for t, _ in ref), min(t[-1] for t, _ in acc))
     t0 = t_from if t_from > 0 else t_end / n_points
     ts = np.linspace(t0, t_end, n_points)
-    worst, where, counted, not_counted = 0.0, None, [], []
-    for name in ref[0][1]:
+    worst, where, counted, not_counted, resolution = 0.0, None, [], [], None
+    for name in (n for n in ref[0][1] if n not in skip):
         R = np.array([np.interp(ts, t, q[name]) for t, q in ref])
         A = np.array([np.interp(ts, t, q.get(name, np.zeros_like(t))) for t, q in acc])
         mean, spread = R.mean(axis=0), R.std(axis=0, ddof=1)
@@ -45,7 +48,10 @@ def error(reference, runs, n_points=10, t_from=0.0):
         k = int(np.argmax(rel))
         if rel[k] > worst:
             worst, where = float(rel[k]), dict(quantity=name, t_dep_s=float(ts[ok][k]))
-    return dict(error=worst, where=where, window_s=float(t_end), counted=counted, not_counted=not_counted)
+            sd_a = A.std(axis=0, ddof=1)[ok][k] if len(acc) > 1 else 0.0
+            resolution = float(2 * np.sqrt(spread[ok][k] ** 2 / len(ref) + sd_a ** 2 / len(acc)) / abs(mean[ok][k]))
+    return dict(error=worst, where=where, window_s=float(t_end), counted=counted, not_counted=not_counted,
+                resolution=resolution)
 
 
 # The measured ladder (bench/acceleration_ladder.py): a study report lists the rungs its run used

@@ -235,3 +235,32 @@ def test_calibration_finds_where_a_profile_meets_its_target():
     assert m == 2.0 and abs(h - 4.303 / 3 ** 0.5) < 1e-3
     with pytest.raises(ValueError, match="does not reach the target"):
         solve(profile, 10 * target)
+
+
+def test_acceleration_error_finds_a_bias_and_not_the_seeds_scatter():
+    """postproc/acceleration_error.error (issue 14's one definition): synthetic runs whose masses
+    grow as m0 t with 5% seed scatter. An accelerated set 30% high on one region is reported 30%
+    there (within its resolution) and resolved; a set drawn from the reference's own distribution
+    stays within its resolution; a region whose signal is below 5 seed spreads is not counted, and
+    "dp rise" can be left out."""
+    from postproc.acceleration_error import error
+    rng = np.random.default_rng(11)
+    t = np.linspace(0, 0.01, 21)
+
+    def runs(n, bias=1.0, noisy_region=False):
+        out = []
+        for _ in range(n):
+            f = 1 + 0.05 * rng.standard_normal(3)
+            s = dict(t=t, t_dep=t, adhered_mass_kg=1e-9 * t * f[0], dp_Pa=100 + 1e3 * t * f[1])
+            g = dict(t=t, t_dep=t, s00_inner=1e-9 * t * f[2] * bias,
+                     s01_inner=1e-12 * rng.standard_normal(t.size) if noisy_region else 1e-9 * t * f[2])
+            out.append((s, g))
+        return out
+    ref = runs(3, noisy_region=True)
+    biased = error(ref, runs(3, bias=1.3, noisy_region=True))
+    assert biased["where"]["quantity"] == "mass s00_inner", biased
+    assert abs(biased["error"] - 0.3) < biased["resolution"] and biased["error"] > biased["resolution"], biased
+    same = error(ref, runs(3, noisy_region=True))
+    assert same["error"] < 2 * same["resolution"], same
+    assert "mass s01_inner" in same["not_counted"] and "dp rise" in same["counted"]
+    assert "dp rise" not in error(ref, runs(3), skip=("dp rise",))["counted"]
