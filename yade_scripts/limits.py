@@ -28,7 +28,9 @@ MORPH_MAX = {}
 
 COMBINATIONS = ("capture model + wall layer + entrance (bench/deposit_cost.json, bench/morph_factor.json)",
                 "capture model + held flow 0.005-0.04 (bench/flow_hold.json)",
-                "relaxed drag alone (bench/drag_relaxation.json: settling sphere, no deposit)")
+                "relaxed drag alone (bench/drag_relaxation.json: settling sphere, no deposit)",
+                "capture + wall layer + held flow 0.01 + relaxed drag + M 3 or 10, and each of them on capture + "
+                "wall layer (bench/acceleration_ladder.json)")
 
 
 class LimitError(ValueError):
