@@ -114,8 +114,7 @@ def run(name, window, seed):
 
     def short(a):   # 7 significant digits keep the JSON small
         return [float(f"{x:.7g}") for x in a]
-    keep = ("t", "t_dep", "dp_Pa", "adhered_mass_kg", "injected_mass_kg", "n_bodies")
-    series = {c: short(s[c]) for c in keep}
+    series = {c: short(s[c]) for c in KEEP}
     # dp averaged over each output interval from the solver's every-step record: crystals' impacts
     # make the instantaneous dp of the stiff full law swing by tens of Pa from step to step
     pd = read_csv(os.path.join(out, "case", "postProcessing", "pressureDrop.csv"))
@@ -127,8 +126,12 @@ def run(name, window, seed):
                 regions={c: short(g[c]) for c in ["t_dep"] + region_names(g)})
 
 
+KEEP = ("t", "t_dep", "dp_Pa", "adhered_mass_kg", "injected_mass_kg", "n_bodies", "wall_s")
 seeds = [int(s) for s in str(P["seeds"]).split(",")]
 windows = [w for w in str(P["windows"]).split(",") if w]
+for r in runs.values():   # runs recorded before a column was kept: from their folder, while it exists
+    if "wall_s" not in r["series"] and os.path.exists(os.path.join(r.get("folder", ""), "series.csv")):
+        r["series"]["wall_s"] = [float(f"{x:.7g}") for x in read_csv(os.path.join(r["folder"], "series.csv"))["wall_s"]]
 for window in windows:
     for name in WINDOWS[window]["rungs"]:
         for seed in seeds:
@@ -149,6 +152,16 @@ def per_t_dep(key):
     return runs[key]["wall_s"] / runs[key]["t_dep_end"]
 
 
+def per_t_dep_after(key, t_from):
+    """Wall time per second of t_dep after flow time t_from (the M rungs' rate once the spin-up
+    at M = 1 is over: what a long run pays), from the series' wall clock."""
+    s = runs[key]["series"]
+    t, td, w = (np.array(s[c]) for c in ("t", "t_dep", "wall_s"))
+    k = np.flatnonzero(t >= t_from - 1e-12)
+    i = k[0] if len(k) > 1 else 0   # a run shorter than the spin-up: its whole
+    return float((w[-1] - w[i]) / (td[-1] - td[i]))
+
+
 summary = {}
 for window in windows:
     W = WINDOWS[window]
@@ -158,6 +171,7 @@ for window in windows:
         _, what, args, _, uses_m = next(r for r in RUNGS if r[0] == name)
         keys = [f"{window}/{name}/{s}" for s in seeds]
         row = dict(what=what, args=args, parts=parts(name), wall_s_per_s_t_dep=spread([per_t_dep(k) for k in keys]),
+                   wall_s_per_s_t_dep_after_spinup=spread([per_t_dep_after(k, W["spinup"]) for k in keys]),
                    t_dep_reached=spread([runs[k]["t_dep_end"] for k in keys]),
                    stopped=[runs[k]["stopped"] for k in keys if runs[k]["stopped"]])
         if name != ref:
@@ -187,13 +201,14 @@ if "short" in summary and "long" in summary:
 # lower bound for longer runs (the cost still grows with the deposit: bench/deposit_cost.json); the
 # whole coil has COIL_OVER_PIECE times the piece's cells and crystals in flight
 COIL_OVER_PIECE = 0.26 / 5e-3
-targets = dict(note="projections from the long window's wall time per s of t_dep (lower bounds: the cost grows with "
-                    "the deposit); the paper scale is the whole 0.26 m coil, taken as 52 times the 5 mm piece's work",
+targets = dict(note="projections from the long window's wall time per s of t_dep after the spin-up (lower bounds: the "
+                    "cost grows with the deposit); the paper scale is the whole 0.26 m coil, taken as 52 times the 5 mm "
+                    "piece's work",
                make_dtb=dict(t_dep_s=2.0, wall_limit_s=1200.0), paper_case_I=dict(t_dep_s=27.0, wall_limit_s=7200.0),
                rungs={})
 if "long" in summary:
     for name, row in summary["long"]["rungs"].items():
-        rate = row["wall_s_per_s_t_dep"]["median"]
+        rate = row["wall_s_per_s_t_dep_after_spinup"]["median"]   # a long run: the spin-up is negligible
         err = row.get("error_bound_vs_direct")
         targets["rungs"][name] = dict(error_bound_vs_direct=err, within_budget=err is not None and err <= BUDGET,
                                       make_dtb_wall_s=2.0 * rate, paper_case_I_wall_s=27.0 * rate * COIL_OVER_PIECE)
