@@ -230,14 +230,14 @@ def pct(row, key="error"):
 
 
 # the README table: one row per rung and window
-lines = ["| window | rung | what | wall s per s of t_dep | speed-up vs its reference | error vs its reference | "
-         "of it, masses alone | error bound vs direct | quantities counted |", "|---|---|---|---|---|---|---|---|---|"]
+lines = ["| window | rung | wall s per s of t_dep (after the spin-up) | speed-up vs its reference | error vs its reference "
+         "(+- resolution) | masses alone | error bound vs direct | quantities counted |", "|---|---|---|---|---|---|---|---|"]
 for window, W in summary.items():
     for name, row in W["rungs"].items():
-        w, sp = row["wall_s_per_s_t_dep"], row.get("speedup")
+        w, wa, sp = row["wall_s_per_s_t_dep"], row["wall_s_per_s_t_dep_after_spinup"], row.get("speedup")
         spd = "reference" if sp is None else f"{sp['median']:.2f} ({sp['min']:.2f}-{sp['max']:.2f})"
         cnt = "-" if "counted" not in row else f"{len(row['counted'])} of {len(row['counted']) + len(row['not_counted'])}"
-        lines.append(f"| {window} {W['t_dep'] * 1e3:g} ms | {name} | {row['what']} | {w['median']:.3g} | {spd} | "
+        lines.append(f"| {window} {W['t_dep'] * 1e3:g} ms | {name} | {w['median']:.3g} ({wa['median']:.3g}) | {spd} | "
                      f"{pct(row)} | {pct(row, 'error_masses')} | "
                      f"{pct(row, 'error_bound_vs_direct') if window == 'long' else pct(row)} | {cnt} |")
 print("\n".join(lines))
