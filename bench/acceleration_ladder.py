@@ -129,6 +129,13 @@ def run(name, window, seed):
 KEEP = ("t", "t_dep", "dp_Pa", "adhered_mass_kg", "injected_mass_kg", "n_bodies", "wall_s")
 seeds = [int(s) for s in str(P["seeds"]).split(",")]
 windows = [w for w in str(P["windows"]).split(",") if w]
+if len(seeds) < 2:
+    raise SystemExit("acceleration_ladder: seeds needs at least 2 seeds (the error counts against the seed spread)")
+if set(windows) - set(WINDOWS) or not windows:
+    raise SystemExit(f"acceleration_ladder: windows = {P['windows']!r}; known: {', '.join(WINDOWS)}")
+for key in ("t_short", "t_long"):
+    if P[key] <= 0:
+        raise SystemExit(f"acceleration_ladder: {key} = {P[key]} must be > 0 s of deposit time")
 for r in runs.values():   # runs recorded before a column was kept: from their folder, while it exists
     if "wall_s" not in r["series"] and os.path.exists(os.path.join(r.get("folder", ""), "series.csv")):
         r["series"]["wall_s"] = [float(f"{x:.7g}") for x in read_csv(os.path.join(r["folder"], "series.csv"))["wall_s"]]
