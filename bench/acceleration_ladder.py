@@ -52,7 +52,7 @@ RUNGS = [
     ("direct", "full law, unsoftened, particles, flow every step, held drag, M 1",
      ["contact.model=full", "soften=1"], 1.0, False),
     ("soften 4", "full law, E / 4", ["contact.model=full", "soften=4"], 1.0, False),
-    ("make dtb today", "full law, E / 10, injection x5 (scale default as shipped)",
+    ("soften 10 + injection 5", "full law, E / 10, injection x5 (scale default as shipped)",
      ["contact.model=full", "soften=10", "injection=5"], 5.0, False),
     ("capture", "capture events, deposit crystals stay coupled particles", CAPTURE, 1.0, False),
     ("deposits out", "capture + wall layer (buried crystals out of YADE)", OUT_OF_DEM, 1.0, False),
@@ -70,7 +70,7 @@ RUNGS = [
      OUT_OF_DEM + ["numerics.flow_hold=0.01", "forces.drag_coupling=relaxed", f"fluid_dt={RELAXED_DT:g}", "morph=10"],
      1.0, True),
 ]
-FULL = {"direct", "soften 4", "make dtb today"}
+FULL = {"direct", "soften 4", "soften 10 + injection 5"}
 
 
 def parts(name):

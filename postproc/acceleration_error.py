@@ -62,13 +62,14 @@ LADDER = "bench/acceleration_ladder.json"
 def rungs_used(run):
     """The ladder rungs a run used, [(rung, setting)], from its run.json (dict). Rung names are the
     ladder's; a setting the ladder did not measure keeps its own name."""
-    S, R = run["scene_data"], run["scale"]
+    S, R = run["scene_data"], dict(dict(morph=1.0, morph_spinup=0.0), **run["scale"])   # runs before issue 14: M 1
     out = []
     if run["contact_model"] == "full":
         k = R["soften"]
         if k != 1:
-            out.append(("soften 4" if k == 4 else "make dtb today" if (k, R["injection"]) == (10, 5) else
-                        f"soften {k:g}", f"E / {k:g}"))
+            both = (k, R["injection"]) == (10, 5)   # make dtb's default scale, measured as one rung
+            out.append(("soften 4" if k == 4 else "soften 10 + injection 5" if both else f"soften {k:g}",
+                        f"E / {k:g}" + (", crystal rate x 5" if both else "")))
     else:
         out.append(("capture", "capture events"))
     if S["deposit"]["model"] == "wallLayer":

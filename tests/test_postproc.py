@@ -185,7 +185,7 @@ def test_report_names_the_rungs_a_run_used_with_the_ladders_error(tmp_path):
         R = dict(scene_file.scale(S, "default"), **scale)
         return dict(scene_data=S, scale=R, contact_model=model, numerics=S["numerics"], fluid_dt=R["fluid_dt"])
     assert [r for r, _ in ae.rungs_used(run({}, "full", soften=1, injection=1))] == []
-    assert [r for r, _ in ae.rungs_used(run({}, "full"))] == ["make dtb today"]   # the shipped default
+    assert [r for r, _ in ae.rungs_used(run({}, "full"))] == ["soften 10 + injection 5"]   # the shipped default
     used = ae.rungs_used(run({"contact.model": "capture", "contact.mu_r": "0.2", "deposit.model": "wallLayer",
                               "numerics.flow_hold": "0.01", "forces.drag_coupling": "relaxed"}, "capture",
                              injection=1, morph=3.0, morph_spinup=1e-3))
