@@ -48,7 +48,10 @@ runs = rec.runs
 def run(name, seed):
     out = os.path.join(work, f"{len(runs)}")
     cmd = dtb_capture_cmd(out, seed, P["t_end"], *VARIANTS[name])
-    stopped = run_study(cmd)   # the capture model may leave its validity: what it reached counts, flagged
+    try:
+        stopped = run_study(cmd)   # the capture model may leave its validity: what it reached counts, flagged
+    except SystemExit as e:   # another refusal (e.g. the capture engine's swept step): recorded, the bench goes on
+        return dict(failed=str(e)[-600:])
     s, g = read_csv(os.path.join(out, "series.csv")), read_csv(os.path.join(out, "regions.csv"))
     info = json.load(open(os.path.join(out, "run.json")))
     inj = float(s["injected_mass_kg"][-1])
@@ -62,6 +65,8 @@ def run(name, seed):
     k = np.arange(1, len(segs))
     ok = rate[k] > 0
     lam = float(-np.polyfit(k[ok] * dx, np.log(rate[k][ok]), 1)[0]) if ok.sum() >= 3 else float("nan")
+    if not lam > 0:   # the flux does not decay along the piece (a plug upstream redistributes it): no rate
+        lam = float("nan")
     dp = s["dp_Pa"]
     adh = float(s["adhered_mass_kg"][-1])
     return dict(wall_s=float(info["wall_seconds_this_run"]), stopped=stopped, injected_ug=1e9 * inj, adhered_fraction=adh / inj,
