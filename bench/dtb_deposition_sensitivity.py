@@ -26,6 +26,7 @@ from yade_scripts.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(t_end=0.01, seeds="1", variants="all"), sys.argv[1:])
 COIL = 0.26
+LENGTH = 5e-3   # the set-up's piece (scale default)
 # name: overrides (after the set-up's capture model, mu_r 0.2, injection 1)
 VARIANTS = {
     "capture, table-2 ranges": [],
@@ -53,7 +54,9 @@ def run(name, seed):
     except SystemExit as e:   # another refusal (e.g. the capture engine's swept step): recorded, the bench goes on
         return dict(failed=str(e)[-600:])
     s, g = read_csv(os.path.join(out, "series.csv")), read_csv(os.path.join(out, "regions.csv"))
-    info = json.load(open(os.path.join(out, "run.json")))
+    # a run stopped by the capture model's validity writes no run.json: the series' clock and the scale's length
+    info = (json.load(open(os.path.join(out, "run.json"))) if os.path.exists(os.path.join(out, "run.json")) else
+            dict(wall_seconds_this_run=float(s["wall_s"][-1]), simulated_length_m=LENGTH))
     inj = float(s["injected_mass_kg"][-1])
     segs = sorted({n[:3] for n in region_names(g) if n != "unassigned"})
     mass = np.array([sum(g[n] for n in region_names(g) if n.startswith(sg)) for sg in segs])   # [segment, row]
