@@ -29,11 +29,12 @@ import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
-from bench.deposit_setup import dtb_capture_cmd  # noqa: E402
-from bench.resumable import Record, run_study  # noqa: E402
+from bench.deposit_setup import dtb_capture_cmd, lengths  # noqa: E402
+from bench.resumable import Record, run_study, sig7  # noqa: E402
 from bench.stats import spread  # noqa: E402
 from postproc import acceleration_error  # noqa: E402
 from postproc.foam_fields import read_csv, region_names  # noqa: E402
+from yade_scripts import scene_file  # noqa: E402
 from yade_scripts.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(t_short=0.004, t_long=0.02, seeds="1,2,3", spinup_short=0.001, spinup_long=0.008,
@@ -45,45 +46,36 @@ BUDGET = 0.1   # the studies' error budget (issue 14)
 RELAXED_DT = 3.9e-5
 CAPTURE = ["contact.model=capture"]
 OUT_OF_DEM = CAPTURE + ["deposit.model=wallLayer"]
-# name, what it changes, its arguments (after bench/deposit_setup.py's), the injection factor k
-# and whether M applies (for t_end from t_dep). The full law needs contact.model=full (the set-up
-# selects the capture model).
+# name, what it changes, its arguments (after bench/deposit_setup.py's; the full law needs
+# contact.model=full, the set-up selects the capture model) and the rungs it combines, named as
+# postproc/acceleration_error.rungs_used names a run's (a study report finds its row by them)
+HELD, RELAXED = ["numerics.flow_hold=0.01"], ["forces.drag_coupling=relaxed", f"fluid_dt={RELAXED_DT:g}"]
+OUT_PARTS = ["capture", "deposits out"]
 RUNGS = [
     ("direct", "full law, unsoftened, particles, flow every step, held drag, M 1",
-     ["contact.model=full", "soften=1"], 1.0, False),
-    ("soften 4", "full law, E / 4", ["contact.model=full", "soften=4"], 1.0, False),
+     ["contact.model=full", "soften=1"], []),
+    ("soften 4", "full law, E / 4", ["contact.model=full", "soften=4"], ["soften 4"]),
     ("soften 10 + injection 5", "full law, E / 10, injection x5 (scale default as shipped)",
-     ["contact.model=full", "soften=10", "injection=5"], 5.0, False),
-    ("capture", "capture events, deposit crystals stay coupled particles", CAPTURE, 1.0, False),
-    ("deposits out", "capture + wall layer (buried crystals out of YADE)", OUT_OF_DEM, 1.0, False),
-    ("held flow", "deposits out + flow held until the deposit's drag changes by 1%",
-     OUT_OF_DEM + ["numerics.flow_hold=0.01"], 1.0, False),
+     ["contact.model=full", "soften=10", "injection=5"], ["soften 10 + injection 5"]),
+    ("capture", "capture events, deposit crystals stay coupled particles", CAPTURE, ["capture"]),
+    ("deposits out", "capture + wall layer (buried crystals out of YADE)", OUT_OF_DEM, OUT_PARTS),
+    ("held flow", "deposits out + flow held until the deposit's drag changes by 1%", OUT_OF_DEM + HELD,
+     OUT_PARTS + ["held flow"]),
     ("relaxed drag", f"deposits out + drag relaxed at every DEM step, exchange every {RELAXED_DT:g} s",
-     OUT_OF_DEM + ["forces.drag_coupling=relaxed", f"fluid_dt={RELAXED_DT:g}"], 1.0, False),
-    ("M 3", "deposits out + morphological factor 3", OUT_OF_DEM + ["morph=3"], 1.0, True),
-    ("M 10", "deposits out + morphological factor 10", OUT_OF_DEM + ["morph=10"], 1.0, True),
-    ("M 30", "deposits out + morphological factor 30", OUT_OF_DEM + ["morph=30"], 1.0, True),
-    ("combined M 3", "deposits out + held flow + relaxed drag + M 3",
-     OUT_OF_DEM + ["numerics.flow_hold=0.01", "forces.drag_coupling=relaxed", f"fluid_dt={RELAXED_DT:g}", "morph=3"],
-     1.0, True),
-    ("combined M 10", "deposits out + held flow + relaxed drag + M 10",
-     OUT_OF_DEM + ["numerics.flow_hold=0.01", "forces.drag_coupling=relaxed", f"fluid_dt={RELAXED_DT:g}", "morph=10"],
-     1.0, True),
-]
-FULL = {"direct", "soften 4", "soften 10 + injection 5"}
+     OUT_OF_DEM + RELAXED, OUT_PARTS + ["relaxed drag"]),
+] + [(f"M {m}", f"deposits out + morphological factor {m}", OUT_OF_DEM + [f"morph={m}"], OUT_PARTS + [f"M {m}"])
+     for m in (3, 10, 30)] + [
+    (f"combined M {m}", f"deposits out + held flow + relaxed drag + M {m}", OUT_OF_DEM + HELD + RELAXED + [f"morph={m}"],
+     OUT_PARTS + ["held flow", "relaxed drag", f"M {m}"]) for m in (3, 10)]
+RUNG = {r[0]: r for r in RUNGS}
 
 
-def parts(name):
-    """The rungs a ladder row combines, named as postproc/acceleration_error.rungs_used names a
-    run's (a study report finds its combination's row by them)."""
-    if name in FULL:
-        return [] if name == "direct" else [name]
-    if name == "capture":
-        return ["capture"]
-    p = ["capture", "deposits out"]
-    if name.startswith("combined"):
-        return p + ["held flow", "relaxed drag", name.split(" ", 1)[1]]
-    return p if name == "deposits out" else p + [name]
+def arg(name, key, default=1.0):
+    """A rung's value of a command-line key (injection, morph), or its default."""
+    return float(next((a.split("=", 1)[1] for a in RUNG[name][2] if a.startswith(key + "=")), default))
+
+
+FULL = {r[0] for r in RUNGS if "contact.model=full" in r[2]}
 WINDOWS = {"short": dict(t_dep=P["t_short"], spinup=P["spinup_short"], reference="direct", rungs=[r[0] for r in RUNGS]),
            "long": dict(t_dep=P["t_long"], spinup=P["spinup_long"], reference="deposits out",
                         rungs=[r[0] for r in RUNGS if r[0] not in FULL])}
@@ -92,38 +84,30 @@ rec = Record(P["out"], "bench/acceleration_ladder.py", P, one_line=True)
 done, runs, save = rec.data, rec.runs, rec.save
 
 
-def flow_time(t_dep, k, morph, spinup):
-    """Flow time that reaches deposit time t_dep (the inverse of scene_file.deposit_time)."""
-    t = t_dep / k
-    return t if morph == 1 or t <= spinup else spinup + (t - spinup) / morph
-
-
 def run(name, window, seed):
-    _, _, args, k, uses_m = next(r for r in RUNGS if r[0] == name)
     W = WINDOWS[window]
-    morph = float(next((a.split("=")[1] for a in args if a.startswith("morph=")), 1))
+    morph = arg(name, "morph")
     out = os.path.join(work, f"{window}_{name.replace(' ', '_')}_{seed}")
-    extra = P["set"].split() + list(args)
-    if uses_m:
+    extra = P["set"].split() + RUNG[name][2]
+    if morph > 1:
         extra += [f"morph_spinup={W['spinup']:g}", "beyond_limits=1"]   # M > 1 is measured here, not yet allowed
-    cmd = dtb_capture_cmd(out, seed, flow_time(W["t_dep"], k, morph, W["spinup"]), *extra)
+    clock = dict(injection=arg(name, "injection"), morph=morph, morph_spinup=W["spinup"] if morph > 1 else 0.0)
+    cmd = dtb_capture_cmd(out, seed, scene_file.flow_time(clock, W["t_dep"]), *extra)
     t0 = time.time()
     stopped = run_study(cmd)   # a capture run that left its validity: compare what it reached
     s, g = read_csv(os.path.join(out, "series.csv")), read_csv(os.path.join(out, "regions.csv"))
     info = json.load(open(os.path.join(out, "run.json")))
 
-    def short(a):   # 7 significant digits keep the JSON small
-        return [float(f"{x:.7g}") for x in a]
-    series = {c: short(s[c]) for c in KEEP}
+    series = {c: sig7(s[c]) for c in KEEP}
     # dp averaged over each output interval from the solver's every-step record: crystals' impacts
     # make the instantaneous dp of the stiff full law swing by tens of Pa from step to step
     pd = read_csv(os.path.join(out, "case", "postProcessing", "pressureDrop.csv"))
     edges = np.concatenate([[0.0], s["t"]])
-    series["dp_avg_Pa"] = short([float(np.mean(pd["dp_Pa"][(pd["time"] > a + 1e-12) & (pd["time"] <= b + 1e-12)]))
+    series["dp_avg_Pa"] = sig7([float(np.mean(pd["dp_Pa"][(pd["time"] > a + 1e-12) & (pd["time"] <= b + 1e-12)]))
                                  for a, b in zip(edges[:-1], edges[1:])])
     return dict(wall_s=float(info["wall_seconds_this_run"]), process_s=time.time() - t0, t_dep_end=float(s["t_dep"][-1]),
                 stopped=stopped, folder=out, series=series,
-                regions={c: short(g[c]) for c in ["t_dep"] + region_names(g)})
+                regions={c: sig7(g[c]) for c in ["t_dep"] + region_names(g)})
 
 
 KEEP = ("t", "t_dep", "dp_Pa", "adhered_mass_kg", "injected_mass_kg", "n_bodies", "wall_s")
@@ -138,7 +122,7 @@ for key in ("t_short", "t_long"):
         raise SystemExit(f"acceleration_ladder: {key} = {P[key]} must be > 0 s of deposit time")
 for r in runs.values():   # runs recorded before a column was kept: from their folder, while it exists
     if "wall_s" not in r["series"] and os.path.exists(os.path.join(r.get("folder", ""), "series.csv")):
-        r["series"]["wall_s"] = [float(f"{x:.7g}") for x in read_csv(os.path.join(r["folder"], "series.csv"))["wall_s"]]
+        r["series"]["wall_s"] = sig7(read_csv(os.path.join(r["folder"], "series.csv"))["wall_s"])
 for window in windows:
     for name in WINDOWS[window]["rungs"]:
         for seed in seeds:
@@ -175,17 +159,17 @@ for window in windows:
     ref = W["reference"]
     rows = {}
     for name in W["rungs"]:
-        _, what, args, _, uses_m = next(r for r in RUNGS if r[0] == name)
+        _, what, args, parts = RUNG[name]
+        t_from = W["spinup"] if arg(name, "morph") > 1 else 0.0   # the M rungs differ after the spin-up
         keys = [f"{window}/{name}/{s}" for s in seeds]
-        row = dict(what=what, args=args, parts=parts(name), wall_s_per_s_t_dep=spread([per_t_dep(k) for k in keys]),
+        row = dict(what=what, args=args, parts=parts, wall_s_per_s_t_dep=spread([per_t_dep(k) for k in keys]),
                    wall_s_per_s_t_dep_after_spinup=spread([per_t_dep_after(k, W["spinup"]) for k in keys]),
                    t_dep_reached=spread([runs[k]["t_dep_end"] for k in keys]),
                    stopped=[runs[k]["stopped"] for k in keys if runs[k]["stopped"]])
         if name != ref:
-            e = acceleration_error.error([tables(f"{window}/{ref}/{s}") for s in seeds], [tables(k) for k in keys],
-                                         t_from=W["spinup"] if uses_m else 0.0)
-            m = acceleration_error.error([tables(f"{window}/{ref}/{s}") for s in seeds], [tables(k) for k in keys],
-                                         t_from=W["spinup"] if uses_m else 0.0, skip=("dp rise",))
+            pair = [tables(f"{window}/{ref}/{s}") for s in seeds], [tables(k) for k in keys]
+            e = acceleration_error.error(*pair, t_from=t_from)
+            m = acceleration_error.error(*pair, t_from=t_from, skip=("dp rise",))
             row.update(error_masses=m["error"] if m["counted"] else None, error_masses_where=m["where"])
             row.update(error=e["error"], error_where=e["where"], error_resolution=e["resolution"],
                        error_window_s=e["window_s"],
@@ -207,7 +191,8 @@ if "short" in summary and "long" in summary:
 # item 3's targets against the measured rates: the long window's wall time per second of t_dep is a
 # lower bound for longer runs (the cost still grows with the deposit: bench/deposit_cost.json); the
 # whole coil has COIL_OVER_PIECE times the piece's cells and crystals in flight
-COIL_OVER_PIECE = 0.26 / 5e-3
+PIECE, COIL = lengths()
+COIL_OVER_PIECE = COIL / PIECE
 targets = dict(note="projections from the long window's wall time per s of t_dep after the spin-up (lower bounds: the "
                     "cost grows with the deposit); the paper scale is the whole 0.26 m coil, taken as 52 times the 5 mm "
                     "piece's work",

@@ -7,6 +7,15 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCENE = os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml")
 
 
+def lengths():
+    """(simulated piece, whole coil) lengths [m] of the set-up, from the scene file."""
+    import sys
+    sys.path.insert(0, REPO)
+    from yade_scripts import scene_file
+    S = scene_file.load(SCENE)
+    return scene_file.scale(S, "default")["length"], S["geometry"]["coil"]["length"]
+
+
 def dtb_capture_cmd(out, seed, t_end, *extra):
     """bin/yade command of one run of the set-up into out; extra: more key=value arguments."""
     return [os.path.join(REPO, "bin", "yade"), "-n", "-x", os.path.join(REPO, "yade_scripts", "dtb.py"), f"scene={SCENE}",

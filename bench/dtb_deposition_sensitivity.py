@@ -9,7 +9,7 @@ piece), read as the fraction the whole 0.26 m coil would capture, 1 - exp(-lambd
 implies for comparison: +10% dp at 27 s from narrowing by a uniform layer needs about 4% of the
 crystals captured over the coil (SPEC.md §3, per-m3-solution reading). dp rise per adhered ug.
 Writes bench/dtb_deposition_sensitivity.json (runs kept: resumes).
-    /usr/bin/python3 bench/dtb_deposition_sensitivity.py [t_end=0.01] [seeds=1] [variants=all]"""
+    /usr/bin/python3 bench/dtb_deposition_sensitivity.py [t_end=0.01] [seeds=1] [variants=all | "name;name"]"""
 import json
 import os
 import sys
@@ -19,14 +19,13 @@ import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
-from bench.deposit_setup import dtb_capture_cmd  # noqa: E402
+from bench.deposit_setup import dtb_capture_cmd, lengths  # noqa: E402
 from bench.resumable import Record, run_study  # noqa: E402
 from postproc.foam_fields import read_csv, region_names  # noqa: E402
 from yade_scripts.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(t_end=0.01, seeds="1", variants="all"), sys.argv[1:])
-COIL = 0.26
-LENGTH = 5e-3   # the set-up's piece (scale default)
+LENGTH, COIL = lengths()   # the set-up's piece and the whole coil [m]
 # name: overrides (after the set-up's capture model, mu_r 0.2, injection 1)
 VARIANTS = {
     "capture, table-2 ranges": [],
@@ -82,7 +81,10 @@ def run(name, seed):
                 dp_rise_Pa_per_adhered_ug=float((dp[-1] - dp[0]) / max(1e9 * adh, 1e-30)), dp_rise_percent=float(100 * (dp[-1] / dp[0] - 1)))
 
 
-names = list(VARIANTS) if P["variants"] == "all" else P["variants"].split(",")
+names = list(VARIANTS) if P["variants"] == "all" else P["variants"].split(";")   # names hold commas
+if set(names) - set(VARIANTS):
+    raise SystemExit(f"dtb_deposition_sensitivity: unknown variants {sorted(set(names) - set(VARIANTS))}; known: "
+                     + ", ".join(VARIANTS))
 for seed in (int(x) for x in str(P["seeds"]).split(",")):
     for name in names:
         key = f"{name} / seed {seed}"

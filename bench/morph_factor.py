@@ -18,9 +18,10 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.deposit_setup import dtb_capture_cmd  # noqa: E402
-from bench.resumable import Record, run_study  # noqa: E402
+from bench.resumable import Record, run_study, sig7  # noqa: E402
 from postproc import acceleration_error  # noqa: E402
 from postproc.foam_fields import read_csv, region_names  # noqa: E402
+from yade_scripts import scene_file  # noqa: E402
 from yade_scripts.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(t_dep=0.03, morphs="1,3,10,30", seeds="1,2,3", spinup=0.012), sys.argv[1:])
@@ -34,7 +35,8 @@ done, runs, save = rec.data, rec.runs, rec.save
 def run(morph, seed):
     out = os.path.join(work, f"M{morph:g}_{seed}")
     ts = min(P["spinup"], P["t_dep"])   # flow time at M = 1 first (the crystals reach the deposit sites)
-    cmd = dtb_capture_cmd(out, seed, ts + (P["t_dep"] - ts) / morph, "deposit.model=wallLayer", f"morph={morph:g}",
+    t_end = scene_file.flow_time(dict(injection=1.0, morph=morph, morph_spinup=ts), P["t_dep"])
+    cmd = dtb_capture_cmd(out, seed, t_end, "deposit.model=wallLayer", f"morph={morph:g}",
                           f"morph_spinup={ts:g}", "beyond_limits=1")
     t0 = time.time()
     if run_study(cmd):
@@ -42,10 +44,8 @@ def run(morph, seed):
     s, g = read_csv(os.path.join(out, "series.csv")), read_csv(os.path.join(out, "regions.csv"))
     info = json.load(open(os.path.join(out, "run.json")))
     keep = ("t", "t_dep", "dp_Pa", "adhered_mass_kg", "added_mass_kg", "injected_mass_kg", "n_bodies")
-    def short(a):   # 7 significant digits: the JSON stays small
-        return [float(f"{x:.7g}") for x in a]
-    return dict(wall_s=time.time() - t0, series={k: short(s[k]) for k in keep},
-                regions={k: short(g[k]) for k in ["t_dep"] + region_names(g)},
+    return dict(wall_s=time.time() - t0, series={k: sig7(s[k]) for k in keep},
+                regions={k: sig7(g[k]) for k in ["t_dep"] + region_names(g)},
                 flow_through_s=info["simulated_length_m"] / info["mean_velocity"],
                 copies=info["capture"]["morph_copies"], copies_owed=info["capture"]["morph_copies_owed"],
                 captured=info["capture"]["captured"])

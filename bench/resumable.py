@@ -3,6 +3,7 @@ bench resumes where it stopped (written atomically after each run), and a study 
 itself when the capture model leaves its validity (outputs kept: the bench measures what it reached).
     rec = Record("bench/x.json", "bench/x.py", P)       # rec.runs: {key: result}; rec.data: the whole JSON
     stopped = run_study(cmd)                             # None, or the validity message
+    rec.runs[key] = dict(series=sig7(values), ...)
     rec.save()"""
 import json
 import os
@@ -28,6 +29,11 @@ class Record:
     def save(self):
         self.data["date"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
         write_json(self.path, self.data, indent=None if self.one_line else 1)
+
+
+def sig7(values):
+    """Values to 7 significant digits: the runs' series kept in a bench JSON stay small."""
+    return [float(f"{x:.7g}") for x in values]
 
 
 def run_study(cmd):

@@ -3,6 +3,9 @@
 reference at the same deposit time t_dep, on the window both reach. Quantities are the means over
 seeds; a difference counts only where the reference's signal exceeds SIGNAL_OVER_SPREAD times its
 seed spread (standard deviation over seeds), and the result says which did not count."""
+import json
+import os
+
 import numpy as np
 
 from postproc.foam_fields import region_names
@@ -86,15 +89,18 @@ def rungs_used(run):
     return out
 
 
+def _ladder(path):
+    """The ladder JSON's summary, or None if it was not measured here."""
+    return json.load(open(path)).get("summary", {}) if os.path.exists(path) else None
+
+
 def ladder_errors(rungs, path):
     """{rung: (error, how)} for the rungs of rungs_used, from the ladder JSON at path (error None:
     not measured). The short window's error is against the direct reference; the long window's
     is bounded by its error against "deposits out" plus that rung's own."""
-    import json
-    import os
-    if not os.path.exists(path):
+    summary = _ladder(path)
+    if summary is None:
         return {r: (None, f"not measured ({path} missing)") for r, _ in rungs}
-    summary = json.load(open(path)).get("summary", {})
     short, long = (summary.get(w, {}).get("rungs", {}) for w in ("short", "long"))
     out = {}
     for r, _ in rungs:
@@ -110,11 +116,9 @@ def ladder_errors(rungs, path):
 def combination_error(rungs, path):
     """(error, how) of the ladder row that combines exactly the rungs of rungs_used (the long
     window's bound first), or None if the ladder did not measure that combination."""
-    import json
-    import os
-    if not os.path.exists(path):
+    summary = _ladder(path)
+    if summary is None:
         return None
-    summary = json.load(open(path)).get("summary", {})
     names = sorted(r for r, _ in rungs)
     for window, key in (("long", "error_bound_vs_direct"), ("short", "error")):
         for name, row in summary.get(window, {}).get("rungs", {}).items():

@@ -244,6 +244,12 @@ def deposit_time(R, t):
     return float(out) if out.ndim == 0 else out
 
 
+def flow_time(R, t_dep):
+    """The flow time at which run scale R reaches deposit time t_dep (deposit_time's inverse)."""
+    t, ts = t_dep / R["injection"], R["morph_spinup"]
+    return t if t <= ts else ts + (t - ts) / R["morph"]
+
+
 def force_models(S):
     """The solver's forceModels entries ({name: coeffs}) of scene S."""
     f = S["forces"]
