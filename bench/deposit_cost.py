@@ -28,7 +28,7 @@ runs = rec.runs
 
 def run(model, seed):
     out = os.path.join(work, f"{model}_{seed}")
-    cmd = dtb_capture_cmd(out, seed, P["t_end"], f"deposit.model={model}")
+    cmd = dtb_capture_cmd(out, seed, P["t_end"], f"deposit.model={model}", "timing=1")
     stopped = run_study(cmd)   # a capture run that left its validity: measure what it reached
     s = read_csv(os.path.join(out, "series.csv"))
     t, w = s["t"], s["wall_s"]
@@ -43,8 +43,15 @@ def run(model, seed):
     for key in ("t_wait_s", "t_fluid_s", "t_exchange_s"):
         split[key[:-2] + "_ms_per_step"] = [float(1e3 * np.mean(c[key][(c["time"] >= a * t[-1]) & (c["time"] <= b * t[-1])]))
                                             for a, b in WINDOWS]
+    # where YADE's turn goes, per simulated ms (engines.csv: each engine, and the study's outputs)
+    e = read_csv(os.path.join(out, "engines.csv"))
+    per_engine = {}
+    for key in e:
+        if key.endswith("_s") and key != "wall_s":
+            per_engine[key[:-2]] = [float(np.sum(e[key][(e["t"] > a * t[-1]) & (e["t"] <= b * t[-1])]) / (1e3 * (b - a) * t[-1]))
+                                    for a, b in WINDOWS]
     return dict(wall_s_per_ms=per_ms, ratio_to_first=[x / per_ms[0] for x in per_ms],
-                per_fluid_step=split,
+                per_fluid_step=split, engine_s_per_ms={k: v for k, v in per_engine.items() if max(v) >= 0.01},
                 n_bodies=[float(np.interp(0.5 * (a + b) * t[-1], t, s["n_bodies"])) for a, b in WINDOWS],
                 adhered_count_end=float(s["adhered_count"][-1]), archived_mass_end_kg=float(s["archived_mass_kg"][-1]),
                 adhered_mass_end_kg=float(s["adhered_mass_kg"][-1]), dp_end_Pa=float(s["dp_Pa"][-1]),

@@ -348,12 +348,26 @@ def write_deposit_crystals(case_dir, ids, centres, diameters, times=None):
         raise ValueError("write_deposit_crystals: diameters must be > 0")
     if times is not None and len(times) > 1 and (np.diff(times) < 0).any():
         raise ValueError("write_deposit_crystals: times must not decrease")
-    path = os.path.join(case_dir, "constant", "depositCrystals" if times is None else "depositHistory")
+    lines = deposit_crystal_lines(ids, centres, d)
+    if times is not None:
+        lines = [f"{float(t)!r} {line}" for t, line in zip(times, lines)]
+    return write_deposit_lines(case_dir, lines, "depositCrystals" if times is None else "depositHistory")
+
+
+def deposit_crystal_lines(ids, centres, diameters):
+    """The lines of constant/depositCrystals for these crystals (a caller that rewrites the file as
+    the deposit grows keeps each crystal's line: it never changes)."""
+    return [f"{i} {x!r} {y!r} {z!r} {dd!r}\n" for i, (x, y, z), dd in
+            zip(np.asarray(ids, int), np.asarray(centres, float).reshape(-1, 3), np.asarray(diameters, float))]
+
+
+def write_deposit_lines(case_dir, lines, name="depositCrystals"):
+    """Writes <case>/constant/<name> (the count, then the lines) atomically; returns its path."""
+    path = os.path.join(case_dir, "constant", name)
     tmp = path + ".tmp"
     with open(tmp, "w") as fh:
-        fh.write(f"{len(ids)}\n")
-        for k, (i, (x, y, z), dd) in enumerate(zip(ids, centres, d)):
-            fh.write(("" if times is None else f"{float(times[k])!r} ") + f"{i} {x!r} {y!r} {z!r} {dd!r}\n")
+        fh.write(f"{len(lines)}\n")
+        fh.write("".join(lines))
     os.replace(tmp, path)
     return path
 

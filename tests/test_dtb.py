@@ -144,8 +144,11 @@ def test_dtb_with_the_deposit_as_a_wall_layer_balances_and_resumes(tmp_path):
     solver's wall layer holds them all), the ledger balances with the crystals taken out of YADE
     (injected = present + removed + lost + archived, to round-off), and a resume (1 -> 2 ms)
     writes the same deposit back before its first exchange: the file's crystals at 1 ms are all
-    in it again at 2 ms, and the adhered mass never falls. With the full law the option is
-    refused, naming both keys."""
+    in it again at 2 ms, and the adhered mass never falls. The resumed run is timed (timing=1):
+    engines.csv splits each output interval's wall clock into YADE's engines and the study's
+    outputs, so the parts add up to the interval (from 80%: a few calls between engines are not
+    timed; a double count or a cumulative column would pass 100%). With the full law the option
+    is refused, naming both keys."""
     import json
     out = str(tmp_path / "wl")
     args = [f"scene={SCENE}", "scale=default", f"out={out}", "contact.model=capture", "contact.mu_r=0.1", "injection=1",
@@ -160,9 +163,14 @@ def test_dtb_with_the_deposit_as_a_wall_layer_balances_and_resumes(tmp_path):
     s1 = read_csv(os.path.join(out, "series.csv"))
     c1, n1 = crystals()
     assert n1 == s1["adhered_count"][-1] > 0 and len(c1) == n1, (n1, s1["adhered_count"][-1])
-    rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"), args + ["t_end=2e-3", "resume=1"], 600)
+    rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"), args + ["t_end=2e-3", "resume=1", "timing=1"], 600)
     assert rc == 0, log[-4000:]
     s2 = read_csv(os.path.join(out, "series.csv"))
+    e = read_csv(os.path.join(out, "engines.csv"))
+    assert np.allclose(e["t"], s2["t"][s2["t"] > 1e-3 + 1e-12]), (e["t"], s2["t"])
+    parts = sum(e[k] for k in e if k.endswith("_s") and k != "wall_s")
+    assert {"collider_s", "newton_s", "capture_s", "FoamCoupling_s", "outputs_s"} <= set(e), sorted(e)
+    assert np.all(parts >= 0.8 * e["wall_s"]) and np.all(parts <= 1.02 * e["wall_s"] + 1e-3), (parts, e["wall_s"])
     bal = (s2["injected_mass_kg"] + s2["added_mass_kg"] - s2["present_mass_kg"] - s2["removed_mass_kg"] - s2["lost_mass_kg"]
            - s2["archived_mass_kg"])
     assert np.abs(bal).max() < 1e-12 * s2["injected_mass_kg"][-1], bal

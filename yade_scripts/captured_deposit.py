@@ -79,6 +79,10 @@ class CapturedDeposit:
         self.in_layer = set()          # deposit crystals handed to the fluid's layer (out of the coupling)
         self.exposed = set()           # tested and found with room around them
         self._free_probe = {}          # body id -> (direction, shell) of the probe last found free
+        # body id -> per probe (shell x N_PROBES + direction): clear of the wall (1), not (0), not
+        # tested (-1); the wall and a crystal's probes never move, so each is tested once (testing
+        # them at every retest was the largest per-output cost)
+        self._wall_clear = {}
         self.fc = None
         self.just_archived = []
         self._region = {}              # body id -> region index of the deposit bodies
@@ -86,6 +90,10 @@ class CapturedDeposit:
         # contacts (deposit neighbours and wall) counted when it arrives, its neighbours' raised by one
         self._geom = {}                # body id -> (centre, radius, mass)
         self._touch = {}               # body id -> contacts
+        # each deposit crystal's line of constant/depositCrystals, made once (the file is rewritten
+        # as the deposit grows; formatting every crystal each time made it O(deposit) per output)
+        self._line = {}                # body id -> line
+        self._archived_lines = {}      # archive key -> line
 
     # --- the DepositTracker interface the study uses ------------------------------------------
     def setRegion(self, name, ids):
@@ -101,7 +109,7 @@ class CapturedDeposit:
         return self._region.get(i, -1)
 
     def adheredIds(self):
-        return list(self._region)
+        return sorted(self._region)
 
     def frozenState(self):
         return [], []
@@ -121,55 +129,57 @@ class CapturedDeposit:
         self.fc = fc
 
     def update(self):
+        """The captures since the last update join the deposit (its bodies never move and a capture
+        is for good, so only the new ones are read: the per-output cost follows the capture rate,
+        not the deposit's size)."""
         from yade import O
         cap = next(e for e in O.engines if e.label == "capture")
         anchors = cap.anchors()
-        region = {i: self.wall_region.get(w, 0) for i, w in anchors.items()}
         self.just_archived = []
-        new = [i for i in region if i not in self._geom]
+        new = [i for i in anchors if i not in self._geom]
+        if len(self._region) + len(new) != len(anchors):
+            raise RuntimeError(f"CapturedDeposit: {len(self._region)} deposit bodies known and {len(new)} new, but the "
+                               f"capture engine has {len(anchors)}: a deposit body was erased outside the deposit")
         for i in new:
             b = O.bodies[i]
             self._geom[i] = (np.array(b.state.pos), float(b.shape.radius), float(b.state.mass))
+            k = self._region[i] = self.wall_region.get(anchors[i], 0)
+            self.regionMass[k] += self._geom[i][2]
+            self.regionCount[k] += 1
         self._count_contacts(new)
         if self.layer:
-            self._to_layer(O, region)
-        self._region = region
-        mass = [0.0] * len(self.regionNames)
-        count = [0] * len(self.regionNames)
-        for i, k in region.items():
-            mass[k] += self._geom[i][2]
-            count[k] += 1
-        for x, r, k, m in self.archived.values():
-            mass[k] += m
-            count[k] += 1
-        self.regionMass, self.regionCount = mass, count
-        self.adheredMass, self.adheredCount = float(sum(mass)), int(sum(count))
+            self._to_layer(O, new)
+        self.adheredMass, self.adheredCount = float(sum(self.regionMass)), int(sum(self.regionCount))
 
     @property
     def archivedMass(self):
         return float(sum(m for _, _, _, m in self.archived.values()))
 
-    def _to_layer(self, O, region):
-        new = [i for i in region if i not in self.in_layer]
+    def _to_layer(self, O, new):
+        """The new deposit bodies leave the coupling for the fluid's layer; those buried leave YADE."""
+        from coupling.yadefoam import deposit_crystal_lines
         for i in new:
             if self.fc is not None:
                 self.fc.eraseId(i)
             self.in_layer.add(i)
         if not new:
             return
-        buried = self._buried(region, new)
+        x, r, _ = zip(*(self._geom[i] for i in new))
+        self._line.update(zip(new, deposit_crystal_lines(new, x, 2 * np.array(r))))
+        buried = self._buried(self._region, new)
         self.just_archived = list(buried)   # body ids now free for YADE to reuse
         for i in buried:
             x, r, m = self._geom[i]
-            self.archived[self.next_key] = (x, r, region[i], m)
+            self.archived[self.next_key] = (x, r, self._region[i], m)
+            self._archived_lines[self.next_key] = deposit_crystal_lines([self.next_key], [x], [2 * r])[0]
             self.next_key += 1
             self.in_layer.discard(i)
             self.exposed.discard(i)
             self._free_probe.pop(i, None)
-            del region[i]
-            del self._geom[i], self._touch[i]
+            self._wall_clear.pop(i, None)
+            del self._region[i], self._geom[i], self._touch[i], self._line[i]
             O.bodies.erase(i)
-        self.write_layer(region)
+        self.write_layer()
 
     def _geometry(self, ids):
         """Centres and radii of the deposit bodies ids, then of them and the archived crystals."""
@@ -183,7 +193,7 @@ class CapturedDeposit:
     def _buried(self, region, new):
         """Deposit crystals (bodies) with no room left for a crystal within the particle range."""
         from scipy.spatial import cKDTree
-        ids = list(region)
+        ids = sorted(region)
         pos, rad, allpos, allrad = self._geometry(ids)
         tree = cKDTree(allpos)
         rmax = float(allrad.max())
@@ -206,15 +216,21 @@ class CapturedDeposit:
         open_ = np.ones(len(test), bool)
         kk = min(4, len(allpos))   # the nearest few: equal crystals need the nearest only
 
-        def free_at(P, rp):
-            """Probe centres P free of every crystal and of the wall, for crystals of radius rp."""
+        wall_clear = np.stack([self._wall_clear.get(i, np.full(2 * N_PROBES, -1, np.int8)) for i in test])
+
+        def free_at(P, rp, k, probe):
+            """Probe centres P (probe number probe of test crystal k) free of every crystal and of
+            the wall, for crystals of radius rp."""
             dist, near = tree.query(P, k=kk, distance_upper_bound=2 * rmax * (1 + 1e-9))
             dist, near = dist.reshape(len(P), kk), near.reshape(len(P), kk)
             found = near < len(allpos)
             other = np.where(found, allrad[np.minimum(near, len(allpos) - 1)], 0.0)
             free = ~(found & (dist < rp[:, None] + other)).any(axis=1)
-            if free.any():   # the wall only for probes no crystal is in (in a pile, most are)
-                free[free] = self.wall(P[free], rmax) >= rp[free]
+            f = np.flatnonzero(free)   # the wall only for probes no crystal is in (in a pile, most are)
+            new = f[wall_clear[k[f], probe[f]] < 0]
+            if len(new):
+                wall_clear[k[new], probe[new]] = self.wall(P[new], rmax) >= rp[new]
+            free[f] = wall_clear[k[f], probe[f]] == 1
             return free
 
         def shell(o, s):   # probe distance from the centre: touching (0) or at the range's edge (1)
@@ -226,28 +242,27 @@ class CapturedDeposit:
         o = np.flatnonzero([i in self._free_probe for i in test])
         if len(o):
             j, s = np.array([self._free_probe[test[k]] for k in o]).reshape(-1, 2).T
-            open_[o[free_at(x[o] + shell(o, s)[:, None] * U[j], r[o])]] = False
+            open_[o[free_at(x[o] + shell(o, s)[:, None] * U[j], r[o], o, s * N_PROBES + j)]] = False
         for b in range(0, N_PROBES, 8):
             o = np.flatnonzero(open_)
             if not len(o):
                 break
             j, s = np.meshgrid(np.arange(b, min(b + 8, N_PROBES)), [0, 1])   # (2, 8): shells x directions
             j, s = j.ravel(), s.ravel()
-            oo = np.repeat(o, len(j))
-            free = free_at(x[oo] + shell(oo, np.tile(s, len(o)))[:, None] * U[np.tile(j, len(o))], r[oo]).reshape(len(o), len(j))
+            oo, ss, jj = np.repeat(o, len(j)), np.tile(s, len(o)), np.tile(j, len(o))
+            free = free_at(x[oo] + shell(oo, ss)[:, None] * U[jj], r[oo], oo, ss * N_PROBES + jj).reshape(len(o), len(j))
             hit = free.any(axis=1)
             for k, f in zip(o[hit], free[hit].argmax(axis=1)):
                 self._free_probe[test[k]] = (int(j[f]), int(s[f]))
             open_[o[hit]] = False
         self.exposed.update(i for i, c in zip(test, open_) if not c)
+        self._wall_clear.update(zip(test, wall_clear))
         return [i for i, c in zip(test, open_) if c]
 
-    def write_layer(self, region=None):
-        """constant/depositCrystals: every deposit crystal, bodies and archived."""
-        from coupling.yadefoam import write_deposit_crystals
-        ids = list(self._region if region is None else region)
-        _, _, pos, rad = self._geometry(ids)
-        write_deposit_crystals(self.case_dir, ids + list(self.archived), pos, 2 * rad)
+    def write_layer(self):
+        """constant/depositCrystals: every deposit crystal, bodies (by id) and archived."""
+        from coupling.yadefoam import write_deposit_lines
+        write_deposit_lines(self.case_dir, [self._line[i] for i in sorted(self._region)] + list(self._archived_lines.values()))
 
     TOUCH_TOL = 1e-6   # a contact: surfaces within this fraction of the radii
 
@@ -293,3 +308,10 @@ class CapturedDeposit:
         self.archived = {int(i): (np.array(x), float(r), int(k), float(m)) for i, x, r, k, m in zip(
             arr["archived_ids"], arr["archived_pos"], arr["archived_radius"], arr["archived_region"], arr["archived_mass"])}
         self.next_key = max(self.archived, default=ARCHIVE_KEY0 - 1) + 1
+        for _, _, k, m in self.archived.values():   # counted once, here (update counts new captures only)
+            self.regionMass[k] += m
+            self.regionCount[k] += 1
+        from coupling.yadefoam import deposit_crystal_lines
+        keys = list(self.archived)
+        self._archived_lines = dict(zip(keys, deposit_crystal_lines(keys, [self.archived[k][0] for k in keys],
+                                                                    [2 * self.archived[k][1] for k in keys])))

@@ -5,6 +5,7 @@ of a scene file, laminar coupled flow, deposits per wall region, pressure drop o
     ... resume=1        continues from the last checkpoint (outputs written so far are kept)
     ... t_end=, soften=, injection=, morph=, morph_spinup=, fluid_dt=   override the scale's values (bench/acceleration_ladder.py)
     ... n_procs=2       the fluid on 2 ranks; seed=, safety= (see yade_scripts/study.py)
+    ... timing=1        engines.csv: per output interval, each YADE engine's wall time and the study's own
 
 Writes in <out>: series.csv, regions.csv, vtk/, case/, checkpoint.{json,npz}, run.json (the
 study machinery, yade_scripts/study.py); the report: postproc/dtb_report.py <out>.

@@ -133,7 +133,7 @@ def _hms(s):
 
 # command-line keys of every study runner (0 for an override: keep the scale's value)
 ARGS = dict(scene="", scale="default", out="", resume=False, t_end=0.0, soften=0.0, injection=0.0, morph=0.0, fluid_dt=0.0, n_procs=1,
-            seed=1, safety=0.0, morph_spinup=-1.0, beyond_limits=False)
+            seed=1, safety=0.0, morph_spinup=-1.0, beyond_limits=False, timing=False)
 OVERRIDES = ("t_end", "soften", "injection", "morph", "fluid_dt")   # of the run scale; t_end is flow time
 
 
@@ -314,7 +314,7 @@ class Study:
             if not whole:
                 raise StudyError(f"{self.kind}: RESUME: {folder} has no complete time folder at the checkpoint "
                                  f"t = {t0} (needs {', '.join(self.fluid_state)})")
-        self.out.truncate_after(t0, ["series", "regions"])
+        self.out.truncate_after(t0, ["series", "regions", "engines"])
         self.out.truncate_after(t0, [os.path.join(self.case, "postProcessing", n)
                                      for n in ("pressureDrop.csv", "coupling.csv")], "time")
 
@@ -340,14 +340,24 @@ class Study:
     def crystals(self):
         """The crystals' ids, positions, velocities, spins, radii and dynamic flags, in one pass over
         the bodies (a pass per quantity made checkpoints and VTK files the largest per-output cost
-        after the deposit's: bench/deposit_cost.py)."""
+        after the deposit's: bench/deposit_cost.py). Vectors are read by component (numpy reads a
+        Vector3 ten times slower), and a capture deposit's rows once (it never moves)."""
         from yade import O, Sphere
-        rows = [(b.id, b.state.pos, b.state.vel, b.state.angVel, b.shape.radius, b.dynamic)
-                for b in O.bodies if b and b.id != self.park and isinstance(b.shape, Sphere)]
-        ids, pos, vel, spin, rad, dyn = zip(*rows) if rows else ((),) * 6
-        return dict(ids=np.array(ids, int), pos=np.array(pos, float).reshape(-1, 3),
-                    vel=np.array(vel, float).reshape(-1, 3), angVel=np.array(spin, float).reshape(-1, 3),
-                    radius=np.array(rad, float), dynamic=np.array(dyn, bool))
+        keep = self._static_rows if self.contact_model == "capture" else None
+        rows = []
+        for b in O.bodies:
+            if not b or b.id == self.park or not isinstance(b.shape, Sphere):
+                continue
+            row = keep.get(b.id) if keep is not None else None
+            if row is None:
+                x, v, w = b.state.pos, b.state.vel, b.state.angVel
+                row = (b.id, x[0], x[1], x[2], v[0], v[1], v[2], w[0], w[1], w[2], b.shape.radius, b.dynamic)
+                if keep is not None and not b.dynamic:
+                    keep[b.id] = row
+            rows.append(row)
+        a = np.array(rows, float).reshape(-1, 12)
+        return dict(ids=a[:, 0].astype(int), pos=a[:, 1:4], vel=a[:, 4:7], angVel=a[:, 7:10], radius=a[:, 10],
+                    dynamic=a[:, 11].astype(bool))
 
     def _state(self):
         """Checkpoint arrays: crystals (position, velocity, spin, radius, frozen flag, rest window),
@@ -453,6 +463,7 @@ class Study:
         self.ledger = MassLedger()
         t0, arr = 0.0, None
         self.capture = {}   # body id -> position where it was first seen adhered
+        self._static_rows = {}   # body id -> crystals() row of a capture deposit's body (it never moves)
         self.resumed_groups = []
         if P["resume"]:
             try:
@@ -470,7 +481,7 @@ class Study:
             t0 = meta["t"]
             self._resume_case(meta)
         else:
-            for f in [out.ckpt + ".json"] + [out.csv_path(n) for n in ("series", "regions")]:
+            for f in [out.ckpt + ".json"] + [out.csv_path(n) for n in ("series", "regions", "engines")]:
                 if os.path.exists(f):
                     os.remove(f)
             self._new_case(geo)
@@ -565,16 +576,23 @@ class Study:
         progress = Progress(t0, self.scale["t_end"])
         self.wall0 = time.time()
         cap = self._capture_engine()
+        # timing=1: engines.csv, per output interval, the wall time of each YADE engine (the fluid's
+        # turn is inside FoamCoupling's) and of the study's own work between DEM runs (outputs)
+        O.timingEnabled = bool(self.params["timing"])
+        engine_s = {(e.label or type(e).__name__): e.execTime for e in O.engines}
+        outputs_s, wall_row = 0.0, time.time()
         while n_done < n_total:
             if cap is not None:   # the morphological factor after its spin-up (flow time)
                 cap.morphFactor = self.scale["morph"] if n_done * dt >= self.scale["morph_spinup"] - 1e-12 else 1.0
             n_next = min([n_total] + [(n_done // n + 1) * n for n in self.n_of.values()])   # next output of any kind
             O.run((n_next - n_done) * self.sub, True)
+            t_out = time.time()
             n_done = n_next
             t = n_done * dt
             tr.update()
             for i in getattr(tr, "just_archived", ()):
                 self.capture.pop(i, None)   # out of YADE: its id may be a new crystal's (its landing is not kept)
+                self._static_rows.pop(i, None)
             last = n_done == n_total
             if n_done % self.n_of["output"] == 0 or last:
                 if self.contact_model == "capture":
@@ -593,6 +611,11 @@ class Study:
                                        adhered_speed_median_m_s=np.median(speed) if speed else 0.0,
                                        wall_s=time.time() - self.wall0))
                 out.row("regions", dict(t=t, t_dep=scene_file.deposit_time(self.scale, t), **{rn: m for rn, m in zip(tr.regionNames, tr.regionMass)}))
+                if self.params["timing"]:
+                    now = {(e.label or type(e).__name__): e.execTime for e in O.engines}
+                    out.row("engines", dict(t=t, wall_s=time.time() - wall_row, outputs_s=outputs_s + time.time() - t_out,
+                                            **{k + "_s": 1e-9 * (v - engine_s.get(k, 0)) for k, v in now.items()}))
+                    engine_s, outputs_s, wall_row = now, -(time.time() - t_out), time.time()
             if n_done % self.n_of["vtk"] == 0 or last:
                 bs = self.crystals()
                 out.vtk(n_done, bs["pos"], dict(radius=bs["radius"], velocity=bs["vel"],
@@ -604,6 +627,7 @@ class Study:
                     scene=os.path.abspath(self.params["scene"]), scene_data=self.scene, scale=self.params["scale"],
                     n_procs=self.params["n_procs"], ledger=self.ledger_state(), capture=self._capture_counters()))
             progress.show(t, f"crystals {L.presentCount()}  adhered {tr.adheredCount}")
+            outputs_s += time.time() - t_out
         progress.done()
         self.t_end = n_done * dt
 

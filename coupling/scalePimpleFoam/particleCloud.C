@@ -96,6 +96,10 @@ void particleCloud::readCrystals(const fileName& f, bool timed, scalarField& tt,
                                  labelList& I, labelList& C) const
 {
     DynamicList<scalar> t, d; DynamicList<vector> pos; DynamicList<label> id, cell;
+    // a crystal read before (in I, P, C) at the same place keeps its cell: a rewrite adds a few
+    // crystals, and locating all of them again made each rewrite cost O(deposit)
+    Map<label> known;
+    forAll(I, k) known.set(I[k], k);
     IFstream is(f);
     label n = 0;
     is >> n;
@@ -121,7 +125,8 @@ void particleCloud::readCrystals(const fileName& f, bool timed, scalarField& tt,
             FatalIOErrorInFunction(is) << f.name() << ": times must not decrease (line " << k + 2 << ")" << exit(FatalIOError);
         }
         tPrev = tk;
-        const label c = mesh_.findCell(point(x, y, z));
+        const auto old = known.cfind(label(i + 0.5));
+        const label c = old.found() && P[*old] == point(x, y, z) ? C[*old] : mesh_.findCell(point(x, y, z));
         if (c < 0) continue;   // on another rank (or outside the fluid)
         t.append(tk); pos.append(point(x, y, z)); d.append(dk); id.append(label(i + 0.5)); cell.append(c);
     }
@@ -162,7 +167,7 @@ void particleCloud::readDeposit()
     if (layer_.valid())
     {
         // the layer holds them: none go to the particle arrays
-        layer_->update(depPos_, depD_);
+        layer_->update(depPos_, depD_, depId_);
         depPos_.clear(); depD_.clear(); depId_.clear(); depCell_.clear();
     }
 }

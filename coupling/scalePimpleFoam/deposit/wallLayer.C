@@ -103,30 +103,55 @@ label wallLayer::below(const point& p, point& xw, scalar& y) const
 }
 
 
-void wallLayer::update(const List<point>& pos, const scalarField& d)
+void wallLayer::update(const List<point>& pos, const scalarField& d, const labelList& id)
 {
     const label nf = faceC_.size();
     scalarField V(nf, 0), Vd(nf, 0);
+    Map<label> slot;
+    List<point> sharePos(pos.size());
+    scalarField shareD(pos.size());
+    List<labelList> shareFaces(pos.size());
+    List<scalarField> shareV(pos.size()), shareVd(pos.size());
     forAll(pos, i)
     {
-        // the crystal's volume spread over the wall faces around the point below it (Gaussian,
-        // std dev smoothing x d, by area): thickness varies on the crystals' scale, not the
-        // faces' (a face that happens to get one crystal more would be a step in the layer)
-        point xw; scalar y;
-        below(pos[i], xw, y);
-        const scalar sigma = smoothing_*d[i];
-        labelList near(tree_->findSphere(xw, sqr(3*sigma)));
-        if (near.empty()) near = labelList(1, tree_->findNearest(xw, GREAT).index());
-        scalarField w(near.size());
-        forAll(near, k) w[k] = faceA_[near[k]]*std::exp(-magSqr(faceC_[near[k]] - xw)/(2*sqr(sigma)));
-        const scalar v = constant::mathematical::pi/6*pow3(d[i]);
-        const scalar W = sum(w);
-        forAll(near, k)
+        const auto old = slot_.cfind(id[i]);
+        if (old.found() && sharePos_[*old] == pos[i] && shareD_[*old] == d[i] && shareFaces_[*old].size())   // not taken by a repeated id
         {
-            V[near[k]] += v*w[k]/W;
-            Vd[near[k]] += v*d[i]*w[k]/W;
+            shareFaces[i].transfer(shareFaces_[*old]);
+            shareV[i].transfer(shareV_[*old]);
+            shareVd[i].transfer(shareVd_[*old]);
+        }
+        else
+        {
+            // the crystal's volume spread over the wall faces around the point below it (Gaussian,
+            // std dev smoothing x d, by area): thickness varies on the crystals' scale, not the
+            // faces' (a face that happens to get one crystal more would be a step in the layer)
+            point xw; scalar y;
+            below(pos[i], xw, y);
+            const scalar sigma = smoothing_*d[i];
+            labelList near(tree_->findSphere(xw, sqr(3*sigma)));
+            if (near.empty()) near = labelList(1, tree_->findNearest(xw, GREAT).index());
+            scalarField w(near.size());
+            forAll(near, k) w[k] = faceA_[near[k]]*std::exp(-magSqr(faceC_[near[k]] - xw)/(2*sqr(sigma)));
+            const scalar v = constant::mathematical::pi/6*pow3(d[i]);
+            const scalar W = sum(w);
+            shareV[i].setSize(near.size()); shareVd[i].setSize(near.size());
+            forAll(near, k)
+            {
+                shareV[i][k] = v*w[k]/W;
+                shareVd[i][k] = v*d[i]*w[k]/W;
+            }
+            shareFaces[i].transfer(near);
+        }
+        slot.set(id[i], i); sharePos[i] = pos[i]; shareD[i] = d[i];
+        forAll(shareFaces[i], k)
+        {
+            V[shareFaces[i][k]] += shareV[i][k];
+            Vd[shareFaces[i][k]] += shareVd[i][k];
         }
     }
+    slot_.transfer(slot); sharePos_.transfer(sharePos); shareD_.transfer(shareD);
+    shareFaces_.transfer(shareFaces); shareV_.transfer(shareV); shareVd_.transfer(shareVd);
     Pstream::listCombineGather(V, plusEqOp<scalar>()); Pstream::listCombineScatter(V);
     Pstream::listCombineGather(Vd, plusEqOp<scalar>()); Pstream::listCombineScatter(Vd);
     const scalar eps = porosity_;

@@ -49,6 +49,15 @@ class wallLayer
     volScalarField thickness_;   // h of each cell's wall face (written for ParaView)
     volScalarField K_;           // implicit resistance per unit volume [kg/m3/s]
 
+    // each crystal's share of V and Vd per wall face, by id, with the place it was computed for:
+    // a crystal at the same place keeps it (a rewrite adds a few crystals; searching the faces of
+    // all of them again made each update cost O(deposit))
+    Map<label> slot_;
+    List<point> sharePos_;
+    scalarField shareD_;
+    List<labelList> shareFaces_;
+    List<scalarField> shareV_, shareVd_;
+
     //- The wall face whose centre is nearest to p, the foot xw of p on its plane and the
     //  distance y to it: exact for a faceted wall away from its edges and corners.
     label below(const point& p, point& xw, scalar& y) const;
@@ -56,9 +65,9 @@ class wallLayer
 public:
     wallLayer(const fvMesh& mesh, const dictionary& dict, scalar mu);
 
-    //- Rebuild the layer from the deposit crystals located on this rank (centre, diameter).
-    //  Collective.
-    void update(const List<point>& pos, const scalarField& d);
+    //- Rebuild the layer from the deposit crystals located on this rank (centre, diameter,
+    //  id). Collective.
+    void update(const List<point>& pos, const scalarField& d, const labelList& id);
 
     const volScalarField& K() const { return K_; }
     scalar volume() const { return volume_; }
