@@ -39,6 +39,7 @@ VARIANTS = {
     "full law E/10, f_adh 1e5": ["contact.model=full", "soften=10"],
     "full law E/10, f_adh 1e3": ["contact.model=full", "soften=10", "crystals.f_adh=1e3"],
     "full law E/10, f_adh 1e2": ["contact.model=full", "soften=10", "crystals.f_adh=1e2"],
+    "full law E/10, f_adh 1e1": ["contact.model=full", "soften=10", "crystals.f_adh=1e1"],
 }
 work = tempfile.mkdtemp(prefix="dtb_sensitivity_")
 rec = Record(os.path.join("bench", "dtb_deposition_sensitivity.json"), "bench/dtb_deposition_sensitivity.py", P)
