@@ -4,6 +4,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from conftest import REPO, run_yade
 
@@ -138,8 +139,10 @@ def test_dtb_refuses_the_capture_model_where_it_is_not_valid(tmp_path):
     assert rc != 0 and "moment margin" in log and "mu_r" in log, log[-2000:]
 
 
-def test_dtb_with_the_deposit_as_a_wall_layer_balances_and_resumes(tmp_path):
-    """[deposit] model = "wallLayer" (capture model): every deposit crystal is written to the
+@pytest.mark.parametrize("surface", ["bodies", "held"])
+def test_dtb_with_the_deposit_as_a_wall_layer_balances_and_resumes(surface, tmp_path):
+    """[deposit] model = "wallLayer" (capture model), with the surface crystals as bodies or held
+    out of YADE by CaptureEngine: every deposit crystal is written to the
     fluid's constant/depositCrystals (as many as the adhered count, each inside the mesh, so the
     solver's wall layer holds them all), the ledger balances with the crystals taken out of YADE
     (injected = present + removed + lost + archived, to round-off), and a resume (1 -> 2 ms)
@@ -148,11 +151,13 @@ def test_dtb_with_the_deposit_as_a_wall_layer_balances_and_resumes(tmp_path):
     engines.csv splits each output interval's wall clock into YADE's engines and the study's
     outputs, so the parts add up to the interval (from 80%: a few calls between engines are not
     timed; a double count or a cumulative column would pass 100%). With the full law the option
-    is refused, naming both keys."""
+    is refused, naming both keys. Held: no deposit crystal is left a YADE body after an output, and
+    crystals in flight still meet the held ones: no two deposit crystals overlap (beyond 1e-9 r;
+    a crystal that flew into a held sphere unseen and was captured there would)."""
     import json
     out = str(tmp_path / "wl")
     args = [f"scene={SCENE}", "scale=default", f"out={out}", "contact.model=capture", "contact.mu_r=0.1", "injection=1",
-            "deposit.model=wallLayer"]
+            "deposit.model=wallLayer", f"deposit.surface={surface}"]
     rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"), args + ["t_end=1e-3"], 600)
     assert rc == 0, log[-4000:]
     dep = os.path.join(out, "case", "constant", "depositCrystals")
@@ -177,6 +182,15 @@ def test_dtb_with_the_deposit_as_a_wall_layer_balances_and_resumes(tmp_path):
     assert np.all(np.diff(s2["adhered_mass_kg"]) >= 0)
     c2, n2 = crystals()
     assert c1 <= c2 and n2 == s2["adhered_count"][-1], (len(c1 - c2), n2)
+    from scipy.spatial import cKDTree
+    a = np.loadtxt(dep, skiprows=1, ndmin=2)[:, 1:]   # unrounded
+    pos, rad = a[:, :3], a[:, 3] / 2
+    pairs = cKDTree(pos).query_pairs(2 * rad.max() * (1 + 1e-6), output_type="ndarray")
+    gaps = np.linalg.norm(pos[pairs[:, 0]] - pos[pairs[:, 1]], axis=1) - rad[pairs[:, 0]] - rad[pairs[:, 1]]
+    assert len(gaps) and gaps.min() > -1e-9 * rad.max(), np.sort(gaps)[:5]
+    ck = np.load(os.path.join(out, "checkpoint.npz"))
+    if surface == "held":
+        assert len(ck["static"]) == 0 and len(ck["archived_ids"]) == n2, (len(ck["static"]), len(ck["archived_ids"]), n2)
     assert "ERROR" not in log and "not found in fluid domain" not in log, log[-3000:]
     run = json.load(open(os.path.join(out, "run.json")))
     assert run["capture"]["validity"]["measured"]["held_forces"] == "a priori", run["capture"]["validity"]

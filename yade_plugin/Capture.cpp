@@ -169,6 +169,9 @@ std::vector<Body::id_t> CaptureEngine::depositsNear(const Vector3r& x, Real reac
 		const Body*         b = e.id < (Body::id_t)scene->bodies->size() ? (*scene->bodies)[e.id].get() : nullptr;
 		if (isSphere(b) && !b->isDynamic() && b->state->pos == e.pos) out.push_back(e.id);
 	}
+	if (!held.empty())
+		for (int k : heldGrid.near(x, reach + heldRMax))
+			out.push_back(heldCode(k));
 	std::sort(out.begin(), out.end());
 	out.erase(std::unique(out.begin(), out.end()), out.end());
 	return out;
@@ -196,9 +199,8 @@ Real CaptureEngine::sweep(const std::vector<Body::id_t>& ids, const Vector3r& dx
 			}
 		}
 		for (Body::id_t j : depositsNear(pi, ri + std::sqrt(aa))) {
-			const Body*    bj = Body::byId(j, scene).get();
-			const Real     R  = ri + static_cast<const Sphere*>(bj->shape.get())->radius;
-			const Vector3r d  = pi - bj->state->pos;
+			const Real     R  = ri + depRadius(j);
+			const Vector3r d  = pi - depPos(j);
 			const Real     b  = 2 * d.dot(dx);
 			if (b >= 0) continue; // not moving towards it
 			const Real c = d.squaredNorm() - R * R;
@@ -295,14 +297,14 @@ void CaptureEngine::settleCrystal(Body::id_t id, const Vector3r& inside)
 	const size_t nWall = P.size();
 	for (Body::id_t j : depositsNear(x, r + mat->adhRangePP + maxTravel)) {
 		if (j == id) continue;
-		const Body* o  = Body::byId(j, scene).get();
-		const auto* om = adhMat(o);
+		const auto* om = dynamic_cast<const AdhesiveFrictMat*>(depMaterial(j));
 		if (!om) continue;
-		const Real rj = static_cast<const Sphere*>(o->shape.get())->radius;
-		const Real rg = math::min(mat->adhRangePP, om->adhRangePP);
-		if ((o->state->pos - x).norm() > r + rj + rg + maxTravel) continue;
-		const Real F = (mat->fAdh < om->fAdh ? mat : om)->adhesion(math::min(m, o->state->mass));
-		P.push_back(Pull { false, o->state->pos, Vector3r::Zero(), r + rj, rg, F, r * rj / (r + rj) });
+		const Real     rj = depRadius(j);
+		const Real     rg = math::min(mat->adhRangePP, om->adhRangePP);
+		const Vector3r xj = depPos(j);
+		if ((xj - x).norm() > r + rj + rg + maxTravel) continue;
+		const Real F = (mat->fAdh < om->fAdh ? mat : om)->adhesion(math::min(m, depMass(j)));
+		P.push_back(Pull { false, xj, Vector3r::Zero(), r + rj, rg, F, r * rj / (r + rj) });
 		muR = math::min(muR, om->rollingFriction);
 	}
 	const Real       tol = 1e-6 * r;
@@ -458,8 +460,10 @@ void CaptureEngine::capture(Body::id_t id, const Vector3r& normal, const Vector3
 		addDeposit(i);
 	}
 	// the wall it rests on (for its region), and no more pairs with the deposit or the walls
-	const Body* pb = Body::byId(partner, scene).get();
-	Body::id_t  w  = isSphere(pb) ? (partner < (Body::id_t)anchor.size() && anchor[partner] != notCaptured ? anchor[partner] : -1) : partner;
+	Body::id_t w = partner;
+	if (partner < 0) w = held[-partner - 1].anchor;
+	else if (isSphere(Body::byId(partner, scene).get()))
+		w = partner < (Body::id_t)anchor.size() && anchor[partner] != notCaptured ? anchor[partner] : -1;
 	std::vector<Body::id_t> landed;   // the morphological factor's copies land beside each member
 	for (Body::id_t i : ids) {
 		if ((Body::id_t)anchor.size() <= i) anchor.resize(i + 1, notCaptured);
@@ -484,10 +488,8 @@ void CaptureEngine::capture(Body::id_t id, const Vector3r& normal, const Vector3
 bool CaptureEngine::freeAt(const Vector3r& x, Real r, const Vector3r& inside)
 {
 	// no deposit crystal and no wall element overlaps a sphere r at x
-	for (Body::id_t j : depositsNear(x, r)) {
-		const Body* o = Body::byId(j, scene).get();
-		if ((o->state->pos - x).norm() < r + static_cast<const Sphere*>(o->shape.get())->radius) return false;
-	}
+	for (Body::id_t j : depositsNear(x, r))
+		if ((depPos(j) - x).norm() < r + depRadius(j)) return false;
 	for (const Plane& pl : wallPlanes(x, inside, r))
 		if (pl.w.dot(pl.p0 - x) < r) return false;
 	return true;
@@ -688,6 +690,7 @@ void CaptureEngine::action()
 		else if (f2)
 			capture(id2, -n, s1 ? Vector3r(-n * close) : pullIn(id2, -n, close, p->adhForce), s1 ? Vector3r::Zero() : roll(id2, -n), id1);
 	}
+	if (!held.empty()) captureOnHeld();
 	for (const auto& pr : toErase) {
 		const shared_ptr<Interaction> I = scene->interactions->find(pr.first, pr.second);
 		if (I) scene->interactions->erase(pr.first, pr.second, I->linIx);
@@ -743,6 +746,102 @@ void CaptureEngine::action()
 		        "CaptureEngine: a crystal in flight moves at " + fmt(vmax) + " m/s: with O.dt = " + fmt(scene->dt)
 		        + " s a pair could cross its capture surface (adhesive range " + fmt(minRange) + " m) within one step; O.dt must be below "
 		        + fmt(sweptFraction * minRange / (2 * vmax)) + " s (CaptureEngine.sweptFraction = " + fmt(sweptFraction) + ")");
+}
+
+Vector3r CaptureEngine::depPos(Body::id_t j) const { return j < 0 ? held[-j - 1].pos : Body::byId(j, scene)->state->pos; }
+
+Real CaptureEngine::depRadius(Body::id_t j) const
+{
+	return j < 0 ? held[-j - 1].radius : static_cast<const Sphere*>(Body::byId(j, scene)->shape.get())->radius;
+}
+
+Real CaptureEngine::depMass(Body::id_t j) const { return j < 0 ? held[-j - 1].mass : Body::byId(j, scene)->state->mass; }
+
+const Material* CaptureEngine::depMaterial(Body::id_t j) const
+{
+	return j < 0 ? held[-j - 1].material.get() : Body::byId(j, scene)->material.get();
+}
+
+void CaptureEngine::addHeld(const Held& h)
+{
+	if (!(heldGrid.h > 0)) {   // cells of about the reach of a capture (the in-flight lists query twice that)
+		const auto* m = dynamic_cast<const AdhesiveFrictMat*>(h.material.get());
+		heldGrid.h    = 2 * h.radius + (m ? m->adhRangePP : 0);
+		if (!(heldGrid.h > 0)) heldGrid.h = 1;
+	}
+	heldRMax = math::max(heldRMax, h.radius);
+	heldGrid.insert(int(held.size()), h.pos, h.pos);
+	held.push_back(h);
+}
+
+void CaptureEngine::hold(const boost::python::list& ids)
+{
+	for (int k = 0; k < boost::python::len(ids); ++k) {
+		const Body::id_t        i = boost::python::extract<Body::id_t>(ids[k]);
+		const shared_ptr<Body>& b = i >= 0 && i < (Body::id_t)scene->bodies->size() ? (*scene->bodies)[i] : shared_ptr<Body>();
+		if (!isSphere(b.get()) || b->isDynamic() || i >= (Body::id_t)anchor.size() || anchor[i] == notCaptured)
+			throw std::invalid_argument("CaptureEngine.hold: body " + std::to_string(i) + " is not a captured deposit crystal");
+		addHeld(Held { b->state->pos, static_cast<const Sphere*>(b->shape.get())->radius, b->state->mass, anchor[i], b->material });
+	}
+	heldVersion += 1;
+}
+
+void CaptureEngine::setHeld(const boost::python::list& pos, const boost::python::list& radius, const boost::python::list& mass,
+                            const boost::python::list& anchors, const shared_ptr<Material>& material)
+{
+	const int n = boost::python::len(pos);
+	if (boost::python::len(radius) != n || boost::python::len(mass) != n || boost::python::len(anchors) != n)
+		throw std::invalid_argument("CaptureEngine.setHeld: pos, radius, mass and anchor must have the same length");
+	held.clear();
+	heldGrid.clear();
+	heldRMax = 0;
+	for (int k = 0; k < n; ++k)
+		addHeld(Held { boost::python::extract<Vector3r>(pos[k]), boost::python::extract<Real>(radius[k]), boost::python::extract<Real>(mass[k]),
+		               boost::python::extract<Body::id_t>(anchors[k]), material });
+	heldVersion += 1;
+}
+
+void CaptureEngine::captureOnHeld()
+{
+	// a crystal in flight within range of a held sphere is captured on it, as on a deposit body
+	// (the nearest one, straight onto it); each tests the held spheres within twice the reach of
+	// where its list was made, remade once it has moved by the reach or the held set changed
+	const size_t nb = scene->bodies->size();
+	if (heldLists.size() < nb) heldLists.resize(nb);
+	for (size_t id = 0; id < nb; ++id) {
+		const shared_ptr<Body>& b = (*scene->bodies)[id];
+		if (!isSphere(b.get()) || !b->isDynamic()) continue;   // (one captured earlier in this loop is no longer dynamic)
+		const Vector3r x = b->state->pos;
+		if (entranceLength > 0 && (x - entrancePoint).dot(entranceNormal) < entranceLength) continue;
+		const auto* mat = adhMat(b.get());
+		if (!mat) continue;
+		const Real r     = static_cast<const Sphere*>(b->shape.get())->radius;
+		const Real reach = r + mat->adhRangePP + heldRMax;
+		HeldList&  L     = heldLists[id];
+		if (L.version != heldVersion || L.reach != reach || (x - L.at).norm() > reach) {
+			L.k.clear();
+			for (int k : heldGrid.near(x, 2 * reach))
+				if ((held[k].pos - x).norm() <= 2 * reach) L.k.push_back(k);
+			L.at      = x;
+			L.reach   = reach;
+			L.version = heldVersion;
+		}
+		int  best = -1;
+		Real gapBest = 0;
+		for (int k : L.k) {
+			const Held& h     = held[k];
+			const auto* om    = dynamic_cast<const AdhesiveFrictMat*>(h.material.get());
+			const Real  range = om ? math::min(mat->adhRangePP, om->adhRangePP) : mat->adhRangePP;
+			const Real  gap   = (h.pos - x).norm() - r - h.radius;
+			if (gap <= range && (best < 0 || gap < gapBest)) {
+				best    = k;
+				gapBest = gap;
+			}
+		}
+		if (best < 0) continue;
+		const Vector3r n = (held[best].pos - x).normalized();
+		capture(Body::id_t(id), n, n * math::max(gapBest, Real(0)), Vector3r::Zero(), heldCode(best));
+	}
 }
 
 boost::python::list CaptureEngine::groupsPy() const

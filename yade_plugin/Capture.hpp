@@ -120,6 +120,9 @@ public:
 		.def("setCapturedSizes", &CaptureEngine::setCapturedSizes, (boost::python::arg("sizes")), "Restores capturedSizes() (a checkpoint's).")
 		.def("anchors", &CaptureEngine::anchorsPy, "{crystal id: wall element id} of the captured crystals: the wall (facet) a crystal was captured on, or that of the deposit crystal it was captured on (-1 if that had none). A deposit's region is its anchor's.")
 		.def("setAnchors", &CaptureEngine::setAnchors, (boost::python::arg("anchors")), "Restores anchors() (a checkpoint's, with the crystals' new ids).")
+		.def("hold", &CaptureEngine::hold, (boost::python::arg("ids")), "Deposit crystals (captured, non-dynamic spheres) that are about to leave YADE's body list (the caller erases them): the engine keeps each as a held sphere (centre, radius, mass, material, the wall of its chain) that crystals in flight are captured on, land on and settle against as on a deposit body, so the deposit's surface costs YADE's collider and integrator nothing. Returns nothing.")
+		.def("setHeld", &CaptureEngine::setHeld, (boost::python::arg("pos"), boost::python::arg("radius"), boost::python::arg("mass"), boost::python::arg("anchor"), boost::python::arg("material")), "Replaces the held spheres (a checkpoint's: lists of centres, radii, masses and anchor walls, one material for all).")
+		.def("nHeld", &CaptureEngine::nHeld, "Held spheres now.")
 		.def("rngState", &CaptureEngine::rngState, "State of the copies' random generator (text), for a checkpoint.")
 		.def("restoreRng", &CaptureEngine::restoreRng, (boost::python::arg("state")), "Restores rngState().")
 	);
@@ -151,7 +154,39 @@ public:
 	CellGrid                             depositGrid;
 	Real                                 depositRMax = 0;
 	void                                 addDeposit(Body::id_t id);
-	std::vector<Body::id_t>              depositsNear(const Vector3r& x, Real reach); // within reach + r_j of x, by id
+	std::vector<Body::id_t>              depositsNear(const Vector3r& x, Real reach); // within reach + r_j of x: body ids, held ones as heldCode(k)
+	// held spheres (hold()): deposit crystals out of the body list; a deposit partner j < 0 is held
+	// sphere -(j + 1), and the accessors below read either kind
+	struct Held {
+		Vector3r                pos;
+		Real                    radius, mass;
+		Body::id_t              anchor;
+		shared_ptr<Material>    material;
+	};
+	std::vector<Held>                    held;
+	CellGrid                             heldGrid;
+	Real                                 heldRMax = 0;
+	long                                 heldVersion = 0;
+	// per body id: the held spheres within reach of where the list was made (a crystal in flight
+	// tests only these until it has moved by more than the list's skin, or the held set changed)
+	struct HeldList {
+		Vector3r         at;
+		Real             reach = -1;
+		long             version = -1;
+		std::vector<int> k;
+	};
+	std::vector<HeldList>                heldLists;
+	static Body::id_t                    heldCode(int k) { return -(k + 1); }
+	void                                 addHeld(const Held& h);
+	void                                 hold(const boost::python::list& ids);
+	void                                 setHeld(const boost::python::list& pos, const boost::python::list& radius, const boost::python::list& mass,
+	                                             const boost::python::list& anchor, const shared_ptr<Material>& material);
+	long                                 nHeld() const { return long(held.size()); }
+	void                                 captureOnHeld();
+	Vector3r                             depPos(Body::id_t j) const;
+	Real                                 depRadius(Body::id_t j) const;
+	Real                                 depMass(Body::id_t j) const;
+	const Material*                      depMaterial(Body::id_t j) const;
 	struct Plane {
 		Body::id_t id;
 		Vector3r   p0, w; // a point, the unit normal towards the wall

@@ -7,7 +7,11 @@ DepositTracker in the study (the same attributes and calls; nothing freezes or t
 With [deposit] model = "wallLayer" the fluid feels every deposit crystal as the porous wall layer
 (coupling/scalePimpleFoam/deposit/wallLayer; the crystal is written to constant/depositCrystals and
 taken out of the coupling's particle list), and a buried crystal leaves YADE: only the deposit's
-surface stays as static bodies that crystals in flight can meet. Buried: no position within the
+surface stays as static bodies that crystals in flight can meet ([deposit] surface = "bodies"), or,
+with surface = "held", every deposit crystal leaves YADE at the first update after its capture and
+CaptureEngine holds it as a sphere that crystals in flight are still captured on, land on and
+settle against (CaptureEngine.hold: the deposit then costs YADE's collider and integrator nothing,
+and no burial test is needed). Buried: no position within the
 particle range of its surface where a new crystal of its size could sit, among the deposit and the
 wall (probe centres at 2r and 2r + delta_pp from its centre, N_PROBES directions each). Nothing in a
 capture deposit moves, so a buried crystal stays buried and only crystals near a new deposit
@@ -68,11 +72,16 @@ class WallDistance:
 
 
 class CapturedDeposit:
-    def __init__(self, wall_tris, range_pp, layer=False, case_dir=None):
+    def __init__(self, wall_tris, range_pp, layer=False, case_dir=None, held=False):
+        """layer: the fluid feels the deposit as its wall layer; held (with layer): every deposit
+        crystal leaves YADE at the first update after its capture, and CaptureEngine holds it as a
+        sphere that crystals in flight still meet (CaptureEngine.hold); without it only buried ones
+        leave, and the surface stays as static bodies."""
         self.regionNames, self.regionMass, self.regionCount = ["unassigned"], [0.0], [0]
         self.adheredMass, self.adheredCount, self.nFrozen, self.nThawed = 0.0, 0, 0, 0
         self.wall_region = {}          # facet id -> region index
         self.range_pp, self.layer, self.case_dir = float(range_pp), bool(layer), case_dir
+        self.held = bool(held) and self.layer
         self.wall = WallDistance(wall_tris)
         self.archived = {}             # key -> (centre, radius, region index, mass): out of the DEM
         self.next_key = ARCHIVE_KEY0
@@ -146,17 +155,19 @@ class CapturedDeposit:
             k = self._region[i] = self.wall_region.get(anchors[i], 0)
             self.regionMass[k] += self._geom[i][2]
             self.regionCount[k] += 1
-        self._count_contacts(new)
+        if not self.layer:   # contacts matter for the particles' validity check only
+            self._count_contacts(new)
         if self.layer:
-            self._to_layer(O, new)
+            self._to_layer(O, new, cap)
         self.adheredMass, self.adheredCount = float(sum(self.regionMass)), int(sum(self.regionCount))
 
     @property
     def archivedMass(self):
         return float(sum(m for _, _, _, m in self.archived.values()))
 
-    def _to_layer(self, O, new):
-        """The new deposit bodies leave the coupling for the fluid's layer; those buried leave YADE."""
+    def _to_layer(self, O, new, cap):
+        """The new deposit bodies leave the coupling for the fluid's layer; those buried (all, when
+        held) leave YADE."""
         from coupling.yadefoam import deposit_crystal_lines
         for i in new:
             if self.fc is not None:
@@ -166,7 +177,9 @@ class CapturedDeposit:
             return
         x, r, _ = zip(*(self._geom[i] for i in new))
         self._line.update(zip(new, deposit_crystal_lines(new, x, 2 * np.array(r))))
-        buried = self._buried(self._region, new)
+        buried = list(new) if self.held else self._buried(self._region, new)
+        if self.held:
+            cap.hold(buried)
         self.just_archived = list(buried)   # body ids now free for YADE to reuse
         for i in buried:
             x, r, m = self._geom[i]
@@ -177,7 +190,8 @@ class CapturedDeposit:
             self.exposed.discard(i)
             self._free_probe.pop(i, None)
             self._wall_clear.pop(i, None)
-            del self._region[i], self._geom[i], self._touch[i], self._line[i]
+            del self._region[i], self._geom[i], self._line[i]
+            self._touch.pop(i, None)
             O.bodies.erase(i)
         self.write_layer()
 
@@ -304,7 +318,10 @@ class CapturedDeposit:
                     archived_region=np.array([v[2] for _, v in a], int),
                     archived_mass=np.array([v[3] for _, v in a], float))
 
-    def restore(self, arr):
+    def restore(self, arr, material=None):
+        """A checkpoint's archived crystals back (state()); held, they go back to CaptureEngine too,
+        on `material` (the crystals'), each anchored to a wall of its region (a region is all that
+        an anchor is read for)."""
         self.archived = {int(i): (np.array(x), float(r), int(k), float(m)) for i, x, r, k, m in zip(
             arr["archived_ids"], arr["archived_pos"], arr["archived_radius"], arr["archived_region"], arr["archived_mass"])}
         self.next_key = max(self.archived, default=ARCHIVE_KEY0 - 1) + 1
@@ -315,3 +332,12 @@ class CapturedDeposit:
         keys = list(self.archived)
         self._archived_lines = dict(zip(keys, deposit_crystal_lines(keys, [self.archived[k][0] for k in keys],
                                                                     [2 * self.archived[k][1] for k in keys])))
+        if self.held:
+            from yade import O
+            wall_of = {}
+            for w, k in self.wall_region.items():
+                wall_of.setdefault(k, w)
+            a = list(self.archived.values())
+            next(e for e in O.engines if e.label == "capture").setHeld(
+                [tuple(x) for x, _, _, _ in a], [r for _, r, _, _ in a], [m for _, _, _, m in a],
+                [wall_of.get(k, -1) for _, _, k, _ in a], material)

@@ -42,6 +42,10 @@ CONTACT_MODELS = ("full", "capture")
 # particle at rest) or "wallLayer" (capture model only: deposit crystals are a porous layer on the
 # wall, taken out of the coupling, and buried ones leave YADE: yade_scripts/captured_deposit.py)
 DEPOSIT_MODELS = ("particles", "wallLayer")
+# where the wall layer's surface crystals live: "bodies" (static YADE bodies until buried) or "held"
+# (out of YADE at the first output after their capture, held by CaptureEngine as spheres that
+# crystals in flight still meet: the deposit costs the collider and the integrator nothing)
+DEPOSIT_SURFACES = ("bodies", "held")
 
 SHARED = {
     "fluid": {"rho": POSITIVE, "mu": POSITIVE, "flow_rate": NON_NEGATIVE, "flow_rate_unit": one_of(*FLOW_UNITS)},
@@ -56,7 +60,8 @@ SHARED = {
                "wall_correction": one_of("none", "FaxenBrenner"), "wall_min_gap": POSITIVE,
                "fluid_velocity": one_of("cell", "cellPoint"), "drag_coupling": one_of("held", "relaxed"),
                "pressureGradient": FLAG, "virtualMass": FLAG, "SaffmanMeiLift": FLAG, "rotationalDrag": FLAG},
-    "deposit": {"model": one_of(*DEPOSIT_MODELS), "porosity": (lambda v: 0 < v < 1, "in (0, 1)", float)},
+    "deposit": {"model": one_of(*DEPOSIT_MODELS), "porosity": (lambda v: 0 < v < 1, "in (0, 1)", float),
+                "surface": one_of(*DEPOSIT_SURFACES)},
     # numerical choices of the study machinery, each explained in the scene files
     "numerics": {"precursor": NON_NEGATIVE, "safety": FRACTION, "injection_radius": FRACTION,
                  "injection_profile": one_of("uniform", "flux"),
@@ -144,6 +149,9 @@ def validate(data, path="<scene>"):
     c = data["contact"]
     if c["mu_d"] > c["mu_s"]:
         raise SceneFileError(f"{path}: [contact] mu_d ({c['mu_d']}) must not exceed mu_s ({c['mu_s']})")
+    if data["deposit"]["surface"] == "held" and data["deposit"]["model"] != "wallLayer":
+        raise SceneFileError(f"{path}: [deposit] surface = \"held\" needs [deposit] model = \"wallLayer\" (as particles the "
+                             f"deposit crystals are coupled YADE bodies)")
     if data["deposit"]["model"] == "wallLayer" and c.get("model", "full") != "capture":
         raise SceneFileError(f"{path}: [deposit] model = \"wallLayer\" needs [contact] model = \"capture\" (with the full "
                              f"law deposit crystals can thaw and move: they stay YADE bodies)")

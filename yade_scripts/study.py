@@ -260,7 +260,8 @@ class Study:
             # captured crystals are deposit for good: counted from the captures; the walls share
             # the deposit's groupMask, so the collider makes no deposit-deposit or deposit-wall pair
             self.tracker = CapturedDeposit(tris, self.scene["contact"]["range_pp"],
-                                           layer=self.scene["deposit"]["model"] == "wallLayer")
+                                           layer=self.scene["deposit"]["model"] == "wallLayer",
+                                           held=self.scene["deposit"]["surface"] == "held")
             for i in self.wall_ids:
                 O.bodies[i].groupMask = DEPOSIT_MASK
         else:
@@ -543,7 +544,7 @@ class Study:
                     O.bodies[restored[k]].dynamic = False
                     O.bodies[restored[k]].groupMask = DEPOSIT_MASK
                 self._capture_engine().setAnchors({restored[k]: int(w) for k, w in zip(arr["anchor_index"], arr["anchor_wall"])})
-                self.tracker.restore(arr)
+                self.tracker.restore(arr, material=self.mat)
                 members = {}
                 for k, g in zip(arr["group_index"], arr["group_number"]):
                     members.setdefault(int(g), []).append(restored[k])
