@@ -73,7 +73,12 @@ public:
 		"An agglomerate moves as one rigid body without rotation: each member gets m_i/M of the members' total force "
 		"(the sum of their drags, shielding neglected, and contact-free; gravity is per mass in the integrator) and "
 		"no torque or spin. No detachment: a deposit never moves again. The step is checked: a crystal moving "
-		"faster than sweptFraction*minRange/dt relative to a capture surface could cross it within one step, an error.",
+		"faster than sweptFraction*minRange/dt relative to a capture surface could cross it within one step, an error.\n\n"
+		"Held spheres (hold, setHeld): deposit crystals taken out of the body list (the study's [deposit] surface = "
+		"\"held\"). A crystal in flight within the particle range of a held sphere is captured on the nearest one "
+		"(straight onto it, as on a deposit body), and landing, settling and the copies see held spheres as deposit "
+		"crystals; each crystal in flight tests the held spheres within twice its capture reach of where its list was "
+		"made, remade once it has moved by that reach or the held set changed.",
 		((bool, pullInTravel, true, , "Land a body captured by a wall where the full law's adhesion would bring it: moved along the wall by its tangential velocity times the pull-in time t = (sqrt(v_n^2 + 2 a gap) - v_n)/a, a = F_adh/M (false: straight onto the wall). Onto a deposit crystal it always lands straight: a translation along a sphere's tangent would leave it hanging off the sphere."))
 		((Real, rollTime, 0, , "After landing on a wall, a lone crystal rolls along it by v_t rollTime (v_t its velocity along the wall at capture), up to the first deposit crystal in its way: the full law's roll after the impact, linear in v_t (yade_scripts/capture_roll.py measures rollTime with the full law; 0: no roll) [s]."))
 		((bool, settle, true, , "Let a lone captured crystal roll to rest under the adhesive pulls (false: it stays where it was captured)."))
