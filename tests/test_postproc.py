@@ -102,6 +102,13 @@ def test_scene_entries_overridden_from_the_command_line_are_validated():
         scene_file.load(path, {"numerics.flow_hold": "-0.01"})
     with pytest.raises(scene_file.SceneFileError, match=r"drag_coupling = \"relaxed\" needs wall_correction = \"none\""):
         scene_file.load(path, {"forces.drag_coupling": "relaxed", "forces.wall_correction": "FaxenBrenner"})
+    # the held deposit surface: a named value, and only for the wall layer (as particles the deposit is coupled bodies)
+    with pytest.raises(scene_file.SceneFileError, match=r"\[deposit\] surface must be one of"):
+        scene_file.load(path, {"deposit.surface": "ghost"})
+    with pytest.raises(scene_file.SceneFileError, match=r"surface = \"held\" needs \[deposit\] model = \"wallLayer\""):
+        scene_file.load(path, {"deposit.surface": "\"held\""})
+    S = scene_file.load(path, {"deposit.surface": "\"held\"", "deposit.model": "\"wallLayer\"", "contact.model": "\"capture\""})
+    assert S["deposit"]["surface"] == "held"
 
 
 def test_missing_scene_file_is_named(tmp_path):
