@@ -461,7 +461,7 @@ void CaptureEngine::capture(Body::id_t id, const Vector3r& normal, const Vector3
 	}
 	// the wall it rests on (for its region), and no more pairs with the deposit or the walls
 	Body::id_t w = partner;
-	if (partner < 0) w = held[-partner - 1].anchor;
+	if (partner < 0) w = held[heldIndex(partner)].anchor;
 	else if (isSphere(Body::byId(partner, scene).get()))
 		w = partner < (Body::id_t)anchor.size() && anchor[partner] != notCaptured ? anchor[partner] : -1;
 	std::vector<Body::id_t> landed;   // the morphological factor's copies land beside each member
@@ -748,30 +748,31 @@ void CaptureEngine::action()
 		        + fmt(sweptFraction * minRange / (2 * vmax)) + " s (CaptureEngine.sweptFraction = " + fmt(sweptFraction) + ")");
 }
 
-Vector3r CaptureEngine::depPos(Body::id_t j) const { return j < 0 ? held[-j - 1].pos : Body::byId(j, scene)->state->pos; }
+Vector3r CaptureEngine::depPos(Body::id_t j) const { return j < 0 ? held[heldIndex(j)].pos : Body::byId(j, scene)->state->pos; }
 
 Real CaptureEngine::depRadius(Body::id_t j) const
 {
-	return j < 0 ? held[-j - 1].radius : static_cast<const Sphere*>(Body::byId(j, scene)->shape.get())->radius;
+	return j < 0 ? held[heldIndex(j)].radius : static_cast<const Sphere*>(Body::byId(j, scene)->shape.get())->radius;
 }
 
-Real CaptureEngine::depMass(Body::id_t j) const { return j < 0 ? held[-j - 1].mass : Body::byId(j, scene)->state->mass; }
+Real CaptureEngine::depMass(Body::id_t j) const { return j < 0 ? held[heldIndex(j)].mass : Body::byId(j, scene)->state->mass; }
 
 const Material* CaptureEngine::depMaterial(Body::id_t j) const
 {
-	return j < 0 ? held[-j - 1].material.get() : Body::byId(j, scene)->material.get();
+	return j < 0 ? held[heldIndex(j)].material.get() : Body::byId(j, scene)->material.get();
 }
 
 void CaptureEngine::addHeld(const Held& h)
 {
+	const auto* m = dynamic_cast<const AdhesiveFrictMat*>(h.material.get());
 	if (!(heldGrid.h > 0)) {   // cells of about the reach of a capture (the in-flight lists query twice that)
-		const auto* m = dynamic_cast<const AdhesiveFrictMat*>(h.material.get());
-		heldGrid.h    = 2 * h.radius + (m ? m->adhRangePP : 0);
+		heldGrid.h = 2 * h.radius + (m ? m->adhRangePP : 0);
 		if (!(heldGrid.h > 0)) heldGrid.h = 1;
 	}
 	heldRMax = math::max(heldRMax, h.radius);
 	heldGrid.insert(int(held.size()), h.pos, h.pos);
 	held.push_back(h);
+	held.back().rangePP = m ? m->adhRangePP : std::numeric_limits<Real>::infinity();
 }
 
 void CaptureEngine::hold(const boost::python::list& ids)
@@ -830,8 +831,7 @@ void CaptureEngine::captureOnHeld()
 		Real gapBest = 0;
 		for (int k : L.k) {
 			const Held& h     = held[k];
-			const auto* om    = dynamic_cast<const AdhesiveFrictMat*>(h.material.get());
-			const Real  range = om ? math::min(mat->adhRangePP, om->adhRangePP) : mat->adhRangePP;
+			const Real  range = math::min(mat->adhRangePP, h.rangePP);
 			const Real  gap   = (h.pos - x).norm() - r - h.radius;
 			if (gap <= range && (best < 0 || gap < gapBest)) {
 				best    = k;

@@ -167,6 +167,7 @@ public:
 		Real                    radius, mass;
 		Body::id_t              anchor;
 		shared_ptr<Material>    material;
+		Real                    rangePP = 0; // the material's particle range (+inf if not adhesive), read once by addHeld: not per step
 	};
 	std::vector<Held>                    held;
 	CellGrid                             heldGrid;
@@ -182,6 +183,7 @@ public:
 	};
 	std::vector<HeldList>                heldLists;
 	static Body::id_t                    heldCode(int k) { return -(k + 1); }
+	static int                           heldIndex(Body::id_t j) { return -j - 1; } // heldCode's inverse
 	void                                 addHeld(const Held& h);
 	void                                 hold(const boost::python::list& ids);
 	void                                 setHeld(const boost::python::list& pos, const boost::python::list& radius, const boost::python::list& mass,

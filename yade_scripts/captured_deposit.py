@@ -155,10 +155,10 @@ class CapturedDeposit:
             k = self._region[i] = self.wall_region.get(anchors[i], 0)
             self.regionMass[k] += self._geom[i][2]
             self.regionCount[k] += 1
-        if not self.layer:   # contacts matter for the particles' validity check only
-            self._count_contacts(new)
         if self.layer:
             self._to_layer(O, new, cap)
+        else:   # contacts matter for the particles' validity check only
+            self._count_contacts(new)
         self.adheredMass, self.adheredCount = float(sum(self.regionMass)), int(sum(self.regionCount))
 
     @property
@@ -175,22 +175,25 @@ class CapturedDeposit:
             self.in_layer.add(i)
         if not new:
             return
-        x, r, _ = zip(*(self._geom[i] for i in new))
-        self._line.update(zip(new, deposit_crystal_lines(new, x, 2 * np.array(r))))
         buried = list(new) if self.held else self._buried(self._region, new)
         if self.held:
             cap.hold(buried)
+        gone = set(buried)
+        stay = [i for i in new if i not in gone]
+        if stay:
+            x, r, _ = zip(*(self._geom[i] for i in stay))
+            self._line.update(zip(stay, deposit_crystal_lines(stay, x, 2 * np.array(r))))
         self.just_archived = list(buried)   # body ids now free for YADE to reuse
         for i in buried:
             x, r, m = self._geom[i]
-            self.archived[self.next_key] = (x, r, self._region[i], m)
-            self._archived_lines[self.next_key] = deposit_crystal_lines([self.next_key], [x], [2 * r])[0]
+            self._archive(self.next_key, x, r, self._region[i], m)
             self.next_key += 1
             self.in_layer.discard(i)
             self.exposed.discard(i)
             self._free_probe.pop(i, None)
             self._wall_clear.pop(i, None)
-            del self._region[i], self._geom[i], self._line[i]
+            del self._region[i], self._geom[i]
+            self._line.pop(i, None)
             self._touch.pop(i, None)
             O.bodies.erase(i)
         self.write_layer()
@@ -318,20 +321,23 @@ class CapturedDeposit:
                     archived_region=np.array([v[2] for _, v in a], int),
                     archived_mass=np.array([v[3] for _, v in a], float))
 
+    def _archive(self, key, x, r, k, m):
+        """A crystal out of the DEM, under key, with its line of constant/depositCrystals."""
+        from coupling.yadefoam import deposit_crystal_lines
+        self.archived[key] = (x, r, k, m)
+        self._archived_lines[key] = deposit_crystal_lines([key], [x], [2 * r])[0]
+
     def restore(self, arr, material=None):
         """A checkpoint's archived crystals back (state()); held, they go back to CaptureEngine too,
         on `material` (the crystals'), each anchored to a wall of its region (a region is all that
         an anchor is read for)."""
-        self.archived = {int(i): (np.array(x), float(r), int(k), float(m)) for i, x, r, k, m in zip(
-            arr["archived_ids"], arr["archived_pos"], arr["archived_radius"], arr["archived_region"], arr["archived_mass"])}
+        self.archived, self._archived_lines = {}, {}
+        for i, x, r, k, m in zip(arr["archived_ids"], arr["archived_pos"], arr["archived_radius"], arr["archived_region"],
+                                 arr["archived_mass"]):
+            self._archive(int(i), np.array(x), float(r), int(k), float(m))
+            self.regionMass[int(k)] += float(m)   # counted once, here (update counts new captures only)
+            self.regionCount[int(k)] += 1
         self.next_key = max(self.archived, default=ARCHIVE_KEY0 - 1) + 1
-        for _, _, k, m in self.archived.values():   # counted once, here (update counts new captures only)
-            self.regionMass[k] += m
-            self.regionCount[k] += 1
-        from coupling.yadefoam import deposit_crystal_lines
-        keys = list(self.archived)
-        self._archived_lines = dict(zip(keys, deposit_crystal_lines(keys, [self.archived[k][0] for k in keys],
-                                                                    [2 * self.archived[k][1] for k in keys])))
         if self.held:
             from yade import O
             wall_of = {}
