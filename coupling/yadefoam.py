@@ -372,6 +372,57 @@ def write_deposit_lines(case_dir, lines, name="depositCrystals"):
     return path
 
 
+def read_deposit_file(path):
+    """(count, lines) of a deposit crystal file: the header's count (either header form of
+    DepositFile) and its first `count` crystal lines."""
+    with open(path) as fh:
+        n = int(fh.readline().split()[0])
+        return n, [line for _, line in zip(range(n), fh)]
+
+
+class DepositFile:
+    """<case>/constant/depositCrystals for a deposit that only grows (PROTOCOL.md §7): new crystals
+    are appended, and the header "N G" (fixed width, rewritten in place after the lines) tells the
+    solver it may read on from where it stopped, as long as G is the generation it read before.
+    A rewrite (a deposit crystal removed or moved, a resume) is atomic and starts a new G. Appending
+    keeps each rewrite's cost to the new crystals on both sides (re-reading the whole file at every
+    change made the fluid's cost per step grow with the deposit)."""
+    WIDTH = 20
+
+    def __init__(self, case_dir, name="depositCrystals"):
+        self.path = os.path.join(case_dir, "constant", name)
+        self.count = None   # crystals in the file as written by this object (None: not yet)
+        # generations unique across processes: a resumed run never reuses its predecessor's
+        self.gen = int.from_bytes(os.urandom(6), "little")
+
+    def _header(self):
+        return f"{self.count:>{self.WIDTH}d} {self.gen:>{self.WIDTH}d}\n"
+
+    def rewrite(self, lines):
+        self.gen = (self.gen + 1) % 10 ** 15
+        self.count = len(lines)
+        tmp = self.path + ".tmp"
+        with open(tmp, "w") as fh:
+            fh.write(self._header())
+            fh.write("".join(lines))
+        os.replace(tmp, self.path)
+
+    def append(self, lines):
+        """The lines after those written: the lines first, then the count (a run killed between
+        the two leaves a file whose header counts complete lines only)."""
+        if self.count is None or not os.path.isfile(self.path):
+            raise RuntimeError(f"DepositFile.append: {self.path} was not written by rewrite() first")
+        if not lines:
+            return
+        with open(self.path, "r+") as fh:
+            fh.seek(0, 2)
+            fh.write("".join(lines))
+            fh.flush()
+            self.count += len(lines)
+            fh.seek(0)
+            fh.write(self._header())
+
+
 def field_complete(path):
     """The OpenFOAM field file at path has been written to its end (OpenFOAM's closing comment)."""
     try:

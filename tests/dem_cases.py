@@ -9,6 +9,7 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from yade_scripts import scene_tools as st  # noqa: E402
 from yade_scripts.scene_file import STANDARD_GRAVITY as G  # noqa: E402
+from coupling.yadefoam import read_deposit_file  # noqa: E402
 from yade import O, utils  # noqa: E402
 import yade  # noqa: E402
 
@@ -339,8 +340,7 @@ def bury():
     dep.update()
     left = [i for i in ids if O.bodies[i] is not None]
     pos = {i: np.array(s) for i, s in zip(ids, sites)}
-    with open(os.path.join(case, "constant", "depositCrystals")) as fh:
-        n_file = int(fh.readline())
+    n_file = read_deposit_file(os.path.join(case, "constant", "depositCrystals"))[0]
     R.update(n=len(ids), left=left, buried=[i for i in ids if i not in left], mass=mass, mass_after=dep.adheredMass,
              archived_mass=dep.archivedMass, n_file=n_file, count=dep.adheredCount, sites={i: list(pos[i] / r) for i in ids})
 

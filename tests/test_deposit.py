@@ -143,3 +143,34 @@ def test_held_flow_follows_the_transient_solve_on_a_growing_deposit(tmp_path):
     dev = np.abs(dp_h - dp_t) / dp_t
     assert dev.max() < 0.02, (dev.max(), int(dev.argmax()))
     assert 0.05 < solved_h.mean() < 0.8, solved_h.mean()
+
+
+def test_a_growing_deposit_file_is_appended_in_place(tmp_path):
+    """The protocol the solver's incremental read relies on (coupling/PROTOCOL.md §7): appended
+    lines follow the old ones byte for byte (the header is fixed-width, so the offset where the
+    solver stopped stays valid), the header counts them under the same generation, and a whole
+    rewrite starts a new generation (the solver then reads the file anew). A header that grew
+    with the count, or a rewrite under the old generation, fails it."""
+    import sys
+    sys.path.insert(0, REPO)
+    from coupling.yadefoam import DepositFile, deposit_crystal_lines, read_deposit_file
+    (tmp_path / "constant").mkdir()
+    f = DepositFile(str(tmp_path))
+    lines = deposit_crystal_lines(range(12), [(k * 1e-5, 0.0, 1e-4) for k in range(12)], [1.7e-5] * 12)
+    f.rewrite(lines[:3])
+    before = open(f.path, "rb").read()
+    gen = before.split(b"\n")[0].split()[1]
+    f.append(lines[3:10])
+    f.append([])
+    f.append(lines[10:])
+    after = open(f.path, "rb").read()
+    head = before.index(b"\n") + 1
+    assert after[:head].split() == [b"12", gen] and len(after.split(b"\n")[0]) == head - 1
+    assert after[head:len(before)] == before[head:], "the lines read before moved"
+    assert read_deposit_file(f.path) == (12, lines)
+    f.rewrite(lines[:5])
+    again = open(f.path, "rb").read().split(b"\n")[0].split()
+    assert again[0] == b"5" and again[1] != gen
+    assert read_deposit_file(f.path) == (5, lines[:5])
+    with pytest.raises(RuntimeError, match="rewrite"):
+        DepositFile(str(tmp_path)).append(lines[:1])

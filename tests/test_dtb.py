@@ -1,4 +1,5 @@
 """Issue 5: the DTB study machinery (a short coupled run of the real scene, resume, report)."""
+import math
 import os
 import subprocess
 import sys
@@ -10,6 +11,7 @@ from conftest import REPO, run_yade
 
 sys.path.insert(0, REPO)
 from postproc.foam_fields import read_csv  # noqa: E402
+from coupling.yadefoam import read_deposit_file  # noqa: E402
 
 SCENE = os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml")
 
@@ -163,8 +165,8 @@ def test_dtb_with_the_deposit_as_a_wall_layer_balances_and_resumes(surface, tmp_
     dep = os.path.join(out, "case", "constant", "depositCrystals")
 
     def crystals():
-        rows = open(dep).read().split("\n")
-        return {tuple(round(float(v), 12) for v in line.split()[1:]) for line in rows[1:] if line.strip()}, int(rows[0])
+        n, rows = read_deposit_file(dep)
+        return {tuple(round(float(v), 12) for v in line.split()[1:]) for line in rows}, n
     s1 = read_csv(os.path.join(out, "series.csv"))
     c1, n1 = crystals()
     assert n1 == s1["adhered_count"][-1] > 0 and len(c1) == n1, (n1, s1["adhered_count"][-1])
@@ -188,6 +190,17 @@ def test_dtb_with_the_deposit_as_a_wall_layer_balances_and_resumes(surface, tmp_
     pairs = cKDTree(pos).query_pairs(2 * rad.max() * (1 + 1e-6), output_type="ndarray")
     gaps = np.linalg.norm(pos[pairs[:, 0]] - pos[pairs[:, 1]], axis=1) - rad[pairs[:, 0]] - rad[pairs[:, 1]]
     assert len(gaps) and gaps.min() > -1e-9 * rad.max(), np.sort(gaps)[:5]
+    # the solver's layer holds exactly the crystals it last read (held: appended to the file and
+    # read on from where it stopped, PROTOCOL.md §7; a line skipped or read twice would show)
+    import re
+    flog = open(os.path.join(out, "case", "log.scalePimpleFoam")).read()
+    n_read = [int(m) for m in re.findall(r"^deposit crystals: (\d+)", flog, re.M)]
+    v_layer = [float(m) for m in re.findall(r"^deposit wallLayer: crystal volume (\S+) m3", flog, re.M)]
+    assert len(n_read) == len(v_layer) > 2 and n_read[-1] > 0, (len(n_read), len(v_layer))
+    if surface == "held":   # the file only grows: what the solver last read is its first n_read lines
+        v_file = math.pi / 6 * float((a[:n_read[-1], 3] ** 3).sum())
+        assert abs(v_layer[-1] - v_file) < 2e-5 * v_file, (v_layer[-1], v_file, n_read[-1])   # Info's 6 digits
+        assert "added)" in flog, "the held deposit's file was never read incrementally"
     ck = np.load(os.path.join(out, "checkpoint.npz"))
     if surface == "held":
         assert len(ck["static"]) == 0 and len(ck["archived_ids"]) == n2, (len(ck["static"]), len(ck["archived_ids"]), n2)

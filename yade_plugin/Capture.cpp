@@ -25,6 +25,21 @@ bool Law2_ScGeom_AdhesivePhys_Capture::go(shared_ptr<IGeom>& ig, shared_ptr<IPhy
 
 namespace {
 	bool isSphere(const Body* b) { return b && b->shape && b->shape->getClassIndex() == Sphere::getClassIndexStatic(); }
+	// the ids of the bodies present: YADE never reuses an erased body's id, so the container has a
+	// slot for every crystal ever injected, and a loop over the slots at every step cost O(all
+	// crystals ever) once deposits left YADE; YADE keeps the list of non-null ids itself
+	std::vector<Body::id_t> presentIds(Scene* scene)
+	{
+		BodyContainer& B = *scene->bodies;
+		if (B.enableRedirection) {
+			B.updateRealBodies();
+			return B.realBodies;   // a copy: a capture below may insert or erase
+		}
+		std::vector<Body::id_t> ids;
+		for (const auto& b : B)
+			if (b) ids.push_back(b->id);
+		return ids;
+	}
 	std::string fmt(Real x)
 	{
 		std::ostringstream o;
@@ -151,16 +166,21 @@ void CaptureEngine::addDeposit(Body::id_t id)
 std::vector<Body::id_t> CaptureEngine::depositsNear(const Vector3r& x, Real reach)
 {
 	if (depositBuilt < 0 || scene->iter - depositBuilt >= depositRebuild || scene->iter < depositBuilt) {
-		Real rMax = 0;
-		for (const auto& b : *scene->bodies)
-			if (isSphere(b.get())) rMax = math::max(rMax, static_cast<const Sphere*>(b->shape.get())->radius);
+		Real                          rMax = 0;
+		const std::vector<Body::id_t> present(presentIds(scene));
+		for (Body::id_t i : present) {
+			const Body* b = (*scene->bodies)[i].get();
+			if (isSphere(b)) rMax = math::max(rMax, static_cast<const Sphere*>(b->shape.get())->radius);
+		}
 		if (!(depositGrid.h > 0)) depositGrid.h = gridCell > 0 ? gridCell : 2 * rMax + minRange;
 		if (!(depositGrid.h > 0)) depositGrid.h = 1;   // no spheres and no range: one cell holds them all
 		depositGrid.clear();
 		depositEntries.clear();
 		depositRMax = 0;
-		for (const auto& b : *scene->bodies)
-			if (isSphere(b.get()) && !b->isDynamic()) addDeposit(b->id);
+		for (Body::id_t i : present) {
+			const Body* b = (*scene->bodies)[i].get();
+			if (isSphere(b) && !b->isDynamic()) addDeposit(i);
+		}
 		depositBuilt = scene->iter;
 	}
 	std::vector<Body::id_t> out;
@@ -728,7 +748,8 @@ void CaptureEngine::action()
 	}
 	// the swept test: no crystal may cross a capture surface within one step
 	Real vmax = 0;
-	for (const auto& b : *scene->bodies) {
+	for (Body::id_t id : presentIds(scene)) {
+		const shared_ptr<Body>& b = (*scene->bodies)[id];
 		if (!isSphere(b.get()) || !b->isDynamic()) continue;
 		vmax = math::max(vmax, b->state->vel.norm());
 		if (b->id < (Body::id_t)group.size() && group[b->id] < 0) {
@@ -809,7 +830,7 @@ void CaptureEngine::captureOnHeld()
 	// where its list was made, remade once it has moved by the reach or the held set changed
 	const size_t nb = scene->bodies->size();
 	if (heldLists.size() < nb) heldLists.resize(nb);
-	for (size_t id = 0; id < nb; ++id) {
+	for (Body::id_t id : presentIds(scene)) {
 		const shared_ptr<Body>& b = (*scene->bodies)[id];
 		if (!isSphere(b.get()) || !b->isDynamic()) continue;   // (one captured earlier in this loop is no longer dynamic)
 		const Vector3r x = b->state->pos;

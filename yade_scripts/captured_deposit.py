@@ -103,6 +103,8 @@ class CapturedDeposit:
         # as the deposit grows; formatting every crystal each time made it O(deposit) per output)
         self._line = {}                # body id -> line
         self._archived_lines = {}      # archive key -> line
+        self._unwritten = []           # lines archived since the file was last written
+        self.file = None               # constant/depositCrystals (a DepositFile from the first write on)
 
     # --- the DepositTracker interface the study uses ------------------------------------------
     def setRegion(self, name, ids):
@@ -277,9 +279,16 @@ class CapturedDeposit:
         return [i for i, c in zip(test, open_) if c]
 
     def write_layer(self):
-        """constant/depositCrystals: every deposit crystal, bodies (by id) and archived."""
-        from coupling.yadefoam import write_deposit_lines
-        write_deposit_lines(self.case_dir, [self._line[i] for i in sorted(self._region)] + list(self._archived_lines.values()))
+        """constant/depositCrystals: every deposit crystal, bodies (by id) and archived. Held, the
+        file only grows (every deposit crystal is archived, none leaves): the new lines are
+        appended, and the solver reads only those."""
+        from coupling.yadefoam import DepositFile
+        if self.held and self.file is not None:
+            self.file.append(self._unwritten)
+        else:
+            self.file = self.file or DepositFile(self.case_dir)
+            self.file.rewrite([self._line[i] for i in sorted(self._region)] + list(self._archived_lines.values()))
+        self._unwritten = []
 
     TOUCH_TOL = 1e-6   # a contact: surfaces within this fraction of the radii
 
@@ -326,12 +335,14 @@ class CapturedDeposit:
         from coupling.yadefoam import deposit_crystal_lines
         self.archived[key] = (x, r, k, m)
         self._archived_lines[key] = deposit_crystal_lines([key], [x], [2 * r])[0]
+        self._unwritten.append(self._archived_lines[key])
 
     def restore(self, arr, material=None):
         """A checkpoint's archived crystals back (state()); held, they go back to CaptureEngine too,
         on `material` (the crystals'), each anchored to a wall of its region (a region is all that
         an anchor is read for)."""
         self.archived, self._archived_lines = {}, {}
+        self.file = None   # the next write_layer rewrites the file whole
         for i, x, r, k, m in zip(arr["archived_ids"], arr["archived_pos"], arr["archived_radius"], arr["archived_region"],
                                  arr["archived_mass"]):
             self._archive(int(i), np.array(x), float(r), int(k), float(m))

@@ -120,6 +120,25 @@ def dem_engines(coupling_engine=None, gravity=(0, 0, 0), range_factor=1.0, wall_
     return engines
 
 
+def run_steps(n, poll=2e-4):
+    """O.run(n, True), without its wait's 40 ms sleeps (YADE's wait() polls the DEM thread every
+    40 ms: a coupled run returns to Python at every output, and lost 20 ms on average each time,
+    measured as the untimed share of bench/deposit_cost.py's intervals). A step that threw stops
+    the DEM early: YADE has printed the engine's message (FATAL ... Exception occured) and this
+    raises, naming the iteration."""
+    import time
+    from yade import O
+    if int(n) <= 0:   # O.run(0) would run without end
+        return
+    target = O.iter + int(n)
+    O.run(int(n))
+    while O.running:
+        time.sleep(poll)
+    if O.iter != target:
+        raise RuntimeError(f"the DEM stopped at iteration {O.iter} before {target}: an engine failed "
+                           f"(its message is printed above as 'Exception occured')")
+
+
 def write_json(path, data, indent=1):
     """Writes atomically, so an interrupted run never leaves a half-written result (indent=None:
     one line, for a bench that keeps its runs' time series)."""

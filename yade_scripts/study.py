@@ -586,7 +586,7 @@ class Study:
             if cap is not None:   # the morphological factor after its spin-up (flow time)
                 cap.morphFactor = self.scale["morph"] if n_done * dt >= self.scale["morph_spinup"] - 1e-12 else 1.0
             n_next = min([n_total] + [(n_done // n + 1) * n for n in self.n_of.values()])   # next output of any kind
-            O.run((n_next - n_done) * self.sub, True)
+            st.run_steps((n_next - n_done) * self.sub)
             t_out = time.time()
             n_done = n_next
             t = n_done * dt

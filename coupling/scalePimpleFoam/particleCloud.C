@@ -75,7 +75,8 @@ particleCloud::particleCloud
     const fileName history(mesh.time().globalPath()/"constant"/"depositHistory");
     if (isFile(history))
     {
-        readCrystals(history, true, histT_, histPos_, histD_, histId_, histCell_);
+        crystalFile st;
+        readCrystals(history, true, histT_, histPos_, histD_, histId_, histCell_, st);
         Info<< "deposit history: " << returnReduce(histT_.size(), sumOp<label>()) << " crystals from " << history << endl;
     }
 
@@ -92,45 +93,70 @@ particleCloud::particleCloud
 }
 
 
-void particleCloud::readCrystals(const fileName& f, bool timed, scalarField& tt, List<vector>& P, scalarField& D,
-                                 labelList& I, labelList& C) const
+bool particleCloud::readCrystals(const fileName& f, bool timed, scalarField& tt, List<vector>& P, scalarField& D,
+                                 labelList& I, labelList& C, crystalFile& st) const
 {
-    DynamicList<scalar> t, d; DynamicList<vector> pos; DynamicList<label> id, cell;
-    // a crystal read before (in I, P, C) at the same place keeps its cell: a rewrite adds a few
-    // crystals, and locating all of them again made each rewrite cost O(deposit)
-    Map<label> known;
-    forAll(I, k) known.set(I[k], k);
-    IFstream is(f);
-    label n = 0;
-    is >> n;
-    const char* form = timed ? "'t id x y z d'" : "'id x y z d'";
-    scalar tPrev = -GREAT;
-    for (label k = 0; k < n; ++k)
+    // a plain stream: OpenFOAM's tokenizer made reading the file the largest part of a rewrite
+    std::ifstream is(f);
+    std::string header;
+    if (!std::getline(is, header))
     {
-        scalar tk = 0, i, x, y, z, dk;
+        FatalErrorInFunction << f << ": no first line (the crystal count N, optionally a generation)" << exit(FatalError);
+    }
+    std::istringstream hs(header);
+    long n = -1;
+    std::string gen;
+    if (!(hs >> n) || n < 0)
+    {
+        FatalErrorInFunction << f << ": the first line must be the crystal count, got '" << header << "'" << exit(FatalError);
+    }
+    hs >> gen;   // none: a file written whole each time
+    const bool append = !gen.empty() && gen == st.gen && n >= st.count && st.end > 0;
+    DynamicList<scalar> t, d; DynamicList<vector> pos; DynamicList<label> id, cell;
+    Map<label> known;
+    if (append)
+    {
+        t.transfer(tt); pos.transfer(P); d.transfer(D); id.transfer(I); cell.transfer(C);
+        is.seekg(st.end);
+    }
+    else
+    {
+        // a crystal read before (in I, P, C) at the same place keeps its cell: a rewrite adds a
+        // few crystals, and locating all of them again made each rewrite cost O(deposit)
+        forAll(I, k) known.set(I[k], k);
+    }
+    const char* form = timed ? "'t id x y z d'" : "'id x y z d'";
+    scalar tPrev = append && timed && t.size() ? t.last() : -GREAT;
+    for (label k = append ? st.count : 0; k < n; ++k)
+    {
+        scalar tk = 0, i = 0, x = 0, y = 0, z = 0, dk = 0;
         if (timed) is >> tk;
         is >> i >> x >> y >> z >> dk;
-        if (!is.good() && k < n - 1)
+        if (is.fail())
         {
-            FatalIOErrorInFunction(is) << f.name() << ": expected " << n << " lines of " << form << ", read " << k
-                << exit(FatalIOError);
+            FatalErrorInFunction << f << ": expected " << n << " lines of " << form << ", read " << k
+                << exit(FatalError);
         }
         if (!(dk > 0))
         {
-            FatalIOErrorInFunction(is) << f.name() << ": diameter of crystal " << label(i) << " must be > 0, got " << dk
-                << exit(FatalIOError);
+            FatalErrorInFunction << f << ": diameter of crystal " << label(i) << " must be > 0, got " << dk
+                << exit(FatalError);
         }
         if (tk < tPrev)
         {
-            FatalIOErrorInFunction(is) << f.name() << ": times must not decrease (line " << k + 2 << ")" << exit(FatalIOError);
+            FatalErrorInFunction << f << ": times must not decrease (line " << k + 2 << ")" << exit(FatalError);
         }
         tPrev = tk;
         const auto old = known.cfind(label(i + 0.5));
         const label c = old.found() && P[*old] == point(x, y, z) ? C[*old] : mesh_.findCell(point(x, y, z));
         if (c < 0) continue;   // on another rank (or outside the fluid)
-        t.append(tk); pos.append(point(x, y, z)); d.append(dk); id.append(label(i + 0.5)); cell.append(c);
+        if (timed) t.append(tk);
+        pos.append(point(x, y, z)); d.append(dk); id.append(label(i + 0.5)); cell.append(c);
     }
+    const std::streamoff end = is.tellg();
+    st.count = n; st.gen = gen; st.end = end > 0 ? end : 0;   // 0: read whole next time
     tt.transfer(t); P.transfer(pos); D.transfer(d); I.transfer(id); C.transfer(cell);
+    return append;
 }
 
 
@@ -143,12 +169,28 @@ void particleCloud::readDeposit()
     bool changed = stamp != depositStamp_ || active != histActive_;
     reduce(changed, orOp<bool>());   // the layer's update below is collective
     if (!changed) return;
+    const label n0 = fileId_.size();
+    bool grown = false;   // the file was appended to, and nothing else changed
     if (stamp != depositStamp_)
     {
         depositStamp_ = stamp;
         scalarField unused;
-        if (stamp >= 0) readCrystals(depositFile_, false, unused, filePos_, fileD_, fileId_, fileCell_);
-        else { filePos_.clear(); fileD_.clear(); fileId_.clear(); fileCell_.clear(); }
+        if (stamp >= 0)
+        {
+            grown = readCrystals(depositFile_, false, unused, filePos_, fileD_, fileId_, fileCell_, depositRead_);
+        }
+        else { filePos_.clear(); fileD_.clear(); fileId_.clear(); fileCell_.clear(); depositRead_ = crystalFile(); }
+    }
+    grown = grown && active == histActive_ && histT_.empty() && layer_.valid();
+    reduce(grown, andOp<bool>());
+    if (grown)
+    {
+        // the layer takes the new crystals only (the same layer as an update with all of them)
+        const label nn = fileId_.size() - n0;
+        Info<< "deposit crystals: " << returnReduce(fileId_.size(), sumOp<label>()) << " (" << returnReduce(nn, sumOp<label>())
+            << " added)" << endl;
+        layer_->add(SubList<vector>(filePos_, nn, n0), SubList<scalar>(fileD_, nn, n0), SubList<label>(fileId_, nn, n0));
+        return;
     }
     histActive_ = active;
     // the deposit: the file's crystals, then those of the history that have joined

@@ -18,6 +18,9 @@
 #include "voidFractionModel.H"
 #include "yadeLink.H"
 #include "wallLayer.H"
+#include <fstream>
+#include <sstream>
+#include <string>
 
 namespace Foam
 {
@@ -79,10 +82,16 @@ class particleCloud
     List<vector> histPos_;
     labelList histId_, histCell_;
     label histActive_ = 0;
+    // where the last read of a crystal file stopped: its header (count, generation) and the byte
+    // offset after its last crystal line
+    struct crystalFile { label count = 0; std::string gen; std::streamoff end = 0; };
+    crystalFile depositRead_;
     //- Reads crystals from the file (centre, diameter, id; its time first when timed) and
-    //  locates them on this rank.
-    void readCrystals(const fileName& f, bool timed, scalarField& t, List<vector>& pos, scalarField& d,
-                      labelList& id, labelList& cell) const;
+    //  locates them on this rank. A header with the generation of the last read (st) and at
+    //  least as many crystals means a file appended to (PROTOCOL.md §7): only the new lines are
+    //  read, onto the lists, and it returns true; otherwise the lists are made anew.
+    bool readCrystals(const fileName& f, bool timed, scalarField& t, List<vector>& pos, scalarField& d,
+                      labelList& id, labelList& cell, crystalFile& st) const;
     //- (Re)builds the deposit if its file changed or crystals of the history joined it.
     void readDeposit();
     autoPtr<wallLayer> layer_;     // the deposit model wallLayer; empty for particles

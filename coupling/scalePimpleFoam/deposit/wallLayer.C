@@ -103,10 +103,32 @@ label wallLayer::below(const point& p, point& xw, scalar& y) const
 }
 
 
+void wallLayer::share(const point& p, scalar d, labelList& faces, scalarField& v, scalarField& vd) const
+{
+    // the crystal's volume spread over the wall faces around the point below it (Gaussian, std dev
+    // smoothing x d, by area): thickness varies on the crystals' scale, not the faces' (a face
+    // that happens to get one crystal more would be a step in the layer)
+    point xw; scalar y;
+    below(p, xw, y);
+    const scalar sigma = smoothing_*d;
+    faces = tree_->findSphere(xw, sqr(3*sigma));
+    if (faces.empty()) faces = labelList(1, tree_->findNearest(xw, GREAT).index());
+    scalarField w(faces.size());
+    forAll(faces, k) w[k] = faceA_[faces[k]]*std::exp(-magSqr(faceC_[faces[k]] - xw)/(2*sqr(sigma)));
+    const scalar vol = constant::mathematical::pi/6*pow3(d);
+    const scalar W = sum(w);
+    v = vol*w/W;
+    vd = vol*d*w/W;
+}
+
+
 void wallLayer::update(const List<point>& pos, const scalarField& d, const labelList& id)
 {
     const label nf = faceC_.size();
-    scalarField V(nf, 0), Vd(nf, 0);
+    Vloc_.setSize(nf); Vdloc_.setSize(nf);
+    Vloc_ = 0; Vdloc_ = 0;
+    scalarField& V = Vloc_;
+    scalarField& Vd = Vdloc_;
     Map<label> slot;
     List<point> sharePos(pos.size());
     scalarField shareD(pos.size());
@@ -123,25 +145,7 @@ void wallLayer::update(const List<point>& pos, const scalarField& d, const label
         }
         else
         {
-            // the crystal's volume spread over the wall faces around the point below it (Gaussian,
-            // std dev smoothing x d, by area): thickness varies on the crystals' scale, not the
-            // faces' (a face that happens to get one crystal more would be a step in the layer)
-            point xw; scalar y;
-            below(pos[i], xw, y);
-            const scalar sigma = smoothing_*d[i];
-            labelList near(tree_->findSphere(xw, sqr(3*sigma)));
-            if (near.empty()) near = labelList(1, tree_->findNearest(xw, GREAT).index());
-            scalarField w(near.size());
-            forAll(near, k) w[k] = faceA_[near[k]]*std::exp(-magSqr(faceC_[near[k]] - xw)/(2*sqr(sigma)));
-            const scalar v = constant::mathematical::pi/6*pow3(d[i]);
-            const scalar W = sum(w);
-            shareV[i].setSize(near.size()); shareVd[i].setSize(near.size());
-            forAll(near, k)
-            {
-                shareV[i][k] = v*w[k]/W;
-                shareVd[i][k] = v*d[i]*w[k]/W;
-            }
-            shareFaces[i].transfer(near);
+            share(pos[i], d[i], shareFaces[i], shareV[i], shareVd[i]);
         }
         slot.set(id[i], i); sharePos[i] = pos[i]; shareD[i] = d[i];
         forAll(shareFaces[i], k)
@@ -152,6 +156,36 @@ void wallLayer::update(const List<point>& pos, const scalarField& d, const label
     }
     slot_.transfer(slot); sharePos_.transfer(sharePos); shareD_.transfer(shareD);
     shareFaces_.transfer(shareFaces); shareV_.transfer(shareV); shareVd_.transfer(shareVd);
+    rebuild();
+}
+
+
+void wallLayer::add(const UList<point>& pos, const UList<scalar>& d, const UList<label>& id)
+{
+    if (Vloc_.size() != faceC_.size())
+    {
+        Vloc_.setSize(faceC_.size(), 0); Vdloc_.setSize(faceC_.size(), 0);
+    }
+    forAll(pos, i)
+    {
+        slot_.set(id[i], sharePos_.size());
+        sharePos_.append(pos[i]); shareD_.append(d[i]);
+        shareFaces_.append(labelList()); shareV_.append(scalarField()); shareVd_.append(scalarField());
+        share(pos[i], d[i], shareFaces_.last(), shareV_.last(), shareVd_.last());
+        // the same sums in the same order as update() over all of them
+        forAll(shareFaces_.last(), k)
+        {
+            Vloc_[shareFaces_.last()[k]] += shareV_.last()[k];
+            Vdloc_[shareFaces_.last()[k]] += shareVd_.last()[k];
+        }
+    }
+    rebuild();
+}
+
+
+void wallLayer::rebuild()
+{
+    scalarField V(Vloc_), Vd(Vdloc_);
     Pstream::listCombineGather(V, plusEqOp<scalar>()); Pstream::listCombineScatter(V);
     Pstream::listCombineGather(Vd, plusEqOp<scalar>()); Pstream::listCombineScatter(Vd);
     const scalar eps = porosity_;

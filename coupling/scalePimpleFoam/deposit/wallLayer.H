@@ -53,10 +53,16 @@ class wallLayer
     // a crystal at the same place keeps it (a rewrite adds a few crystals; searching the faces of
     // all of them again made each update cost O(deposit))
     Map<label> slot_;
-    List<point> sharePos_;
-    scalarField shareD_;
-    List<labelList> shareFaces_;
-    List<scalarField> shareV_, shareVd_;
+    DynamicList<point> sharePos_;
+    DynamicList<scalar> shareD_;
+    DynamicList<labelList> shareFaces_;
+    DynamicList<scalarField> shareV_, shareVd_;
+    scalarField Vloc_, Vdloc_;   // this rank's crystal volume (and volume x d) per global wall face
+
+    //- A crystal's share of V and Vd: the wall faces and the volume (x d) it gives each.
+    void share(const point& p, scalar d, labelList& faces, scalarField& v, scalarField& vd) const;
+    //- The layer (thickness, resistance) from Vloc_, Vdloc_. Collective.
+    void rebuild();
 
     //- The wall face whose centre is nearest to p, the foot xw of p on its plane and the
     //  distance y to it: exact for a faceted wall away from its edges and corners.
@@ -68,6 +74,10 @@ public:
     //- Rebuild the layer from the deposit crystals located on this rank (centre, diameter,
     //  id). Collective.
     void update(const List<point>& pos, const scalarField& d, const labelList& id);
+
+    //- Adds these crystals to the layer (a deposit that only grew since the last update or add):
+    //  the same layer as update() with all of them, at the cost of the new ones. Collective.
+    void add(const UList<point>& pos, const UList<scalar>& d, const UList<label>& id);
 
     const volScalarField& K() const { return K_; }
     scalar volume() const { return volume_; }
