@@ -45,7 +45,9 @@ BUDGET = 0.1   # the studies' error budget (issue 14)
 # 0.8 with the 84 um cells of the O-grid (yade_scripts/limits.py), about twice the held default 2e-5 s
 RELAXED_DT = 3.9e-5
 CAPTURE = ["contact.model=capture"]
-OUT_OF_DEM = CAPTURE + ["deposit.model=wallLayer"]
+# deposits out: the wall layer with every deposit crystal out of YADE, held by CaptureEngine (the
+# same physics as its surface kept as bodies, at half the cost: bench/deposit_cost.json)
+OUT_OF_DEM = CAPTURE + ["deposit.model=wallLayer", "deposit.surface=held"]
 # name, what it changes, its arguments (after bench/deposit_setup.py's; the full law needs
 # contact.model=full, the set-up selects the capture model) and the rungs it combines, named as
 # postproc/acceleration_error.rungs_used names a run's (a study report finds its row by them)
@@ -58,7 +60,7 @@ RUNGS = [
     ("soften 10 + injection 5", "full law, E / 10, injection x5 (scale default as shipped)",
      ["contact.model=full", "soften=10", "injection=5"], ["soften 10 + injection 5"]),
     ("capture", "capture events, deposit crystals stay coupled particles", CAPTURE, ["capture"]),
-    ("deposits out", "capture + wall layer (buried crystals out of YADE)", OUT_OF_DEM, OUT_PARTS),
+    ("deposits out", "capture + wall layer (deposit crystals out of YADE, held by CaptureEngine)", OUT_OF_DEM, OUT_PARTS),
     ("held flow", "deposits out + flow held until the deposit's drag changes by 1%", OUT_OF_DEM + HELD,
      OUT_PARTS + ["held flow"]),
     ("relaxed drag", f"deposits out + drag relaxed at every DEM step, exchange every {RELAXED_DT:g} s",
