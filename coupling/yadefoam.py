@@ -248,6 +248,29 @@ def foam_run(cmd, case_dir):
         raise RuntimeError(f"{' '.join(cmd)} failed in {case_dir} (exit {rc}); log: {log}")
 
 
+def check_mesh(case_dir):
+    """checkMesh on the case's constant/polyMesh (system files written if the case has none);
+    returns its output, raises naming the failed checks unless it ends in 'Mesh OK'."""
+    system = os.path.join(case_dir, "system")
+    os.makedirs(system, exist_ok=True)
+    minimal = {"controlDict": "application checkMesh;\nstartTime 0;\nendTime 1;\ndeltaT 1;\nwriteControl timeStep;\n"
+                              "writeInterval 1;\n",
+               "fvSchemes": "".join(f"{k} {{}}\n" for k in ("ddtSchemes", "gradSchemes", "divSchemes", "laplacianSchemes",
+                                                            "interpolationSchemes", "snGradSchemes")),
+               "fvSolution": ""}
+    for name, body in minimal.items():
+        path = os.path.join(system, name)
+        if not os.path.exists(path):
+            with open(path, "w") as fh:
+                fh.write(f"FoamFile\n{{\n    version 2.0;\n    format ascii;\n    class dictionary;\n    object {name};\n}}\n{body}")
+    foam_run(["checkMesh"], case_dir)
+    out = open(os.path.join(case_dir, "log.checkMesh")).read()
+    if "Mesh OK." not in out:
+        bad = [line.strip() for line in out.splitlines() if "***" in line]
+        raise RuntimeError(f"checkMesh failed in {case_dir}: {'; '.join(bad) or 'see log.checkMesh'}")
+    return out
+
+
 def solver_path():
     path = os.environ.get("SCALEDEM_SOLVER", "")
     if not (path and os.access(path, os.X_OK)):

@@ -1,0 +1,375 @@
+"""The sliding-sleeve valve mock-up (scene section [geometry.valve], SPEC.md section 3b): the
+annulus with entrance 1 (z = 0) and entrance 2 (z = annulus_length, a wall at Q = 0), the sleeve
+wall with its 2 rows of ports, the sleeve bore closed by the sump, the ledge and the duct up to the
+outlet. Built with gmsh's OpenCASCADE kernel (python3-gmsh) and meshed in tetrahedra; the fluid
+mesh goes to OpenFOAM through gmshToFoam, and the YADE facets are the same mesh's wall triangles,
+so fluid and DEM walls coincide.
+
+A sector of `sector` degrees (default 45: 8-fold symmetry, one port per row, seams halfway
+between ports) has its two seams meshed as rotated copies of each other (gmsh periodic meshing),
+so OpenFOAM joins them as a cyclic pair with a rotational transform; sector = 360 is the whole
+valve (no seams).
+
+    v = Valve(dict(...[geometry.valve] keys...))
+    v.mesh()                          gmsh model and mesh (done once)
+    v.write_msh(path)                 gmsh 2.2 mesh with physical groups
+    v.write_polymesh(folder)          constant/polyMesh through gmshToFoam (+ createPatch)
+    tris, region, names = v.wall_regions()
+"""
+import math
+import os
+import shutil
+import tempfile
+
+import numpy as np
+
+# every dimension [m] (SPEC.md section 3b: an assumed geometry around the seed's 16 x 32 mm ports)
+DEFAULTS = dict(
+    casing_id=0.2205, housing_od=0.1778, bore_diameter=0.110, duct_id=0.1243,
+    port_diameter=0.032, ports_per_row=8, row_z=(0.100, 0.150), port_angle0=22.5,
+    annulus_length=0.250, sump_z=0.060, ledge_z=0.190, duct_top=0.450,
+    trim_margin=0.005, ledge_band=0.020, sump_band=0.084,
+    sector=45.0, cell_size=0.006, port_cell_size=0.003)
+REGIONS = ("trim", "ledge", "sump", "annulus", "bore", "duct")
+_GMSH_UP = False
+
+
+def _check(g):
+    for k in ("casing_id", "housing_od", "bore_diameter", "duct_id", "port_diameter", "annulus_length", "sump_z",
+              "ledge_z", "duct_top", "cell_size", "port_cell_size"):
+        if not g[k] > 0:
+            raise ValueError(f"[geometry.valve] {k} must be > 0, got {g[k]}")
+    if not g["casing_id"] > g["housing_od"] > g["bore_diameter"]:
+        raise ValueError("[geometry.valve] needs casing_id > housing_od > bore_diameter (annulus outside the sleeve wall)")
+    if not g["housing_od"] > g["duct_id"] > g["bore_diameter"]:
+        raise ValueError("[geometry.valve] needs housing_od > duct_id > bore_diameter (the ledge is the step from the bore to the duct)")
+    if not 0 < g["sump_z"] < min(g["row_z"]) - g["port_diameter"] / 2:
+        raise ValueError("[geometry.valve] sump_z must be above 0 and below the lower ports")
+    if not max(g["row_z"]) + g["port_diameter"] / 2 < g["ledge_z"] < g["annulus_length"] < g["duct_top"]:
+        raise ValueError("[geometry.valve] needs the ports below ledge_z < annulus_length < duct_top")
+    n = int(g["ports_per_row"])
+    if n < 1:
+        raise ValueError(f"[geometry.valve] ports_per_row must be >= 1, got {n}")
+    if not 360.0 % g["sector"] == 0 or (360.0 / g["sector"]) > n or n % round(360.0 / g["sector"]):
+        raise ValueError(f"[geometry.valve] sector must divide 360 degrees into a whole number of parts that each "
+                         f"hold the same ports ({n} per row), got {g['sector']}")
+    half_gap = math.radians(180.0 / n) * g["bore_diameter"] / 2
+    if g["port_diameter"] / 2 >= half_gap:
+        raise ValueError(f"[geometry.valve] ports of {g['port_diameter']} m overlap at the bore ({n} per row)")
+
+
+class Valve:
+    def __init__(self, g):
+        unknown = set(g) - set(DEFAULTS)
+        if unknown:
+            raise ValueError(f"[geometry.valve] unknown keys: {', '.join(sorted(unknown))}; known: {', '.join(DEFAULTS)}")
+        self.g = dict(DEFAULTS, **g)
+        self.g["row_z"] = tuple(float(z) for z in self.g["row_z"])
+        _check(self.g)
+        self._meshed = False
+
+    # --- dimensions ------------------------------------------------------------------------------
+    @property
+    def r(self):
+        g = self.g
+        return dict(casing=g["casing_id"] / 2, housing=g["housing_od"] / 2, bore=g["bore_diameter"] / 2,
+                    duct=g["duct_id"] / 2, port=g["port_diameter"] / 2)
+
+    def port_angles(self):
+        """Port axis angles [rad] within the sector."""
+        g = self.g
+        n = int(g["ports_per_row"])
+        angles = [math.radians(g["port_angle0"] + 360.0 * k / n) for k in range(n)]
+        return [a for a in angles if a < math.radians(g["sector"]) - 1e-9]
+
+    def nominal_volume(self):
+        """Fluid volume of the sector from the dimensions (cylinders; the ports as straight
+        cylinders between the bore and housing radii, which the curved walls cut slightly
+        differently) [m3]."""
+        g, r = self.g, self.r
+        f = g["sector"] / 360.0
+        annulus = math.pi * (r["casing"] ** 2 - r["housing"] ** 2) * g["annulus_length"]
+        bore = math.pi * r["bore"] ** 2 * (g["ledge_z"] - g["sump_z"])
+        duct = math.pi * r["duct"] ** 2 * (g["duct_top"] - g["ledge_z"])
+        ports = len(self.port_angles()) * len(g["row_z"]) * math.pi * r["port"] ** 2 * (r["housing"] - r["bore"])
+        return f * (annulus + bore + duct) + ports
+
+    @property
+    def flow_area(self):
+        """Entrance 1 (the annulus ring at z = 0) of the sector [m2]."""
+        r = self.r
+        return self.g["sector"] / 360.0 * math.pi * (r["casing"] ** 2 - r["housing"] ** 2)
+
+    # --- the gmsh model -------------------------------------------------------------------------
+    def mesh(self):
+        """Builds and meshes the gmsh model (once). Physical groups: volume 'fluid'; surfaces
+        'inlet', 'outlet', 'wall', and with a sector 'seam0' (theta = 0) and 'seam1' (theta =
+        sector), the latter meshed as seam0 rotated by the sector angle."""
+        if self._meshed:
+            return
+        import gmsh
+        g, r = self.g, self.r
+        global _GMSH_UP
+        if not _GMSH_UP:   # gmsh 4.8 (Debian 12) has no isInitialized()
+            gmsh.initialize(["-noenv"])
+            _GMSH_UP = True
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.model.add("valve")
+        occ = gmsh.model.occ
+        sector = math.radians(g["sector"])
+        whole = g["sector"] >= 360.0 - 1e-9
+        ang = dict() if whole else dict(angle=sector)
+        outer = occ.addCylinder(0, 0, 0, 0, 0, g["annulus_length"], r["casing"], **ang)
+        inner = occ.addCylinder(0, 0, -1e-3, 0, 0, g["annulus_length"] + 2e-3, r["housing"], **ang)
+        annulus, _ = occ.cut([(3, outer)], [(3, inner)])
+        bore = occ.addCylinder(0, 0, g["sump_z"], 0, 0, g["ledge_z"] - g["sump_z"], r["bore"], **ang)
+        duct = occ.addCylinder(0, 0, g["ledge_z"], 0, 0, g["duct_top"] - g["ledge_z"], r["duct"], **ang)
+        # ports from inside the bore to inside the annulus: the union trims them to the walls
+        # (each end disk wholly inside the bore or the annulus, so the union leaves no pocket)
+        r0 = 0.98 * math.sqrt(r["bore"] ** 2 - r["port"] ** 2)
+        r1 = 0.5 * (r["housing"] + math.sqrt(r["casing"] ** 2 - r["port"] ** 2))
+        ports = []
+        for z in g["row_z"]:
+            for a in self.port_angles():
+                c, s = math.cos(a), math.sin(a)
+                ports.append((3, occ.addCylinder(r0 * c, r0 * s, z, (r1 - r0) * c, (r1 - r0) * s, 0, r["port"])))
+        fluid, _ = occ.fuse(annulus, [(3, bore), (3, duct)] + ports)
+        occ.synchronize()
+        if len(fluid) != 1:
+            raise RuntimeError(f"Valve: the fluid is {len(fluid)} pieces, expected one (check the dimensions)")
+        vol = fluid[0][1]
+        surfs = [t for _, t in gmsh.model.getBoundary(fluid, oriented=False)]
+        inlet, outlet, seam0, seam1, wall = [], [], [], [], []
+        for t in surfs:
+            x0, y0, z0, x1, y1, z1 = gmsh.model.getBoundingBox(2, t)
+            cx, cy, cz = occ.getCenterOfMass(2, t)
+            tol = 1e-6   # OpenCASCADE's boxes are enlarged by its tolerance
+            if z1 - z0 < tol and abs(cz) < tol:
+                inlet.append(t)
+            elif z1 - z0 < tol and abs(cz - g["duct_top"]) < tol:
+                outlet.append(t)
+            elif not whole and y1 - y0 < tol and abs(cy) < tol:
+                seam0.append(t)
+            elif not whole and abs(cy * math.cos(sector) - cx * math.sin(sector)) < tol and self._planar(t, sector):
+                seam1.append(t)
+            else:
+                wall.append(t)
+        if not (inlet and outlet) or (not whole and len(seam0) != len(seam1)):
+            raise RuntimeError(f"Valve: boundary not recognised (inlet {inlet}, outlet {outlet}, seams {seam0} / {seam1})")
+        # mesh size: finer around the ports (where the flow accelerates)
+        gmsh.option.setNumber("Mesh.MeshSizeMax", g["cell_size"])
+        gmsh.option.setNumber("Mesh.MeshSizeMin", g["port_cell_size"])
+        gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 12)
+        field = gmsh.model.mesh.field
+        d = field.add("Distance")
+        port_surfs = [t for t in wall if self._on_port(t)]
+        field.setNumbers(d, "FacesList", port_surfs)   # gmsh 4.8's name (later: SurfacesList)
+        th = field.add("Threshold")
+        field.setNumber(th, "InField", d)
+        field.setNumber(th, "SizeMin", g["port_cell_size"])
+        field.setNumber(th, "SizeMax", g["cell_size"])
+        field.setNumber(th, "DistMin", 0.5 * r["port"])
+        field.setNumber(th, "DistMax", 2.5 * r["port"])
+        field.setAsBackgroundMesh(th)
+        if not whole:
+            c, s = math.cos(sector), math.sin(sector)
+            rot = [c, -s, 0, 0, s, c, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]   # theta -> theta + sector
+            for t1 in seam1:
+                t0 = self._rotated_partner(t1, seam0, -sector)
+                gmsh.model.mesh.setPeriodic(2, [t1], [t0], rot)
+        gmsh.model.setPhysicalName(3, gmsh.model.addPhysicalGroup(3, [vol]), "fluid")
+        for name, ts in (("inlet", inlet), ("outlet", outlet), ("wall", wall), ("seam0", seam0), ("seam1", seam1)):
+            if ts:
+                gmsh.model.setPhysicalName(2, gmsh.model.addPhysicalGroup(2, ts), name)
+        gmsh.option.setNumber("Mesh.Algorithm3D", 1)   # Delaunay
+        gmsh.model.mesh.generate(3)
+        self._wall_surfaces = wall
+        self._meshed = True
+
+    def _planar(self, t, angle):
+        """Surface t lies in the half-plane theta = angle through the axis."""
+        import gmsh
+        n = np.array([-math.sin(angle), math.cos(angle), 0.0])
+        pts = np.array(gmsh.model.getValue(2, t, self._params(t))).reshape(-1, 3)
+        return np.abs(pts @ n).max() < 1e-6
+
+    @staticmethod
+    def _params(t):
+        import gmsh
+        lo, hi = gmsh.model.getParametrizationBounds(2, t)
+        u = np.linspace(lo[0], hi[0], 4)
+        v = np.linspace(lo[1], hi[1], 4)
+        return np.array([[a, b] for a in u for b in v]).ravel().tolist()
+
+    def _on_port(self, t):
+        """Surface t is a port's wall (its centre between the bore and the housing radii)."""
+        import gmsh
+        cx, cy, _ = gmsh.model.occ.getCenterOfMass(2, t)
+        rc = math.hypot(cx, cy)
+        return self.r["bore"] + 1e-6 < rc < self.r["housing"] - 1e-6
+
+    @staticmethod
+    def _rotated_partner(t1, candidates, angle):
+        """The surface of candidates whose centre of mass is that of t1 rotated by angle."""
+        import gmsh
+        c1 = np.array(gmsh.model.occ.getCenterOfMass(2, t1))
+        c, s = math.cos(angle), math.sin(angle)
+        want = np.array([c * c1[0] - s * c1[1], s * c1[0] + c * c1[1], c1[2]])
+        d = [np.linalg.norm(np.array(gmsh.model.occ.getCenterOfMass(2, t)) - want) for t in candidates]
+        k = int(np.argmin(d))
+        if d[k] > 1e-6:
+            raise RuntimeError(f"Valve: no seam surface matches surface {t1} rotated by {math.degrees(angle):g} deg")
+        return candidates[k]
+
+    # --- outputs ----------------------------------------------------------------------------------
+    def write_msh(self, path):
+        import gmsh
+        self.mesh()
+        gmsh.option.setNumber("Mesh.MshFileVersion", 2.2)
+        gmsh.write(path)
+
+    def wall_triangles(self):
+        """(T,3,3) wall triangles of the mesh, oriented with their normals out of the fluid."""
+        import gmsh
+        self.mesh()
+        tags, xyz, _ = gmsh.model.mesh.getNodes()
+        where = np.zeros(int(tags.max()) + 1, int)
+        where[tags] = np.arange(len(tags))
+        xyz = np.asarray(xyz).reshape(-1, 3)
+        tris, walls = [], []
+        for t in self._wall_surfaces:
+            types, _, nodes = gmsh.model.mesh.getElements(2, t)
+            for ty, nd in zip(types, nodes):
+                if ty != 2:
+                    raise RuntimeError(f"Valve: wall surface {t} has elements of gmsh type {ty}, expected triangles")
+                walls.append(np.asarray(nd, int).reshape(-1, 3))
+                tris.append(xyz[where[walls[-1]]])
+        tris = np.concatenate(tris)
+        # out of the fluid, away from the tetrahedron each wall triangle bounds (gmsh's surface
+        # orientation follows the CAD faces, not the fluid)
+        _, _, tets = gmsh.model.mesh.getElements(3)
+        tets = np.concatenate([np.asarray(t, int) for t in tets]).reshape(-1, 4)
+        faces = np.concatenate([tets[:, [1, 2, 3]], tets[:, [0, 2, 3]], tets[:, [0, 1, 3]], tets[:, [0, 1, 2]]])
+        opposite = np.concatenate([tets[:, 0], tets[:, 1], tets[:, 2], tets[:, 3]])
+        key = _face_keys(faces)
+        order = np.argsort(key)
+        wall_nodes = np.concatenate(walls)
+        k = np.searchsorted(key[order], _face_keys(wall_nodes))
+        if not np.array_equal(key[order][np.minimum(k, len(key) - 1)], _face_keys(wall_nodes)):
+            raise RuntimeError("Valve: a wall triangle bounds no tetrahedron of the mesh")
+        inward = xyz[where[opposite[order][k]]] - tris.mean(axis=1)
+        n = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
+        flip = (n * inward).sum(axis=1) > 0
+        tris[flip] = tris[flip][:, [0, 2, 1]]
+        return tris
+
+    def _inside(self, pts):
+        """Points inside the fluid, from the dimensions (cylinders and port cylinders)."""
+        g, r = self.g, self.r
+        x, y, z = pts[:, 0], pts[:, 1], pts[:, 2]
+        rr = np.hypot(x, y)
+        ann = (rr > r["housing"]) & (rr < r["casing"]) & (z > 0) & (z < g["annulus_length"])
+        bore = (rr < r["bore"]) & (z > g["sump_z"]) & (z < g["ledge_z"])
+        duct = (rr < r["duct"]) & (z > g["ledge_z"]) & (z < g["duct_top"])
+        port = np.zeros(len(pts), bool)
+        for zc in g["row_z"]:
+            for a in self.port_angles():
+                axis = np.array([math.cos(a), math.sin(a), 0.0])
+                along = pts[:, :2] @ axis[:2]
+                off = pts - np.outer(along, axis) - np.array([0, 0, zc])
+                port |= (np.linalg.norm(off, axis=1) < r["port"]) & (along > 0) & (along < r["housing"])
+        return ann | bore | duct | port
+
+    def wall_regions(self):
+        """(triangles (T,3,3), region name per triangle, region names in order), SPEC.md 3b:
+        trim (port walls and walls within trim_margin of a port's edge), ledge (the ledge face and
+        the duct wall up to ledge_band above it), sump (the bore's bottom and its wall below
+        sump_band), annulus (its walls and entrance 2), bore (the rest of the sleeve bore), duct."""
+        g, r = self.g, self.r
+        tris = self.wall_triangles()
+        c = tris.mean(axis=1)
+        rr, z = np.hypot(c[:, 0], c[:, 1]), c[:, 2]
+        near_port = np.zeros(len(c), bool)
+        for zc in g["row_z"]:
+            for a in self.port_angles():
+                axis = np.array([math.cos(a), math.sin(a), 0.0])
+                along = c[:, :2] @ axis[:2]
+                off = c - np.outer(along, axis) - np.array([0, 0, zc])
+                near_port |= np.linalg.norm(off, axis=1) < r["port"] + g["trim_margin"]
+        # a facet's centre is off the curved wall by up to its sagitta, h^2 / (8 R): radii are
+        # compared within twice the largest (cells of cell_size on the bore)
+        tol = 1e-6
+        sag = g["cell_size"] ** 2 / (4 * r["bore"])
+        trim = near_port & (rr > r["bore"] - sag) & (rr < r["housing"] + sag)
+        ledge = ~trim & (((np.abs(z - g["ledge_z"]) < tol) & (rr > r["bore"] - sag) & (rr < r["duct"] + sag))
+                         | ((np.abs(rr - r["duct"]) < sag) & (z < g["ledge_z"] + g["ledge_band"])))
+        sump = ~trim & ~ledge & (rr < r["bore"] + sag) & (z < g["sump_band"])
+        annulus = ~trim & ~ledge & ~sump & (rr > r["housing"] - sag)
+        bore = ~trim & ~ledge & ~sump & ~annulus & (z < g["ledge_z"] + tol)
+        region = np.full(len(c), "duct", dtype=object)
+        for name, m in (("trim", trim), ("ledge", ledge), ("sump", sump), ("annulus", annulus), ("bore", bore)):
+            region[m] = name
+        return tris, list(region), list(REGIONS)
+
+    def write_polymesh(self, folder):
+        """constant/polyMesh at folder: gmshToFoam of the mesh, the seams joined as a cyclic pair
+        with the sector's rotational transform (createPatch), walls in one patch 'wall'."""
+        from coupling.yadefoam import foam_run
+        self.mesh()
+        work = tempfile.mkdtemp(prefix="valve_mesh_")
+        try:
+            os.makedirs(os.path.join(work, "system"))
+            _write_dict(os.path.join(work, "system", "controlDict"), "controlDict",
+                        "application gmshToFoam;\nstartTime 0;\nendTime 1;\ndeltaT 1;\nwriteControl timeStep;\n"
+                        "writeInterval 1;\nwriteFormat ascii;\n")
+            _write_dict(os.path.join(work, "system", "fvSchemes"), "fvSchemes", "")
+            _write_dict(os.path.join(work, "system", "fvSolution"), "fvSolution", "")
+            msh = os.path.join(work, "valve.msh")
+            self.write_msh(msh)
+            foam_run(["gmshToFoam", msh], work)
+            if self.g["sector"] < 360.0 - 1e-9:
+                _write_dict(os.path.join(work, "system", "createPatchDict"), "createPatchDict", _cyclic_dict(self.g["sector"]))
+                foam_run(["createPatch", "-overwrite"], work)
+            _set_wall_types(os.path.join(work, "constant", "polyMesh", "boundary"))
+            if os.path.exists(folder):
+                shutil.rmtree(folder)
+            shutil.copytree(os.path.join(work, "constant", "polyMesh"), folder)
+        finally:
+            shutil.rmtree(work, ignore_errors=True)
+
+
+def _face_keys(f):
+    """One integer per triangle of node tags (F,3), whatever their order."""
+    f = np.sort(np.asarray(f, np.int64), axis=1)
+    if f.max() >= 1 << 21:
+        raise RuntimeError("Valve: more than 2 million mesh nodes")
+    return (f[:, 0] << 42) | (f[:, 1] << 21) | f[:, 2]
+
+
+def _write_dict(path, obj, body):
+    with open(path, "w") as fh:
+        fh.write("FoamFile\n{\n    version 2.0;\n    format ascii;\n    class dictionary;\n    object %s;\n}\n%s\n"
+                 % (obj, body))
+
+
+def _cyclic_dict(sector):
+    """createPatchDict: seam1 (theta = sector) and seam0 (theta = 0) as one cyclic pair, the
+    transform a rotation about z."""
+    pair = ("    {{\n        name {me};\n        patchInfo\n        {{\n            type cyclic;\n"
+            "            neighbourPatch {other};\n            transform rotational;\n"
+            "            rotationAxis (0 0 1);\n            rotationCentre (0 0 0);\n"
+            "            rotationAngle {angle:g};\n        }}\n        constructFrom patches;\n"
+            "        patches ({src});\n    }}\n")
+    return ("pointSync false;\npatches\n(\n"
+            + pair.format(me="cyclic0", other="cyclic1", angle=sector, src="seam0")
+            + pair.format(me="cyclic1", other="cyclic0", angle=-sector, src="seam1") + ");\n")
+
+
+def _set_wall_types(boundary):
+    """gmshToFoam makes every patch a 'patch': the walls are walls."""
+    text = open(boundary).read()
+    head, sep, rest = text.partition("wall\n")
+    if not sep:
+        raise RuntimeError(f"Valve: no 'wall' patch in {boundary}")
+    rest = rest.replace("type            patch;", "type            wall;", 1).replace("type patch;", "type wall;", 1)
+    open(boundary, "w").write(head + sep + rest)

@@ -1,0 +1,103 @@
+"""Issue 16, item 1: the valve mock-up's geometry (geometry/valve.py, SPEC.md section 3b), meshed
+by gmsh for OpenFOAM (gmshToFoam, the seams a rotational cyclic pair) and as YADE facets from the
+same wall faces, against the dimensions of the SPEC's table."""
+import math
+import os
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import REPO
+
+sys.path.insert(0, REPO)
+from coupling import yadefoam  # noqa: E402
+from geometry.valve import Valve  # noqa: E402
+
+pytest.importorskip("gmsh", reason="python3-gmsh (toolchain/packages.txt) is not installed")
+
+MM = 1e-3
+R_CASING, R_HOUSING, R_BORE, R_DUCT, R_PORT = 110.25 * MM, 88.9 * MM, 55.0 * MM, 62.15 * MM, 16.0 * MM
+
+
+@pytest.fixture(scope="module")
+def sector(tmp_path_factory):
+    case = str(tmp_path_factory.mktemp("valve_sector"))
+    v = Valve({})
+    v.write_polymesh(os.path.join(case, "constant", "polyMesh"))
+    return v, case, yadefoam.check_mesh(case)
+
+
+def test_valve_sector_mesh_passes_checkmesh_with_rotational_cyclic_seams(sector):
+    """The 45 deg sector: checkMesh passes, the two seams are one cyclic pair with a rotational
+    transform whose points match (to 1e-9 m: meshed as rotated copies), and the mesh's volume is
+    the SPEC geometry's (annulus, bore from the sump to the ledge, duct, two ports through the
+    sleeve wall: 1.0 L per sector, SPEC.md 3b) within 0.5% (curved walls faceted at 3-6 mm cells
+    lose about (h/R)^2). A missing port, a closed ledge step or a seam left as a wall fails it."""
+    v, case, log = sector
+    assert "Mesh OK." in log
+    boundary = open(os.path.join(case, "constant", "polyMesh", "boundary")).read()
+    assert boundary.count("type            cyclic;") == 2 and "transform       rotational;" in boundary
+    match = float(log.split("Coupled point location match (average ")[1].split(")")[0])
+    assert match < 1e-9, match
+    total = float(log.split("Total volume = ")[1].split(".  ")[0].rstrip("."))
+    f = 45 / 360
+    ref = (f * math.pi * ((R_CASING ** 2 - R_HOUSING ** 2) * 0.250 + R_BORE ** 2 * (0.190 - 0.060) + R_DUCT ** 2 * (0.450 - 0.190))
+           + 2 * math.pi * R_PORT ** 2 * (R_HOUSING - R_BORE))
+    assert abs(total - ref) < 5e-3 * ref, (total, ref)
+    assert abs(ref - 8.1e-3 / 8) < 0.03 * 8.1e-3 / 8   # the SPEC's rounded 1.0 L per sector (8.1 L whole)
+
+
+def test_valve_wall_regions_are_the_spec_surfaces(sector):
+    """The YADE facets are the fluid mesh's wall faces (as many, same area) and carry the SPEC's
+    regions, each with the area of the surfaces it names (within 10%: faceting, and the trim
+    band's edges): trim = the two port bores (2 pi r_p x wall thickness each) and the 5 mm bands
+    around their four edges on the bore and housing walls; ledge = the step's face and the duct
+    wall 20 mm above it; sump = the bore's bottom and its wall up to z = 84 mm. The facets point
+    out of the fluid: 0.5 mm behind each facet's centre is fluid and 0.5 mm in front is not, from
+    the dimensions (the facets are off the curved walls by their sagitta, < 0.1 mm; those within
+    0.5 mm of an edge may see the other side, 1% of them allowed), so a wall facing the wrong way
+    (the housing's are 20% of them) fails it."""
+    v, case, _ = sector
+    tris, region, names = v.wall_regions()
+    region = np.array(region)
+    n = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
+    area = 0.5 * np.linalg.norm(n, axis=1)
+    boundary = open(os.path.join(case, "constant", "polyMesh", "boundary")).read()
+    n_wall = int(boundary.split("wall\n")[1].split("nFaces")[1].split(";")[0])
+    assert len(tris) == n_wall
+    assert set(region) == set(names)
+    f = 45 / 360
+    t = R_HOUSING - R_BORE
+    band = math.pi * ((R_PORT + 5 * MM) ** 2 - R_PORT ** 2)
+    ref = dict(trim=2 * (2 * math.pi * R_PORT * t + 2 * band),
+               ledge=f * (math.pi * (R_DUCT ** 2 - R_BORE ** 2) + 2 * math.pi * R_DUCT * 0.020),
+               sump=f * (math.pi * R_BORE ** 2 + 2 * math.pi * R_BORE * (0.084 - 0.060)))
+    for name, a in ref.items():
+        got = area[region == name].sum()
+        assert abs(got - a) < 0.10 * a, (name, got, a)
+    c = tris.mean(axis=1)
+    unit = n / np.linalg.norm(n, axis=1)[:, None]
+    ok = v._inside(c - 0.5 * MM * unit) & ~v._inside(c + 0.5 * MM * unit)
+    assert ok.mean() > 0.99, (ok.mean(), c[~ok][:5])
+
+
+def test_the_whole_valve_is_eight_sectors(tmp_path):
+    """sector = 360: the whole valve (16 ports, no seams), coarse: checkMesh passes and its
+    volume is 8 sectors' within 1% (the coarse check of the 8-fold symmetry's geometry)."""
+    case = str(tmp_path / "whole")
+    v = Valve(dict(sector=360.0, cell_size=0.012, port_cell_size=0.006))
+    v.write_polymesh(os.path.join(case, "constant", "polyMesh"))
+    log = yadefoam.check_mesh(case)
+    assert "cyclic" not in open(os.path.join(case, "constant", "polyMesh", "boundary")).read()
+    total = float(log.split("Total volume = ")[1].split(".  ")[0].rstrip("."))
+    assert abs(total - 8 * Valve({}).nominal_volume()) < 0.01 * total, (total, 8 * Valve({}).nominal_volume())
+
+
+@pytest.mark.parametrize("key, value, words", [("bore_diameter", -0.1, "bore_diameter"),
+                                               ("sector", 50.0, "sector"),
+                                               ("duct_id", 0.2, "duct_id"),
+                                               ("port_size", 0.03, "unknown keys")])
+def test_bad_valve_dimensions_are_refused_by_name(key, value, words):
+    with pytest.raises(ValueError, match=words):
+        Valve({key: value})
