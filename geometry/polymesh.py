@@ -102,3 +102,55 @@ def write_conduit_mesh(folder, points, hexes, on_inlet, on_outlet):
 
     p = write_hex_mesh(folder, points, hexes, classify, {"inlet": "patch", "outlet": "patch", "wall": "wall"})
     return p["inlet"][1].mean(1), quad_areas(p["inlet"][1])
+
+
+def _foam_list(path):
+    """The list body of an ASCII OpenFOAM list file: (count, text between its outer brackets)."""
+    import re
+    text = open(path).read()
+    m = re.search(r"^\s*(\d+)\s*\n\s*\(", text[text.index("}") + 1:], re.M)
+    if not m:
+        raise ValueError(f"{path}: no ASCII list found (binary meshes are not read)")
+    start = text.index("}") + 1 + m.end()
+    return int(m.group(1)), text[start:text.rindex(")")]
+
+
+def read_polymesh(folder):
+    """An ASCII polyMesh of triangles-or-more faces: points (P,3), faces (list of index arrays),
+    owner (F,), neighbour (N,), patches {name: (startFace, nFaces)} in file order."""
+    import re
+    n, body = _foam_list(os.path.join(folder, "points"))
+    pts = np.array(body.replace("(", " ").replace(")", " ").split(), float).reshape(n, 3)
+    n, body = _foam_list(os.path.join(folder, "faces"))
+    faces = [np.array(f.split(), int) for f in re.findall(r"\d+\(([^)]*)\)", body)]
+    if len(faces) != n:
+        raise ValueError(f"{folder}/faces: {len(faces)} faces read, header says {n}")
+    owner = np.array(_foam_list(os.path.join(folder, "owner"))[1].split(), int)
+    neighbour = np.array(_foam_list(os.path.join(folder, "neighbour"))[1].split(), int)
+    text = open(os.path.join(folder, "boundary")).read()
+    patches = {m.group(1): (int(m.group(3)), int(m.group(2))) for m in re.finditer(
+        r"(\w+)\s*\{[^}]*?nFaces\s+(\d+);[^}]*?startFace\s+(\d+);[^}]*\}", text)}
+    return pts, faces, owner, neighbour, patches
+
+
+def cell_centres_and_volumes(pts, faces, owner, neighbour):
+    """Cell centres (the mean of the face centres: exact for tetrahedra) and volumes
+    (divergence theorem over the faces, each fanned into triangles from its first point)."""
+    nc = int(max(owner.max(), neighbour.max() if len(neighbour) else -1)) + 1
+    fc, S = np.zeros((len(faces), 3)), np.zeros((len(faces), 3))
+    sizes = np.array([len(f) for f in faces])
+    for m in np.unique(sizes):   # faces of one size at a time, vectorised
+        k = np.flatnonzero(sizes == m)
+        v = pts[np.array([faces[j] for j in k])]   # (K, m, 3)
+        fc[k] = v.mean(1)
+        S[k] = 0.5 * np.cross(v[:, 1:-1] - v[:, :1], v[:, 2:] - v[:, :1]).sum(1)
+    nb = len(neighbour)
+    cen, cnt, vol = np.zeros((nc, 3)), np.zeros(nc), np.zeros(nc)
+    np.add.at(cen, owner, fc)
+    np.add.at(cnt, owner, 1)
+    np.add.at(cen, neighbour, fc[:nb])
+    np.add.at(cnt, neighbour, 1)
+    flux = (fc * S).sum(1) / 3
+    np.add.at(vol, owner, flux)
+    np.add.at(vol, neighbour, -flux[:nb])
+    return cen / cnt[:, None], vol

@@ -23,6 +23,9 @@ import tempfile
 
 import numpy as np
 
+from geometry.interface import Frame, StudyGeometry
+from geometry.polymesh import cell_centres_and_volumes, read_polymesh
+
 # every dimension [m] (SPEC.md section 3b: an assumed geometry around the seed's 16 x 32 mm ports)
 DEFAULTS = dict(
     casing_id=0.2205, housing_od=0.1778, bore_diameter=0.110, duct_id=0.1243,
@@ -58,15 +61,39 @@ def _check(g):
         raise ValueError(f"[geometry.valve] ports of {g['port_diameter']} m overlap at the bore ({n} per row)")
 
 
-class Valve:
-    def __init__(self, g):
+def annular_profile(r, r_in, r_out, mean_velocity):
+    """Developed laminar axial velocity in the annulus r_in < r < r_out with mean
+    mean_velocity (Bird, Stewart & Lightfoot, Transport Phenomena, section 2.4); 0 outside."""
+    k = r_in / r_out
+    rho = np.clip(np.asarray(r, float) / r_out, k, 1.0)
+    L = math.log(1 / k)
+    shape = 1 - rho ** 2 + (1 - k ** 2) * np.log(rho) / L
+    mean = 0.5 * ((1 - k ** 4) / (1 - k ** 2) - (1 - k ** 2) / L)
+    return mean_velocity * shape / mean
+
+
+class Valve(StudyGeometry):
+    def __init__(self, g, flow_rate=0.0):
+        """g: [geometry.valve] keys (the rest from DEFAULTS); flow_rate [m3/s] through the whole
+        valve at entrance 1 (a sector carries its share)."""
         unknown = set(g) - set(DEFAULTS)
         if unknown:
             raise ValueError(f"[geometry.valve] unknown keys: {', '.join(sorted(unknown))}; known: {', '.join(DEFAULTS)}")
         self.g = dict(DEFAULTS, **g)
         self.g["row_z"] = tuple(float(z) for z in self.g["row_z"])
         _check(self.g)
+        if not flow_rate >= 0:
+            raise ValueError(f"Valve: flow_rate must be >= 0, got {flow_rate}")
         self._meshed = False
+        r = self.r
+        self.flow_rate = float(flow_rate) * self.g["sector"] / 360.0
+        self.mean_velocity = self.flow_rate / self.flow_area
+        self.volume = self.nominal_volume()
+        a = math.radians(self.g["sector"] / 2)
+        r_m = 0.5 * (r["housing"] + r["casing"])
+        self.inlet = Frame(np.array([r_m * math.cos(a), r_m * math.sin(a), 0.0]), np.array([0, 0, 1.0]), r["casing"])
+        self.outlet = Frame(np.array([0, 0, self.g["duct_top"]]), np.array([0, 0, 1.0]), r["duct"])
+        self._cells = None
 
     # --- dimensions ------------------------------------------------------------------------------
     @property
@@ -336,6 +363,54 @@ class Valve:
             shutil.copytree(os.path.join(work, "constant", "polyMesh"), folder)
         finally:
             shutil.rmtree(work, ignore_errors=True)
+        # what the study asks of the written mesh, in its order
+        pts, faces, owner, neighbour, patches = read_polymesh(folder)
+        self.points = pts
+        cen, vol = cell_centres_and_volumes(pts, faces, owner, neighbour)
+        self._cells = dict(centres=cen, volumes=vol)
+        start, n = patches["inlet"]
+        tri = np.array([pts[f] for f in faces[start:start + n]])   # gmshToFoam's inlet faces are triangles
+        self.inlet_face_centres = tri.mean(1)
+        self.inlet_face_areas = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+
+    # --- the study geometry interface (geometry/interface.py) -------------------------------------
+    def _written(self):
+        if self._cells is None:
+            raise RuntimeError("Valve: write_polymesh first (the cells are those of the written mesh)")
+        return self._cells
+
+    def cell_centres(self):
+        return self._written()["centres"]
+
+    @property
+    def n_cells(self):
+        return len(self._written()["volumes"])
+
+    def min_cell_width(self):
+        """Edge of the regular tetrahedron with the smallest cell's volume [m]."""
+        return float((6 * math.sqrt(2) * self._written()["volumes"].min()) ** (1 / 3))
+
+    def bounds(self):
+        return self.points.min(0), self.points.max(0)
+
+    def initial_velocity(self, x):
+        """The developed annular profile in the annulus below the lower ports, at rest elsewhere
+        (the precursor develops the rest)."""
+        x = np.asarray(x, float).reshape(-1, 3)
+        r, g = np.hypot(x[:, 0], x[:, 1]), self.g
+        u = np.zeros_like(x)
+        below = (r > self.r["housing"]) & (x[:, 2] < min(g["row_z"]) - g["port_diameter"])
+        u[below, 2] = annular_profile(r[below], self.r["housing"], self.r["casing"], self.mean_velocity)
+        return u
+
+    def inlet_velocity(self):
+        """Entrance 1: the developed laminar annular profile at the inlet face centres, axial."""
+        if self._cells is None:
+            self._written()
+        c = self.inlet_face_centres
+        u = np.zeros_like(c)
+        u[:, 2] = annular_profile(np.hypot(c[:, 0], c[:, 1]), self.r["housing"], self.r["casing"], self.mean_velocity)
+        return u
 
 
 def _face_keys(f):

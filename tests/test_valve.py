@@ -17,13 +17,14 @@ from geometry.valve import Valve  # noqa: E402
 pytest.importorskip("gmsh", reason="python3-gmsh (toolchain/packages.txt) is not installed")
 
 MM = 1e-3
+Q_PRINTED = 14.4 / 86400   # m3/s: the seed's 14.4 m3/day
 R_CASING, R_HOUSING, R_BORE, R_DUCT, R_PORT = 110.25 * MM, 88.9 * MM, 55.0 * MM, 62.15 * MM, 16.0 * MM
 
 
 @pytest.fixture(scope="module")
 def sector(tmp_path_factory):
     case = str(tmp_path_factory.mktemp("valve_sector"))
-    v = Valve({})
+    v = Valve({}, flow_rate=Q_PRINTED)
     v.write_polymesh(os.path.join(case, "constant", "polyMesh"))
     return v, case, yadefoam.check_mesh(case)
 
@@ -101,3 +102,25 @@ def test_the_whole_valve_is_eight_sectors(tmp_path):
 def test_bad_valve_dimensions_are_refused_by_name(key, value, words):
     with pytest.raises(ValueError, match=words):
         Valve({key: value})
+
+
+def test_annular_inlet_profile_is_the_developed_laminar_one(sector):
+    """Entrance 1 carries the developed laminar annular profile (Bird, Stewart & Lightfoot 2.4):
+    zero on both walls, the mean over the ring the flow rate's, the maximum at r_max =
+    R sqrt((1 - k^2) / (2 ln(1/k))); on the mesh's inlet faces it carries the sector's share of
+    Q within 1% (faceting of the ring). A Poiseuille pipe profile, or a plug, fails one of them."""
+    from geometry.valve import annular_profile
+    U = 0.0125
+    r = np.linspace(R_HOUSING, R_CASING, 200001)
+    u = annular_profile(r, R_HOUSING, R_CASING, U)
+    assert abs(u[0]) < 1e-12 * U and abs(u[-1]) < 1e-12 * U
+    mean = np.trapz(u * r, r) / np.trapz(r, r)
+    assert abs(mean - U) < 1e-6 * U, mean
+    k = R_HOUSING / R_CASING
+    r_max = R_CASING * math.sqrt((1 - k * k) / (2 * math.log(1 / k)))
+    assert abs(r[np.argmax(u)] - r_max) < 1e-4 * (R_CASING - R_HOUSING), (r[np.argmax(u)], r_max)
+    v, _, log = sector
+    flux = (v.inlet_velocity()[:, 2] * v.inlet_face_areas).sum()
+    assert abs(flux - Q_PRINTED / 8) < 0.01 * Q_PRINTED / 8, flux
+    total = float(log.split("Total volume = ")[1].split(".  ")[0].rstrip("."))
+    assert abs(v.cell_centres().shape[0] - v.n_cells) == 0 and abs(v._cells["volumes"].sum() - total) < 1e-5 * total   # checkMesh prints 6 digits
