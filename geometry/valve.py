@@ -10,7 +10,7 @@ between ports) has its two seams meshed as rotated copies of each other (gmsh pe
 so OpenFOAM joins them as a cyclic pair with a rotational transform; sector = 360 is the whole
 valve (no seams).
 
-    v = Valve(dict(...[geometry.valve] keys...))
+    v = Valve(S["geometry"]["valve"], flow_rate)    (S: yade_scripts/scenes/ssv.toml, loaded)
     v.mesh()                          gmsh model and mesh (done once)
     v.write_msh(path)                 gmsh 2.2 mesh with physical groups
     v.write_polymesh(folder)          constant/polyMesh through gmshToFoam (+ createPatch)
@@ -26,13 +26,10 @@ import numpy as np
 from geometry.interface import Frame, StudyGeometry
 from geometry.polymesh import cell_centres_and_volumes, read_polymesh
 
-# every dimension [m] (SPEC.md section 3b: an assumed geometry around the seed's 16 x 32 mm ports)
-DEFAULTS = dict(
-    casing_id=0.2205, housing_od=0.1778, bore_diameter=0.110, duct_id=0.1243,
-    port_diameter=0.032, ports_per_row=8, row_z=(0.100, 0.150), port_angle0=22.5,
-    annulus_length=0.250, sump_z=0.060, ledge_z=0.190, duct_top=0.450,
-    trim_margin=0.005, ledge_band=0.020, sump_band=0.084,
-    sector=45.0, cell_size=0.006, port_cell_size=0.003)
+# the keys of [geometry.valve] (their values and meaning: yade_scripts/scenes/ssv.toml, SPEC.md 3b)
+KEYS = ("casing_id", "housing_od", "bore_diameter", "duct_id", "port_diameter", "ports_per_row", "row_z",
+        "port_angle0", "annulus_length", "sump_z", "ledge_z", "duct_top", "trim_margin", "ledge_band", "sump_band",
+        "sector", "cell_size", "port_cell_size")
 REGIONS = ("trim", "ledge", "sump", "annulus", "bore", "duct")
 _GMSH_UP = False
 
@@ -74,12 +71,14 @@ def annular_profile(r, r_in, r_out, mean_velocity):
 
 class Valve(StudyGeometry):
     def __init__(self, g, flow_rate=0.0):
-        """g: [geometry.valve] keys (the rest from DEFAULTS); flow_rate [m3/s] through the whole
+        """g: the [geometry.valve] keys (KEYS); flow_rate [m3/s] through the whole
         valve at entrance 1 (a sector carries its share)."""
-        unknown = set(g) - set(DEFAULTS)
+        unknown, missing = set(g) - set(KEYS), [k for k in KEYS if k not in g]
         if unknown:
-            raise ValueError(f"[geometry.valve] unknown keys: {', '.join(sorted(unknown))}; known: {', '.join(DEFAULTS)}")
-        self.g = dict(DEFAULTS, **g)
+            raise ValueError(f"[geometry.valve] unknown keys: {', '.join(sorted(unknown))}; known: {', '.join(KEYS)}")
+        if missing:
+            raise ValueError(f"[geometry.valve] missing keys: {', '.join(missing)}")
+        self.g = dict(g)
         self.g["row_z"] = tuple(float(z) for z in self.g["row_z"])
         _check(self.g)
         if not flow_rate >= 0:

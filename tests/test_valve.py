@@ -13,18 +13,21 @@ from conftest import REPO
 sys.path.insert(0, REPO)
 from coupling import yadefoam  # noqa: E402
 from geometry.valve import Valve  # noqa: E402
+from yade_scripts import scene_file  # noqa: E402
 
 pytest.importorskip("gmsh", reason="python3-gmsh (toolchain/packages.txt) is not installed")
 
 MM = 1e-3
 Q_PRINTED = 14.4 / 86400   # m3/s: the seed's 14.4 m3/day
+SSV = scene_file.load(os.path.join(REPO, "yade_scripts", "scenes", "ssv.toml"))
+G = SSV["geometry"]["valve"]
 R_CASING, R_HOUSING, R_BORE, R_DUCT, R_PORT = 110.25 * MM, 88.9 * MM, 55.0 * MM, 62.15 * MM, 16.0 * MM
 
 
 @pytest.fixture(scope="module")
 def sector(tmp_path_factory):
     case = str(tmp_path_factory.mktemp("valve_sector"))
-    v = Valve({}, flow_rate=Q_PRINTED)
+    v = Valve(G, flow_rate=Q_PRINTED)
     v.write_polymesh(os.path.join(case, "constant", "polyMesh"))
     return v, case, yadefoam.check_mesh(case)
 
@@ -87,12 +90,12 @@ def test_the_whole_valve_is_eight_sectors(tmp_path):
     """sector = 360: the whole valve (16 ports, no seams), coarse: checkMesh passes and its
     volume is 8 sectors' within 1% (the coarse check of the 8-fold symmetry's geometry)."""
     case = str(tmp_path / "whole")
-    v = Valve(dict(sector=360.0, cell_size=0.012, port_cell_size=0.006))
+    v = Valve(dict(G, sector=360.0, cell_size=0.012, port_cell_size=0.006))
     v.write_polymesh(os.path.join(case, "constant", "polyMesh"))
     log = yadefoam.check_mesh(case)
     assert "cyclic" not in open(os.path.join(case, "constant", "polyMesh", "boundary")).read()
     total = float(log.split("Total volume = ")[1].split(".  ")[0].rstrip("."))
-    assert abs(total - 8 * Valve({}).nominal_volume()) < 0.01 * total, (total, 8 * Valve({}).nominal_volume())
+    assert abs(total - 8 * Valve(G).nominal_volume()) < 0.01 * total, (total, 8 * Valve(G).nominal_volume())
 
 
 @pytest.mark.parametrize("key, value, words", [("bore_diameter", -0.1, "bore_diameter"),
@@ -101,7 +104,7 @@ def test_the_whole_valve_is_eight_sectors(tmp_path):
                                                ("port_size", 0.03, "unknown keys")])
 def test_bad_valve_dimensions_are_refused_by_name(key, value, words):
     with pytest.raises(ValueError, match=words):
-        Valve({key: value})
+        Valve(dict(G, **{key: value}))
 
 
 def test_annular_inlet_profile_is_the_developed_laminar_one(sector):
@@ -124,3 +127,18 @@ def test_annular_inlet_profile_is_the_developed_laminar_one(sector):
     assert abs(flux - Q_PRINTED / 8) < 0.01 * Q_PRINTED / 8, flux
     total = float(log.split("Total volume = ")[1].split(".  ")[0].rstrip("."))
     assert abs(v.cell_centres().shape[0] - v.n_cells) == 0 and abs(v._cells["volumes"].sum() - total) < 1e-5 * total   # checkMesh prints 6 digits
+
+
+def test_ssv_scene_file_holds_seed_table_2():
+    """yade_scripts/scenes/ssv.toml against SPEC.md 3 / 3b's derived numbers: 16 ports of 32 mm
+    (0.01287 m2), annular gap 21.35 mm, Q = 14.4 m3/day (1.67e-4 m3/s, 0.0125 m/s at entrance 1),
+    crystals of 7.6e-12 kg held by F_adh = 7.4e-7 N, 1.34e-5 kg/s (about 1.8e6 crystals/s)."""
+    v = Valve(G, flow_rate=scene_file.flow_rate(SSV))
+    ports = 16 * math.pi * (G["port_diameter"] / 2) ** 2
+    assert 2 * G["ports_per_row"] == 16 and abs(ports - 0.01287) < 1e-5
+    assert abs((G["casing_id"] - G["housing_od"]) / 2 - 21.35e-3) < 1e-6
+    assert abs(scene_file.flow_rate(SSV) - 1.667e-4) < 1e-7 and abs(v.mean_velocity - 0.0125) < 1e-4
+    m = scene_file.crystal_mass(SSV)
+    assert abs(m - 7.6e-12) < 0.05e-12 and abs(scene_file.adhesion_force(SSV) - 7.4e-7) < 0.05e-7
+    rate = scene_file.solid_mass_rate(SSV, v.volume)
+    assert rate == 1.34e-5 and abs(rate / m - 1.77e6) < 0.02e6

@@ -33,7 +33,7 @@ STANDARD_GRAVITY = 9.81
 # volume flow rate units -> m3/s (the seed gives mL/min for the DTB and m3/day for the valve)
 FLOW_UNITS = {"mL/min": lambda v: v * 1e-6 / 60, "m3/s": lambda v: v, "m3/h": lambda v: v / 3600.0,
               "m3/day": lambda v: v / 86400.0}
-READINGS = ("per_m3_solution", "per_m3_tube_day")
+READINGS = ("per_m3_solution", "per_m3_tube_day", "kg_per_s")
 FLOW_MODELS = ("laminar", "realizableKE")
 # "full": springs, hysteresis, friction and adhesion at every contact (the reference);
 # "capture": entering the adhesive range is capture, agglomerates in flight, no springs
@@ -79,9 +79,22 @@ GEOMETRIES = {
     "pipe": {"diameter": POSITIVE, "length": POSITIVE, "n_core": COUNT, "n_ring": COUNT, "cell_length": POSITIVE,
              "segments": COUNT},
 }
+HEIGHTS = (lambda v: isinstance(v, list) and len(v) >= 1 and all(
+    isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) and x > 0 for x in v),
+    "a list of numbers > 0", list)
+GEOMETRIES["valve"] = {   # SPEC.md 3b: an assumed geometry around the seed's 16 x 32 mm ports (geometry/valve.py)
+    "casing_id": POSITIVE, "housing_od": POSITIVE, "bore_diameter": POSITIVE, "duct_id": POSITIVE,
+    "port_diameter": POSITIVE, "ports_per_row": COUNT, "row_z": HEIGHTS, "port_angle0": NON_NEGATIVE,
+    "annulus_length": POSITIVE, "sump_z": POSITIVE, "ledge_z": POSITIVE, "duct_top": POSITIVE,
+    "trim_margin": POSITIVE, "ledge_band": POSITIVE, "sump_band": POSITIVE,
+    "sector": (lambda v: 0 < v <= 360, "in (0, 360] degrees", float), "cell_size": POSITIVE, "port_cell_size": POSITIVE}
 SCENES = {  # each scene kind's own sections
     "dtb": {"seed_fit": {"A": POSITIVE, "B": NON_NEGATIVE, "t_fit": POSITIVE, "t_extrapolate": POSITIVE}},
     "pipe": {},
+    # the seed's valve results over 5 s, extrapolated to 2 h, and the experiment's
+    "ssv": {"seed_results": {"adhered_mass_2h": POSITIVE, "pressure_2h": POSITIVE, "experiment_mass_2h": POSITIVE,
+                             "experiment_pressure_low": POSITIVE, "experiment_pressure_high": POSITIVE,
+                             "t_simulated": POSITIVE, "t_extrapolate": POSITIVE}},
 }
 SCALE = {"length": POSITIVE, "t_end": POSITIVE, "soften": (lambda v: v >= 1, ">= 1", float),
          "injection": POSITIVE, "freeze": (lambda v: v in (0, 1), "0 or 1", float), "fluid_dt": POSITIVE,
@@ -141,6 +154,12 @@ def validate(data, path="<scene>"):
                              f"got {sorted(geo) if isinstance(geo, dict) else geo!r}")
     gk = next(iter(geo))
     _check_keys(geo[gk], GEOMETRIES[gk], f"{path}: [geometry.{gk}]")
+    if gk == "valve":   # the relations between dimensions (geometry/valve.py), named like the keys
+        from geometry.valve import Valve
+        try:
+            Valve(geo[gk])
+        except ValueError as e:
+            raise SceneFileError(f"{path}: {e}")
     scales = data.get("scales")
     if not isinstance(scales, dict) or not scales:
         raise SceneFileError(f"{path}: no [scales.<name>] section")
@@ -229,6 +248,8 @@ def solid_mass_rate(S, volume):
     c = S["crystals"]
     if c["solid_rate_reading"] == "per_m3_solution":
         return c["solid_rate"] * flow_rate(S)          # kg per m3 of solution passing
+    if c["solid_rate_reading"] == "kg_per_s":
+        return c["solid_rate"]                         # the mass rate itself (the seed's valve: 1.34e-5 kg/s)
     return c["solid_rate"] * volume / 86400.0          # kg per m3 of tube per day
 
 
