@@ -632,7 +632,61 @@ def morph_rain():
              copy_offsets=float(np.percentile(np.hypot(X[:, 0], X[:, 1]) / r, 90)))
 
 
-{"ledger": ledger, "morph_rain": morph_rain, "impact_pp": lambda: impact(False), "impact_pw": lambda: impact(True), "pull_off": pull_off,
+def sector_seams():
+    """A 45 deg sector about z with rotational seams (SectorSeams), no gravity, no fluid: a lone
+    crystal flies tangentially from theta = 40 deg at radius 10 r and crosses the far seam (and
+    again, `steps` long); an agglomerate of two crystals (joined by the capture model on the first
+    step) crosses it as one. Written: where free flight puts them, brought back into the sector
+    by rotations of 45 deg (the exact image), against where the engine left them."""
+    import numpy as np
+    mat = material()
+    r, a = P["r"], math.pi / 4
+    R0 = 40 * r
+
+    def at(th, rr=R0):
+        return (rr * math.cos(th), rr * math.sin(th), 0.0)
+    lone = O.bodies.append(utils.sphere(at(math.radians(40)), r, material=mat))
+    p1 = O.bodies.append(utils.sphere(at(math.radians(40), 2 * R0), r, material=mat))
+    p2 = O.bodies.append(utils.sphere(at(math.radians(40), 2 * R0 + 2 * r + 0.5 * P["range_pp"]), r, material=mat))
+    v = P["v"]
+    tang = lambda th: (-v * math.sin(th), v * math.cos(th), 0.3 * v)   # noqa: E731
+    for i in (lone, p1, p2):
+        O.bodies[i].state.vel = tang(math.radians(40))
+        O.bodies[i].state.angVel = (v / r, 0, 0.5 * v / r)
+    x0 = {i: np.array(O.bodies[i].state.pos) for i in (lone, p1, p2)}
+    v0 = np.array(tang(math.radians(40)))
+    O.engines = st.dem_engines(range_factor=1 + P["range_pp"] / (2 * r), wall_range=P["range_pw"], contact_model="capture",
+                               verlet_dist=0.2 * r) + [yade.SectorSeams(angle=a, capture=capture_engine(), label="seams")]
+    O.dt = 0.01 * P["range_pp"] / v
+    n = int(P["steps"])
+    O.run(n, True)
+    t = n * O.dt
+
+    def image(x):
+        """x brought into 0 <= theta < 45 deg by rotations of 45 deg about z (and how many)."""
+        th = math.atan2(x[1], x[0])
+        k = math.floor(th / a)
+        c, s = math.cos(-k * a), math.sin(-k * a)
+        return np.array([c * x[0] - s * x[1], s * x[0] + c * x[1], x[2]]), k
+    out = {}
+    for name, i in (("lone", lone), ("p1", p1), ("p2", p2)):
+        b = O.bodies[i].state
+        out[name] = dict(pos=list(b.pos), vel=list(b.vel), spin=list(b.angVel))
+    free = {i: x0[i] + v0 * t for i in x0}
+    img, k = image(free[lone])
+    cm_free = 0.5 * (free[p1] + free[p2])
+    _, kg = image(cm_free)
+    c, s = math.cos(-kg * a), math.sin(-kg * a)
+    rot = lambda x: np.array([c * x[0] - s * x[1], s * x[0] + c * x[1], x[2]])   # noqa: E731
+    cl, sl = math.cos(-k * a), math.sin(-k * a)
+    turn = lambda x: [cl * x[0] - sl * x[1], sl * x[0] + cl * x[1], x[2]]   # noqa: E731
+    R.update(out=out, lone_ref=list(img), lone_turns=k, vel_ref=turn(v0), spin_ref=turn([v / r, 0, 0.5 * v / r]),
+             cm_ref=list(rot(cm_free)), rel_ref=list(rot(free[p2] - free[p1])), group_turns=kg, groups=[list(g) for g in capture_engine().groups()],
+             n_crossed=O.engines[-1].nCrossed, mass_crossed=O.engines[-1].massCrossed,
+             mass=O.bodies[lone].state.mass, v0=list(v0), t=t, a=a)
+
+
+{"sector_seams": sector_seams, "ledger": ledger, "morph_rain": morph_rain, "impact_pp": lambda: impact(False), "impact_pw": lambda: impact(True), "pull_off": pull_off,
  "passing": passing, "incline": incline, "energy_box": energy_box, "robustness": robustness,
  "dt_check": dt_check, "critical_step": critical_step, "pull_off_pp": pull_off_pp, "passing_pp": passing_pp, "rolling": rolling, "shear_roll": shear_roll,
  "inject_profile": inject_profile, "capture_wall": capture_wall, "capture_pair": capture_pair,

@@ -142,3 +142,33 @@ def test_ssv_scene_file_holds_seed_table_2():
     assert abs(m - 7.6e-12) < 0.05e-12 and abs(scene_file.adhesion_force(SSV) - 7.4e-7) < 0.05e-7
     rate = scene_file.solid_mass_rate(SSV, v.volume)
     assert rate == 1.34e-5 and abs(rate / m - 1.77e6) < 0.02e6
+
+
+def test_a_crystal_and_an_agglomerate_cross_the_sector_seams_as_rotated_images(tmp_path):
+    """SectorSeams (the DEM side of the sector's rotational periodicity): a crystal in free flight
+    across a 45 deg sector's seam, twice, ends where free flight in the whole valve puts it,
+    rotated back into the sector (the exact image: the valve is 8-fold symmetric), with its
+    velocity and spin rotated alike, to 1e-9; an agglomerate of two crosses as one body (both
+    members rotated when their centre of mass crosses, still one agglomerate). Rotating by the
+    wrong sign, forgetting the velocity or moving members one by one fails it."""
+    import json
+    from conftest import run_yade
+    out = tmp_path / "seams.json"
+    # 40 r from the axis at 40 deg, 0.1 m/s along the tangent: 1.5 ms of flight crosses twice
+    rc, log, _ = run_yade(os.path.join(REPO, "tests", "dem_cases.py"),
+                          ["sector_seams", f"out={out}", "v=0.1", "r=10e-6", "range_pp=5e-6", "steps=300000"], 300)
+    assert rc == 0, log[-3000:]
+    R = json.loads(out.read_text())
+    o = R["out"]
+    scale = 40 * 10e-6
+    assert R["lone_turns"] >= 2, R["lone_turns"]
+    assert np.allclose(o["lone"]["pos"], R["lone_ref"], atol=1e-9 * scale, rtol=0), (o["lone"]["pos"], R["lone_ref"])
+    assert np.allclose(o["lone"]["vel"], R["vel_ref"], atol=1e-9 * 0.1, rtol=0)
+    assert np.allclose(o["lone"]["spin"], R["spin_ref"], atol=1e-9 * 0.1 / 10e-6, rtol=0)
+    assert R["group_turns"] >= 1 and len(R["groups"]) == 1, (R["group_turns"], R["groups"])
+    # the join closes the gap about the pair's centre of mass, which then flies freely
+    p1, p2 = np.array(o["p1"]["pos"]), np.array(o["p2"]["pos"])
+    assert np.allclose(0.5 * (p1 + p2), R["cm_ref"], atol=1e-9 * scale, rtol=0), (0.5 * (p1 + p2), R["cm_ref"])
+    rel, ref = p2 - p1, np.array(R["rel_ref"])
+    assert rel @ ref / np.linalg.norm(rel) / np.linalg.norm(ref) > 1 - 1e-9, (rel, ref)
+    assert R["n_crossed"] == R["lone_turns"] + R["group_turns"]

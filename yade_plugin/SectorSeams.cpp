@@ -1,0 +1,67 @@
+#include "SectorSeams.hpp"
+#include "Capture.hpp"
+#include <core/Scene.hpp>
+#include <pkg/common/Sphere.hpp>
+#include <cmath>
+#include <set>
+
+namespace yade {
+
+YADE_PLUGIN((SectorSeams));
+CREATE_LOGGER(SectorSeams);
+
+Quaternionr SectorSeams::rotation(Real a) const { return Quaternionr(AngleAxisr(a, axis.normalized())); }
+
+void SectorSeams::action()
+{
+	if (!(angle > 0 && angle <= M_PI)) throw std::invalid_argument("SectorSeams.angle must be in (0, pi], got " + std::to_string(angle));
+	const Vector3r k  = axis.normalized();
+	Vector3r       e1 = seam0 - seam0.dot(k) * k;
+	if (!(e1.norm() > 0)) throw std::invalid_argument("SectorSeams.seam0 must not be parallel to the axis");
+	e1.normalize();
+	const Vector3r e2  = k.cross(e1);
+	auto*          cap = dynamic_cast<CaptureEngine*>(capture.get());
+	// the bodies present (YADE never reuses an erased id: its list of present ids, not every slot)
+	BodyContainer& B = *scene->bodies;
+	std::vector<Body::id_t> ids;
+	if (B.enableRedirection) {
+		B.updateRealBodies();
+		ids = B.realBodies;
+	} else
+		for (const auto& b : B)
+			if (b) ids.push_back(b->id);
+	std::set<Body::id_t> done;
+	for (Body::id_t id : ids) {
+		const shared_ptr<Body>& b = B[id];
+		if (!b || !b->isDynamic() || !b->shape || b->shape->getClassIndex() != Sphere::getClassIndexStatic() || done.count(id)) continue;
+		const std::vector<Body::id_t> G = cap ? cap->groupOf(id) : std::vector<Body::id_t>(1, id);
+		Real     M = 0;
+		Vector3r C = Vector3r::Zero();
+		for (Body::id_t i : G) {
+			const State& s = *B[i]->state;
+			M += s.mass;
+			C += s.mass * s.pos;
+			done.insert(i);
+		}
+		C /= M;
+		const Vector3r d  = C - axisPoint;
+		const Real     th = std::atan2(d.dot(e2), d.dot(e1));   // in (-pi, pi]
+		Real           turn;
+		if (th < 0) turn = angle;            // left through seam0
+		else if (th >= angle) turn = -angle; // left through the far seam
+		else continue;
+		const Quaternionr q = rotation(turn);
+		for (Body::id_t i : G) {
+			State& s = *B[i]->state;
+			s.pos    = axisPoint + q * (s.pos - axisPoint);
+			s.vel    = q * s.vel;
+			s.angVel = q * s.angVel;
+			s.ori    = (q * s.ori).normalized();
+		}
+		nCrossed += 1;
+		massCrossed += M;
+		scene->doSort = true;   // the collider re-bins the moved bodies
+	}
+}
+
+} // namespace yade
