@@ -46,11 +46,11 @@ void SectorSeams::action()
 		C /= M;
 		const Vector3r d  = C - axisPoint;
 		const Real     th = std::atan2(d.dot(e2), d.dot(e1));   // in (-pi, pi]
-		Real           turn;
-		if (th < 0) turn = angle;            // left through seam0
-		else if (th >= angle) turn = -angle; // left through the far seam
-		else continue;
-		const Quaternionr q = rotation(turn);
+		if (th >= 0 && th < angle) continue;
+		// by whole sectors back into 0 <= theta < angle: one turn for a crossing, several for a body
+		// placed outside the sector (an injector over the whole ring at the sector's share of the rate)
+		const Real        turn = -std::floor(th / angle) * angle;
+		const Quaternionr q    = rotation(turn);
 		for (Body::id_t i : G) {
 			State& s = *B[i]->state;
 			s.pos    = axisPoint + q * (s.pos - axisPoint);
@@ -58,7 +58,7 @@ void SectorSeams::action()
 			s.angVel = q * s.angVel;
 			s.ori    = (q * s.ori).normalized();
 		}
-		nCrossed += 1;
+		nCrossed += 1;   // a body folded in from several sectors away counts once
 		massCrossed += M;
 		scene->doSort = true;   // the collider re-bins the moved bodies
 	}

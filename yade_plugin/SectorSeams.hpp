@@ -20,8 +20,9 @@ public:
 		"Rotational periodicity of the sector 0 <= theta < angle about an axis (theta measured from seam0, the "
 		"direction `seam0` perpendicular to the axis, counterclockwise about `axis`). At every step each dynamic "
 		"sphere, or agglomerate of the CaptureEngine `capture` (moved as one body about its centre of mass), whose "
-		"centre of mass has left the sector is rotated by -angle (past the far seam) or +angle (past seam0) about the "
-		"axis: position, velocity, angular velocity and orientation, so speed, distance from the axis, height and the "
+		"centre of mass is outside the sector is rotated about the axis by whole sector angles back into it (one "
+		"turn, -angle or +angle, for a seam crossing; more for a body placed outside, e.g. by an injector over the "
+		"whole ring at the sector's share of the rate, which the 8-fold symmetry makes equivalent): position, velocity, angular velocity and orientation, so speed, distance from the axis, height and the "
 		"angular momentum about the axis are unchanged. Contacts across a seam (a crystal near one seam meeting one "
 		"near the other) are not made: a crystal feels neither the wall nor the crystals beyond a seam until it "
 		"crosses it (images of the crystals within range of a seam are not built yet).",
