@@ -9,6 +9,9 @@ OpenFOAM mesh and the YADE wall facets, so fluid and DEM walls coincide.
     geo.inlet_velocity()              (F,3) at the inlet face centres (after write_polymesh)
     geo.inlet, geo.outlet             Frame(point, normal, radius): normals along the flow
     geo.wall_regions()                (triangles (T,3,3), region name per triangle, names in order)
+    geo.entrance_walls(length)        (mask over those triangles within `length` of the inlet along
+                                      the flow, whole mesh layers where the mesh has them; how far
+                                      the masked wall reaches from the inlet [m])
     geo.flow_area, geo.volume         inlet flow area [m2], fluid volume [m3]
     geo.mean_velocity                 flow rate / flow area [m/s]
     geo.bounds()                      (lo, hi) corners of the fluid's bounding box
@@ -42,6 +45,9 @@ class StudyGeometry(ABC):
 
     @abstractmethod
     def wall_regions(self): ...
+
+    @abstractmethod
+    def entrance_walls(self, length): ...
 
     @abstractmethod
     def bounds(self): ...

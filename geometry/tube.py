@@ -215,6 +215,14 @@ class SweptConduit(Tube, StudyGeometry):
     def bounds(self):
         return self.points.min(0), self.points.max(0)
 
+    def entrance_walls(self, length):
+        """Wall triangles whose layer centre is within `length` of the inlet (arc length), and the
+        end of the last such layer [m]."""
+        s = self.wall_triangles()[1]
+        mask = s < length
+        end = float(self.s_layers[np.searchsorted(self.s_layers, s[mask].max())]) if mask.any() else 0.0
+        return mask, end
+
     def wall_regions(self):
         tris, s, side = self.wall_triangles()
         k = np.minimum((s / self.centreline.length * self.segments).astype(int), self.segments - 1)

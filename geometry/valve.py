@@ -402,6 +402,13 @@ class Valve(StudyGeometry):
         u[below, 2] = annular_profile(r[below], self.r["housing"], self.r["casing"], self.mean_velocity)
         return u
 
+    def entrance_walls(self, length):
+        """Wall triangles whose centre is within `length` of entrance 1 (z), and how far up the
+        farthest of them reaches [m]."""
+        tris = self.wall_triangles()
+        mask = tris.mean(axis=1)[:, 2] < length
+        return mask, float(tris[mask][:, :, 2].max()) if mask.any() else 0.0
+
     def inlet_velocity(self):
         """Entrance 1: the developed laminar annular profile at the inlet face centres, axial."""
         if self._cells is None:

@@ -232,11 +232,9 @@ class Study:
         # the wall within the entrance and the wall range beyond it is not adhesive: a crystal in the
         # entrance (not captured) must not be pulled by a wall it may not stick to (whole mesh layers,
         # by their centre)
-        entrance = geo.wall_triangles()[1] < self.numerics["entrance_length"] * d + self.scene["contact"]["range_pw"]
+        entrance, self.entrance_m = geo.entrance_walls(self.numerics["entrance_length"] * d + self.scene["contact"]["range_pw"])
         for i in np.asarray(self.wall_ids)[entrance]:
             O.bodies[int(i)].mat = self.entrance_mat
-        s_tri = geo.wall_triangles()[1]
-        self.entrance_m = float(geo.s_layers[np.searchsorted(geo.s_layers, s_tri[entrance].max())]) if entrance.any() else 0.0
         t = np.asarray(tris, float)
         area = 0.5 * np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
         self.region_area = {r: float(area[[rn == r for rn in region_of]].sum()) for r in self.regions}   # m2
