@@ -190,14 +190,15 @@ if "short" in summary and "long" in summary:
     for name, row in summary["long"]["rungs"].items():
         own = 0.0 if name == "deposits out" else resolved(row)
         row["error_bound_vs_direct"] = None if base is None or own is None else own + base
-# item 3's targets against the measured rates: the long window's wall time per second of t_dep is a
-# lower bound for longer runs (the cost still grows with the deposit: bench/deposit_cost.json); the
-# whole coil has COIL_OVER_PIECE times the piece's cells and crystals in flight
+# item 3's targets against the measured rates: the long window's wall time per second of t_dep after
+# the spin-up (with the deposit held out of YADE its cost per ms no longer grows with the deposit,
+# bench/deposit_cost_long.json; the particle rungs' still does); the whole coil has COIL_OVER_PIECE
+# times the piece's cells and crystals in flight
 PIECE, COIL = lengths()
 COIL_OVER_PIECE = COIL / PIECE
-targets = dict(note="projections from the long window's wall time per s of t_dep after the spin-up (lower bounds: the "
-                    "cost grows with the deposit); the paper scale is the whole 0.26 m coil, taken as 52 times the 5 mm "
-                    "piece's work",
+targets = dict(note="projections from the long window's wall time per s of t_dep after the spin-up (flat for the rungs "
+                    "with the deposit held out of YADE, bench/deposit_cost_long.json; lower bounds for the others); the "
+                    "paper scale is the whole 0.26 m coil, taken as 52 times the 5 mm piece's work",
                make_dtb=dict(t_dep_s=2.0, wall_limit_s=1200.0), paper_case_I=dict(t_dep_s=27.0, wall_limit_s=7200.0),
                rungs={})
 if "long" in summary:
