@@ -297,14 +297,19 @@ class Valve(StudyGeometry):
         ann = (rr > r["housing"]) & (rr < r["casing"]) & (z > 0) & (z < g["annulus_length"])
         bore = (rr < r["bore"]) & (z > g["sump_z"]) & (z < g["ledge_z"])
         duct = (rr < r["duct"]) & (z > g["ledge_z"]) & (z < g["duct_top"])
-        port = np.zeros(len(pts), bool)
-        for zc in g["row_z"]:
+        return ann | bore | duct | self._near_port(pts, r["port"], r["housing"])
+
+    def _near_port(self, pts, radius, reach=math.inf):
+        """Points within `radius` of a port's axis, on its side of the axis of the valve and less
+        than `reach` from it."""
+        out = np.zeros(len(pts), bool)
+        for zc in self.g["row_z"]:
             for a in self.port_angles():
                 axis = np.array([math.cos(a), math.sin(a), 0.0])
                 along = pts[:, :2] @ axis[:2]
                 off = pts - np.outer(along, axis) - np.array([0, 0, zc])
-                port |= (np.linalg.norm(off, axis=1) < r["port"]) & (along > 0) & (along < r["housing"])
-        return ann | bore | duct | port
+                out |= (np.linalg.norm(off, axis=1) < radius) & (along > 0) & (along < reach)
+        return out
 
     def wall_regions(self):
         """(triangles (T,3,3), region name per triangle, region names in order), SPEC.md 3b:
@@ -315,13 +320,7 @@ class Valve(StudyGeometry):
         tris = self.wall_triangles()
         c = tris.mean(axis=1)
         rr, z = np.hypot(c[:, 0], c[:, 1]), c[:, 2]
-        near_port = np.zeros(len(c), bool)
-        for zc in g["row_z"]:
-            for a in self.port_angles():
-                axis = np.array([math.cos(a), math.sin(a), 0.0])
-                along = c[:, :2] @ axis[:2]
-                off = c - np.outer(along, axis) - np.array([0, 0, zc])
-                near_port |= np.linalg.norm(off, axis=1) < r["port"] + g["trim_margin"]
+        near_port = self._near_port(c, r["port"] + g["trim_margin"])
         # a facet's centre is off the curved wall by up to its sagitta, h^2 / (8 R): radii are
         # compared within twice the largest (cells of cell_size on the bore)
         tol = 1e-6
