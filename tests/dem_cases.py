@@ -656,7 +656,8 @@ def sector_seams():
     x0 = {i: np.array(O.bodies[i].state.pos) for i in (lone, p1, p2)}
     v0 = np.array(tang(math.radians(40)))
     O.engines = st.dem_engines(range_factor=1 + P["range_pp"] / (2 * r), wall_range=P["range_pw"], contact_model="capture",
-                               verlet_dist=0.2 * r) + [yade.SectorSeams(angle=a, capture=capture_engine(), label="seams")]
+                               verlet_dist=0.2 * r)
+    O.engines = O.engines + [yade.SectorSeams(angle=a, capture=capture_engine(), label="seams")]
     O.dt = 0.01 * P["range_pp"] / v
     n = int(P["steps"])
     O.run(n, True)
