@@ -1,4 +1,5 @@
 #include "Capture.hpp"
+#include "PresentBodies.hpp"
 #include <core/Scene.hpp>
 #include <pkg/common/Facet.hpp>
 #include <pkg/common/Sphere.hpp>
@@ -25,21 +26,7 @@ bool Law2_ScGeom_AdhesivePhys_Capture::go(shared_ptr<IGeom>& ig, shared_ptr<IPhy
 
 namespace {
 	bool isSphere(const Body* b) { return b && b->shape && b->shape->getClassIndex() == Sphere::getClassIndexStatic(); }
-	// the ids of the bodies present: YADE never reuses an erased body's id, so the container has a
-	// slot for every crystal ever injected, and a loop over the slots at every step cost O(all
-	// crystals ever) once deposits left YADE; YADE keeps the list of non-null ids itself
-	std::vector<Body::id_t> presentIds(Scene* scene)
-	{
-		BodyContainer& B = *scene->bodies;
-		if (B.enableRedirection) {
-			B.updateRealBodies();
-			return B.realBodies;   // a copy: a capture below may insert or erase
-		}
-		std::vector<Body::id_t> ids;
-		for (const auto& b : B)
-			if (b) ids.push_back(b->id);
-		return ids;
-	}
+
 	std::string fmt(Real x)
 	{
 		std::ostringstream o;
@@ -167,7 +154,7 @@ std::vector<Body::id_t> CaptureEngine::depositsNear(const Vector3r& x, Real reac
 {
 	if (depositBuilt < 0 || scene->iter - depositBuilt >= depositRebuild || scene->iter < depositBuilt) {
 		Real                          rMax = 0;
-		const std::vector<Body::id_t> present(presentIds(scene));
+		const std::vector<Body::id_t> present(presentBodyIds(scene));
 		for (Body::id_t i : present) {
 			const Body* b = (*scene->bodies)[i].get();
 			if (isSphere(b)) rMax = math::max(rMax, static_cast<const Sphere*>(b->shape.get())->radius);
@@ -748,7 +735,7 @@ void CaptureEngine::action()
 	}
 	// the swept test: no crystal may cross a capture surface within one step
 	Real vmax = 0;
-	for (Body::id_t id : presentIds(scene)) {
+	for (Body::id_t id : presentBodyIds(scene)) {
 		const shared_ptr<Body>& b = (*scene->bodies)[id];
 		if (!isSphere(b.get()) || !b->isDynamic()) continue;
 		vmax = math::max(vmax, b->state->vel.norm());
@@ -830,7 +817,7 @@ void CaptureEngine::captureOnHeld()
 	// where its list was made, remade once it has moved by the reach or the held set changed
 	const size_t nb = scene->bodies->size();
 	if (heldLists.size() < nb) heldLists.resize(nb);
-	for (Body::id_t id : presentIds(scene)) {
+	for (Body::id_t id : presentBodyIds(scene)) {
 		const shared_ptr<Body>& b = (*scene->bodies)[id];
 		if (!isSphere(b.get()) || !b->isDynamic()) continue;   // (one captured earlier in this loop is no longer dynamic)
 		const Vector3r x = b->state->pos;

@@ -1,5 +1,6 @@
 #include "SectorSeams.hpp"
 #include "Capture.hpp"
+#include "PresentBodies.hpp"
 #include <core/Scene.hpp>
 #include <pkg/common/Sphere.hpp>
 #include <cmath>
@@ -21,17 +22,9 @@ void SectorSeams::action()
 	e1.normalize();
 	const Vector3r e2  = k.cross(e1);
 	auto*          cap = dynamic_cast<CaptureEngine*>(capture.get());
-	// the bodies present (YADE never reuses an erased id: its list of present ids, not every slot)
-	BodyContainer& B = *scene->bodies;
-	std::vector<Body::id_t> ids;
-	if (B.enableRedirection) {
-		B.updateRealBodies();
-		ids = B.realBodies;
-	} else
-		for (const auto& b : B)
-			if (b) ids.push_back(b->id);
+	BodyContainer&       B = *scene->bodies;
 	std::set<Body::id_t> done;
-	for (Body::id_t id : ids) {
+	for (Body::id_t id : presentBodyIds(scene)) {
 		const shared_ptr<Body>& b = B[id];
 		if (!b || !b->isDynamic() || !b->shape || b->shape->getClassIndex() != Sphere::getClassIndexStatic() || done.count(id)) continue;
 		const std::vector<Body::id_t> G = cap ? cap->groupOf(id) : std::vector<Body::id_t>(1, id);
