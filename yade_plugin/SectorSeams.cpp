@@ -26,15 +26,17 @@ void SectorSeams::action()
 	std::set<Body::id_t> done;
 	for (Body::id_t id : presentBodyIds(scene)) {
 		const shared_ptr<Body>& b = B[id];
-		if (!b || !b->isDynamic() || !b->shape || b->shape->getClassIndex() != Sphere::getClassIndexStatic() || done.count(id)) continue;
+		if (!b || !b->isDynamic() || !b->shape || b->shape->getClassIndex() != Sphere::getClassIndexStatic()) continue;
 		const std::vector<Body::id_t> G = cap ? cap->groupOf(id) : std::vector<Body::id_t>(1, id);
+		// an agglomerate is handled at its first member (only members go in `done`: lone crystals,
+		// nearly all of them, cost no set insertion per step)
+		if (G.size() > 1 && !done.insert(G[0]).second) continue;
 		Real     M = 0;
 		Vector3r C = Vector3r::Zero();
 		for (Body::id_t i : G) {
 			const State& s = *B[i]->state;
 			M += s.mass;
 			C += s.mass * s.pos;
-			done.insert(i);
 		}
 		C /= M;
 		const Vector3r d  = C - axisPoint;

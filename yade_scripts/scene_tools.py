@@ -120,7 +120,7 @@ def dem_engines(coupling_engine=None, gravity=(0, 0, 0), range_factor=1.0, wall_
     return engines
 
 
-def run_steps(n, poll=2e-4):
+def run_steps(n, poll=1e-3):
     """O.run(n, True), without its wait's 40 ms sleeps (YADE's wait() polls the DEM thread every
     40 ms: a coupled run returns to Python at every output, and lost 20 ms on average each time,
     measured as the untimed share of bench/deposit_cost.py's intervals). A step that threw stops
