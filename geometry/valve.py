@@ -20,6 +20,7 @@ import math
 import os
 import shutil
 import tempfile
+import weakref
 
 import numpy as np
 
@@ -338,31 +339,37 @@ class Valve(StudyGeometry):
 
     def write_polymesh(self, folder):
         """constant/polyMesh at folder: gmshToFoam of the mesh, the seams joined as a cyclic pair
-        with the sector's rotational transform (createPatch), walls in one patch 'wall'."""
+        with the sector's rotational transform (createPatch), walls in one patch 'wall'. Converted
+        once per Valve (the cells' order, which cell_centres() gives, is the written mesh's)."""
+        self._convert()
+        if os.path.exists(folder):
+            shutil.rmtree(folder)
+        shutil.copytree(self._polymesh, folder)
+
+    def _convert(self):
+        """The OpenFOAM polyMesh of the gmsh mesh, in a folder of its own, and what the study
+        asks of it (points, cells, inlet faces)."""
+        if self._cells is not None:
+            return
         from coupling.yadefoam import foam_run
         self.mesh()
         work = tempfile.mkdtemp(prefix="valve_mesh_")
-        try:
-            os.makedirs(os.path.join(work, "system"))
-            _write_dict(os.path.join(work, "system", "controlDict"), "controlDict",
-                        "application gmshToFoam;\nstartTime 0;\nendTime 1;\ndeltaT 1;\nwriteControl timeStep;\n"
-                        "writeInterval 1;\nwriteFormat ascii;\n")
-            _write_dict(os.path.join(work, "system", "fvSchemes"), "fvSchemes", "")
-            _write_dict(os.path.join(work, "system", "fvSolution"), "fvSolution", "")
-            msh = os.path.join(work, "valve.msh")
-            self.write_msh(msh)
-            foam_run(["gmshToFoam", msh], work)
-            if self.g["sector"] < 360.0 - 1e-9:
-                _write_dict(os.path.join(work, "system", "createPatchDict"), "createPatchDict", _cyclic_dict(self.g["sector"]))
-                foam_run(["createPatch", "-overwrite"], work)
-            _set_wall_types(os.path.join(work, "constant", "polyMesh", "boundary"))
-            if os.path.exists(folder):
-                shutil.rmtree(folder)
-            shutil.copytree(os.path.join(work, "constant", "polyMesh"), folder)
-        finally:
-            shutil.rmtree(work, ignore_errors=True)
-        # what the study asks of the written mesh, in its order
-        pts, faces, owner, neighbour, patches = read_polymesh(folder)
+        weakref.finalize(self, shutil.rmtree, work, True)   # removed with the object
+        os.makedirs(os.path.join(work, "system"))
+        _write_dict(os.path.join(work, "system", "controlDict"), "controlDict",
+                    "application gmshToFoam;\nstartTime 0;\nendTime 1;\ndeltaT 1;\nwriteControl timeStep;\n"
+                    "writeInterval 1;\nwriteFormat ascii;\n")
+        _write_dict(os.path.join(work, "system", "fvSchemes"), "fvSchemes", "")
+        _write_dict(os.path.join(work, "system", "fvSolution"), "fvSolution", "")
+        msh = os.path.join(work, "valve.msh")
+        self.write_msh(msh)
+        foam_run(["gmshToFoam", msh], work)
+        if self.g["sector"] < 360.0 - 1e-9:
+            _write_dict(os.path.join(work, "system", "createPatchDict"), "createPatchDict", _cyclic_dict(self.g["sector"]))
+            foam_run(["createPatch", "-overwrite"], work)
+        self._polymesh = os.path.join(work, "constant", "polyMesh")
+        _set_wall_types(os.path.join(self._polymesh, "boundary"))
+        pts, faces, owner, neighbour, patches = read_polymesh(self._polymesh)
         self.points = pts
         cen, vol = cell_centres_and_volumes(pts, faces, owner, neighbour)
         self._cells = dict(centres=cen, volumes=vol)
@@ -373,8 +380,7 @@ class Valve(StudyGeometry):
 
     # --- the study geometry interface (geometry/interface.py) -------------------------------------
     def _written(self):
-        if self._cells is None:
-            raise RuntimeError("Valve: write_polymesh first (the cells are those of the written mesh)")
+        self._convert()
         return self._cells
 
     def cell_centres(self):
@@ -389,6 +395,7 @@ class Valve(StudyGeometry):
         return float((6 * math.sqrt(2) * self._written()["volumes"].min()) ** (1 / 3))
 
     def bounds(self):
+        self._convert()
         return self.points.min(0), self.points.max(0)
 
     def initial_velocity(self, x):
@@ -410,8 +417,7 @@ class Valve(StudyGeometry):
 
     def inlet_velocity(self):
         """Entrance 1: the developed laminar annular profile at the inlet face centres, axial."""
-        if self._cells is None:
-            self._written()
+        self._convert()
         c = self.inlet_face_centres
         u = np.zeros_like(c)
         u[:, 2] = annular_profile(np.hypot(c[:, 0], c[:, 1]), self.r["housing"], self.r["casing"], self.mean_velocity)
