@@ -18,6 +18,14 @@ sys.path.insert(0, REPO)
 from yade_scripts.scene_file import FLOW_MODELS  # noqa: E402  (the flow models, defined once)
 
 
+# the U (and k, epsilon) linear solver: "smooth" for the conduits (PBiCGStab breaks down on an
+# exactly-zero component, a straight pipe's cross-flow), "krylov" where the symGaussSeidel smoother
+# diverges: across a rotational cyclic pair (the valve's sector seams: residual 1e23 at the second
+# step, where PBiCGStab/DILU converges in 4 iterations)
+U_SOLVERS = {"smooth": "solver smoothSolver; smoother symGaussSeidel;",
+             "krylov": "solver PBiCGStab; preconditioner DILU;"}
+
+
 def _foam_value(v):
     """Python value -> OpenFOAM dictionary text."""
     if isinstance(v, dict):
@@ -65,7 +73,7 @@ def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0
                 U_ref=None, turbulence_intensity=None, turbulence_length=None, force_models=None,
                 void_fraction=None, alpha_min=0.3, tol=1e-8, write_interval=10 ** 9, trace_particles=0,
                 displacement=True, wall_U="noSlip", two_way=True, velocity_interpolation="cell", deposit=None,
-                flow_hold=0.0, flow_hold_settle=1e-4, drag_relaxation=False):
+                flow_hold=0.0, flow_hold_settle=1e-4, drag_relaxation=False, u_solver="smooth"):
     """The one builder of the values of the conduit template (foam_cases/conduit), for scenes,
     tests and benches alike.
     initial_U: a vector or (cells,3) array at the cell centres; inlet_U: a vector, or a callable
@@ -81,7 +89,10 @@ def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0
     flow held until the deposit's drag changes by this fraction of dp x A, then solved until dp
     changes by less than flow_hold_settle per step (0: solved every step; flowHold/flowHold.H).
     drag_relaxation: YADE applies the drag at every DEM step from the exchange's drag coefficient
-    and fluid velocity and the fluid feels its mean (start_fluid and dem_engines follow the case)."""
+    and fluid velocity and the fluid feels its mean (start_fluid and dem_engines follow the case).
+    u_solver: a key of U_SOLVERS (the geometry's `u_solver`, where it has one)."""
+    if u_solver not in U_SOLVERS:
+        raise ValueError(f"u_solver must be one of {', '.join(U_SOLVERS)}, got {u_solver!r}")
     deposit = dict(deposit or {"model": "particles"})
     if deposit.get("model") not in ("particles", "wallLayer"):
         raise ValueError(f"deposit model must be 'particles' or 'wallLayer', got {deposit.get('model')!r}")
@@ -98,7 +109,7 @@ def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0
         WRITE_INTERVAL=int(write_interval), GRAVITY="(%r %r %r)" % tuple(float(g) for g in gravity),
         U_INIT=_velocity(initial_U),
         INLET_U=(lambda m: _velocity(inlet_U(m))) if callable(inlet_U) else _velocity(inlet_U),
-        P_TOL=float(tol), U_TOL=float(tol), ALPHA_MIN=float(alpha_min), TRACE_PARTICLES=int(trace_particles),
+        U_SOLVER=U_SOLVERS[u_solver], P_TOL=float(tol), U_TOL=float(tol), ALPHA_MIN=float(alpha_min), TRACE_PARTICLES=int(trace_particles),
         DISPLACEMENT="true" if displacement else "false", WALL_U=wall_U, TWO_WAY="true" if two_way else "false",
         VELOCITY_INTERPOLATION=velocity_interpolation, DEPOSIT=deposit,
         FLOW_HOLD=dict(dpChange=float(flow_hold), settle=float(flow_hold_settle)),

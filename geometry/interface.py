@@ -16,6 +16,8 @@ OpenFOAM mesh and the YADE wall facets, so fluid and DEM walls coincide.
     geo.mean_velocity                 flow rate / flow area [m/s]
     geo.bounds()                      (lo, hi) corners of the fluid's bounding box
     geo.n_cells, geo.min_cell_width() mesh size (the unresolved coupling wants cells >= ~3 d_p)
+    geo.u_solver (optional)           the fluid's U solver, a key of coupling.yadefoam.U_SOLVERS
+                                      (default "smooth")
 """
 from abc import ABC, abstractmethod
 from collections import namedtuple

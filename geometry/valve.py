@@ -94,6 +94,8 @@ class Valve(StudyGeometry):
         self.inlet = Frame(np.array([r_m * math.cos(a), r_m * math.sin(a), 0.0]), np.array([0, 0, 1.0]), r["casing"])
         self.outlet = Frame(np.array([0, 0, self.g["duct_top"]]), np.array([0, 0, 1.0]), r["duct"])
         self._cells = None
+        # symGaussSeidel diverges across the rotational cyclic seams (coupling/yadefoam.U_SOLVERS)
+        self.u_solver = "smooth" if self.g["sector"] >= 360.0 - 1e-9 else "krylov"
 
     # --- dimensions ------------------------------------------------------------------------------
     @property

@@ -282,7 +282,7 @@ class Study:
             deposit={"model": "particles"} if S["deposit"]["model"] == "particles" else dict(
                 model="wallLayer", porosity=S["deposit"]["porosity"]),
             flow_hold=N["flow_hold"], flow_hold_settle=N["flow_hold_settle"],
-            drag_relaxation=S["forces"]["drag_coupling"] == "relaxed")
+            drag_relaxation=S["forces"]["drag_coupling"] == "relaxed", u_solver=getattr(geo, "u_solver", "smooth"))
 
     def _new_case(self, geo):
         """The fluid case: the precursor (particle-free flow from the initial velocity, so the
