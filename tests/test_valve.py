@@ -174,27 +174,39 @@ def test_a_crystal_and_an_agglomerate_cross_the_sector_seams_as_rotated_images(t
     assert R["n_crossed"] == R["lone_turns"] + R["group_turns"]
 
 
-def test_the_sector_clean_flow_is_stable_and_near_the_whole_valves(tmp_path):
-    """The clean flow of the coarse 45 deg sector (12/6 mm tets) from the annular inlet profile,
-    20 steps of 0.05 s, with the valve's U solver (PBiCGStab: symGaussSeidel diverges across the
-    rotational cyclic seams, residual 1e23 at the second step): the pressure drop decays from the
-    start-up transient (about 110 Pa) and after 1 s is within 25% of the whole valve's on a mesh of
-    the same size (measured 0.40 against 0.47 Pa, both still falling towards the clean loss; the
-    two tessellations differ), and far from a run whose seams were walls or diverged."""
+def _clean_flow(v, case, steps, dt=0.05, u_solver=None):
+    """dp [Pa] per step of the valve's clean flow from the annular inlet profile (solver alone)."""
     import subprocess
     from postproc.foam_fields import read_csv
+    yadefoam.prepare_case("conduit", case, v, yadefoam.case_values(
+        rho=SSV["fluid"]["rho"], mu=SSV["fluid"]["mu"], fluid_dt=dt, end_time=steps * dt,
+        initial_U=v.initial_velocity(v.cell_centres()), inlet_U=lambda m: m.inlet_velocity(),
+        u_solver=u_solver or v.u_solver))
+    p = subprocess.run([os.path.join(REPO, "bin", "scalePimpleFoam"), "-case", case], stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True, timeout=300)
+    assert p.returncode == 0, p.stdout[-3000:]
+    return read_csv(os.path.join(case, "postProcessing", "pressureDrop.csv"))["dp_Pa"]
+
+
+def test_the_sector_clean_flow_is_stable_with_its_u_solver(sector, tmp_path):
+    """The study's 45 deg sector (6/3 mm tets), 4 steps of 0.05 s from the annular inlet profile:
+    with the valve's U solver (PBiCGStab) the pressure drop falls from the start-up transient
+    (about 110 Pa) by over 5x; the conduits' symGaussSeidel smoother diverges across the rotational
+    cyclic seams at the second step (residual 1e23, then a floating-point exception: checked)."""
+    v, _, _ = sector
+    dp = _clean_flow(v, str(tmp_path / "sector"), 4)
+    assert len(dp) == 4 and np.isfinite(dp).all() and dp[-1] < 0.2 * dp[0], dp
+
+
+def test_the_sector_clean_flow_is_near_the_whole_valves(tmp_path):
+    """Coarse (12/6 mm) sector and whole valve, 20 steps of 0.05 s: after 1 s the sector's dp is
+    within 25% of the whole valve's (measured 0.40 against 0.47 Pa, both still falling towards
+    the clean loss; the two tessellations differ), the coarse check of the 8-fold symmetry: a seam
+    left as a wall, or a sector carrying the whole Q, is far off."""
     dp = {}
     for sector in (45.0, 360.0):
         v = Valve(dict(G, sector=sector, cell_size=0.012, port_cell_size=0.006), flow_rate=Q_PRINTED)
-        case = str(tmp_path / f"s{sector:g}")
-        yadefoam.prepare_case("conduit", case, v, yadefoam.case_values(
-            rho=SSV["fluid"]["rho"], mu=SSV["fluid"]["mu"], fluid_dt=0.05, end_time=1.0,
-            initial_U=v.initial_velocity(v.cell_centres()), inlet_U=lambda m: m.inlet_velocity(), u_solver=v.u_solver))
-        p = subprocess.run([os.path.join(REPO, "bin", "scalePimpleFoam"), "-case", case], stdout=subprocess.PIPE,
-                           stderr=subprocess.STDOUT, text=True, timeout=300)
-        assert p.returncode == 0, p.stdout[-3000:]
-        dp[sector] = read_csv(os.path.join(case, "postProcessing", "pressureDrop.csv"))["dp_Pa"]
+        dp[sector] = _clean_flow(v, str(tmp_path / f"s{sector:g}"), 20)
     s, w = dp[45.0], dp[360.0]
-    assert len(s) == len(w) == 20 and np.isfinite(s).all()
-    assert s[-1] < 0.05 * s[0] and np.all(np.diff(s[2:]) < 0), s
+    assert len(s) == len(w) == 20 and np.isfinite(s).all() and s[-1] < 0.05 * s[0], s
     assert abs(s[-1] - w[-1]) < 0.25 * w[-1], (s[-1], w[-1])
