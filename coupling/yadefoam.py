@@ -259,21 +259,32 @@ def foam_run(cmd, case_dir):
         raise RuntimeError(f"{' '.join(cmd)} failed in {case_dir} (exit {rc}); log: {log}")
 
 
+def write_foam_dict(path, body):
+    """An OpenFOAM dictionary file (object named after the file) with body."""
+    with open(path, "w") as fh:
+        fh.write("FoamFile\n{\n    version 2.0;\n    format ascii;\n    class dictionary;\n    object %s;\n}\n%s\n"
+                 % (os.path.basename(path), body))
+
+
+def minimal_system(case_dir, application):
+    """The system files a mesh utility needs (controlDict, empty schemes and solution), where the
+    case has none: for utilities run on a bare mesh (checkMesh, gmshToFoam, createPatch)."""
+    system = os.path.join(case_dir, "system")
+    os.makedirs(system, exist_ok=True)
+    files = {"controlDict": f"application {application};\nstartTime 0;\nendTime 1;\ndeltaT 1;\n"
+                            "writeControl timeStep;\nwriteInterval 1;\nwriteFormat ascii;\n",
+             "fvSchemes": "".join(f"{k} {{}}\n" for k in ("ddtSchemes", "gradSchemes", "divSchemes", "laplacianSchemes",
+                                                          "interpolationSchemes", "snGradSchemes")),
+             "fvSolution": ""}
+    for name, body in files.items():
+        if not os.path.exists(os.path.join(system, name)):
+            write_foam_dict(os.path.join(system, name), body)
+
+
 def check_mesh(case_dir):
     """checkMesh on the case's constant/polyMesh (system files written if the case has none);
     returns its output, raises naming the failed checks unless it ends in 'Mesh OK'."""
-    system = os.path.join(case_dir, "system")
-    os.makedirs(system, exist_ok=True)
-    minimal = {"controlDict": "application checkMesh;\nstartTime 0;\nendTime 1;\ndeltaT 1;\nwriteControl timeStep;\n"
-                              "writeInterval 1;\n",
-               "fvSchemes": "".join(f"{k} {{}}\n" for k in ("ddtSchemes", "gradSchemes", "divSchemes", "laplacianSchemes",
-                                                            "interpolationSchemes", "snGradSchemes")),
-               "fvSolution": ""}
-    for name, body in minimal.items():
-        path = os.path.join(system, name)
-        if not os.path.exists(path):
-            with open(path, "w") as fh:
-                fh.write(f"FoamFile\n{{\n    version 2.0;\n    format ascii;\n    class dictionary;\n    object {name};\n}}\n{body}")
+    minimal_system(case_dir, "checkMesh")
     foam_run(["checkMesh"], case_dir)
     out = open(os.path.join(case_dir, "log.checkMesh")).read()
     if "Mesh OK." not in out:
@@ -395,12 +406,13 @@ def deposit_crystal_lines(ids, centres, diameters):
             zip(np.asarray(ids, int), np.asarray(centres, float).reshape(-1, 3), np.asarray(diameters, float))]
 
 
-def write_deposit_lines(case_dir, lines, name="depositCrystals"):
-    """Writes <case>/constant/<name> (the count, then the lines) atomically; returns its path."""
+def write_deposit_lines(case_dir, lines, name="depositCrystals", header=None):
+    """Writes <case>/constant/<name> (the header, by default the count, then the lines)
+    atomically; returns its path."""
     path = os.path.join(case_dir, "constant", name)
     tmp = path + ".tmp"
     with open(tmp, "w") as fh:
-        fh.write(f"{len(lines)}\n")
+        fh.write(header if header is not None else f"{len(lines)}\n")
         fh.write("".join(lines))
     os.replace(tmp, path)
     return path
@@ -424,6 +436,7 @@ class DepositFile:
     WIDTH = 20
 
     def __init__(self, case_dir, name="depositCrystals"):
+        self.case_dir, self.name = case_dir, name
         self.path = os.path.join(case_dir, "constant", name)
         self.count = None   # crystals in the file as written by this object (None: not yet)
         # generations unique across processes: a resumed run never reuses its predecessor's
@@ -435,11 +448,7 @@ class DepositFile:
     def rewrite(self, lines):
         self.gen = (self.gen + 1) % 10 ** 15
         self.count = len(lines)
-        tmp = self.path + ".tmp"
-        with open(tmp, "w") as fh:
-            fh.write(self._header())
-            fh.write("".join(lines))
-        os.replace(tmp, self.path)
+        write_deposit_lines(self.case_dir, lines, self.name, self._header())
 
     def append(self, lines):
         """The lines after those written: the lines first, then the count (a run killed between

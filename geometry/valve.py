@@ -353,21 +353,16 @@ class Valve(StudyGeometry):
         asks of it (points, cells, inlet faces)."""
         if self._cells is not None:
             return
-        from coupling.yadefoam import foam_run
+        from coupling.yadefoam import foam_run, minimal_system, write_foam_dict
         self.mesh()
         work = tempfile.mkdtemp(prefix="valve_mesh_")
         weakref.finalize(self, shutil.rmtree, work, True)   # removed with the object
-        os.makedirs(os.path.join(work, "system"))
-        _write_dict(os.path.join(work, "system", "controlDict"), "controlDict",
-                    "application gmshToFoam;\nstartTime 0;\nendTime 1;\ndeltaT 1;\nwriteControl timeStep;\n"
-                    "writeInterval 1;\nwriteFormat ascii;\n")
-        _write_dict(os.path.join(work, "system", "fvSchemes"), "fvSchemes", "")
-        _write_dict(os.path.join(work, "system", "fvSolution"), "fvSolution", "")
+        minimal_system(work, "gmshToFoam")
         msh = os.path.join(work, "valve.msh")
         self.write_msh(msh)
         foam_run(["gmshToFoam", msh], work)
         if self.g["sector"] < 360.0 - 1e-9:
-            _write_dict(os.path.join(work, "system", "createPatchDict"), "createPatchDict", _cyclic_dict(self.g["sector"]))
+            write_foam_dict(os.path.join(work, "system", "createPatchDict"), _cyclic_dict(self.g["sector"]))
             foam_run(["createPatch", "-overwrite"], work)
         self._polymesh = os.path.join(work, "constant", "polyMesh")
         _set_wall_types(os.path.join(self._polymesh, "boundary"))
@@ -433,11 +428,6 @@ def _face_keys(f):
         raise RuntimeError("Valve: more than 2 million mesh nodes")
     return (f[:, 0] << 42) | (f[:, 1] << 21) | f[:, 2]
 
-
-def _write_dict(path, obj, body):
-    with open(path, "w") as fh:
-        fh.write("FoamFile\n{\n    version 2.0;\n    format ascii;\n    class dictionary;\n    object %s;\n}\n%s\n"
-                 % (obj, body))
 
 
 def _cyclic_dict(sector):
