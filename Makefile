@@ -16,7 +16,7 @@ J      ?= 1
 SET    ?=
 DTB_OUT = runs/dtb_case_$(CASE)_$(SCALE)
 
-.PHONY: setup plugin solver test dtb dtb-report ssv bench-setup clean-runs
+.PHONY: setup plugin solver test dtb dtb-report ssv ssv-report bench-setup clean-runs
 
 setup:
 	@bash toolchain/setup.sh
@@ -40,8 +40,16 @@ dtb: setup
 dtb-report:
 	$(CLEAN_ENV) $(PY) postproc/dtb_report.py $(DTB_OUT)
 
+# make ssv SCALE=default|paper RESUME=0|1 [T_END=seconds] [NP=fluid ranks] [SET="fluid.flow_rate_unit=m3/h flow.model=realizableKE"]
+SSV_OUT = runs/ssv_$(SCALE)
+
 ssv: setup
-	@echo "make ssv: the SSV study is not implemented yet." >&2; exit 2
+	bin/yade -j$(J) -n -x yade_scripts/ssv.py scene=yade_scripts/scenes/ssv.toml scale=$(SCALE) \
+	  out=$(SSV_OUT) resume=$(RESUME) t_end=$(T_END) n_procs=$(NP) $(SET)
+	$(CLEAN_ENV) $(PY) postproc/ssv_report.py $(SSV_OUT)
+
+ssv-report:
+	$(CLEAN_ENV) $(PY) postproc/ssv_report.py $(SSV_OUT)
 
 # Measures a first build from an empty cache and a plugin-only rebuild -> bench/setup_times.json
 bench-setup:

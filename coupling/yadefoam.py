@@ -228,7 +228,8 @@ FLOW_STATE = flow_state("realizableKE")
 def develop_clean_flow(case_dir):
     """Runs our solver alone (no particles, serial, on the undecomposed case) to the case's
     endTime and makes its last state the initial one (0/U, p, phi and the turbulence fields);
-    its outputs are removed, so the study starts at t = 0. Decompose after it."""
+    its outputs are removed (its dp history kept as precursor_pressureDrop.csv), so the study
+    starts at t = 0. Decompose after it."""
     exe = solver_path()
     log = os.path.join(case_dir, "log.precursor")
     with open(log, "w") as fh:
@@ -246,6 +247,10 @@ def develop_clean_flow(case_dir):
             open(os.path.join(case_dir, "0", field), "w").write(text)
     for t in times:
         shutil.rmtree(os.path.join(case_dir, t))
+    # the precursor's dp history stays, beside the case (the clean baseline of a report)
+    dp = os.path.join(case_dir, "postProcessing", "pressureDrop.csv")
+    if os.path.exists(dp):
+        shutil.copy(dp, os.path.join(case_dir, "precursor_pressureDrop.csv"))
     shutil.rmtree(os.path.join(case_dir, "postProcessing"), ignore_errors=True)
 
 

@@ -18,12 +18,24 @@ OpenFOAM mesh and the YADE wall facets, so fluid and DEM walls coincide.
     geo.n_cells, geo.min_cell_width() mesh size (the unresolved coupling wants cells >= ~3 d_p)
     geo.u_solver (optional)           the fluid's U solver, a key of coupling.yadefoam.U_SOLVERS
                                       (default "smooth")
+    geo.injection(d, fraction, flux)  Injection: where crystals enter (default: the inlet disc,
+                                      centres within fraction x its radius, flux-weighted or not)
+    geo.hydraulic_diameter            of the narrowest passage, for wall-shear estimates 8U/D
+                                      (default: the inlet's diameter)
+    geo.seams                         None, or the rotational periodicity of a sector (SectorSeams'
+                                      axisPoint, axis, seam0, angle [rad])
 """
+import math
 from abc import ABC, abstractmethod
 from collections import namedtuple
 
 # point on the patch, unit normal along the flow, radius of the patch (or of its circumcircle)
 Frame = namedtuple("Frame", "point normal radius")
+# CrystalInjector's zone: centres between radii inner and outer about `centre` along `normal`,
+# depth deep; flux_outer > 0: weighted by the developed flux of a tube of that radius, or of the
+# annulus flux_inner-flux_outer; at angles 0 to arc_angle about the normal from arc_start (a
+# sector; arc_start zero: the whole ring); share: the fraction of the scene's solid rate it receives
+Injection = namedtuple("Injection", "centre normal inner outer depth flux_outer flux_inner arc_start arc_angle share")
 
 
 class StudyGeometry(ABC):
@@ -60,3 +72,15 @@ class StudyGeometry(ABC):
     @property
     @abstractmethod
     def n_cells(self): ...
+
+    seams = None
+
+    @property
+    def hydraulic_diameter(self):
+        return 2 * self.inlet.radius
+
+    def injection(self, d, fraction, flux):
+        """The inlet disc: centres within fraction x its radius, two diameters deep."""
+        i = self.inlet
+        return Injection(i.point, i.normal, 0.0, fraction * i.radius, 2 * d, i.radius if flux else 0.0, 0.0,
+                         (0.0, 0.0, 0.0), 2 * math.pi, 1.0)

@@ -24,13 +24,13 @@ import weakref
 
 import numpy as np
 
-from geometry.interface import Frame, StudyGeometry
+from geometry.interface import Frame, Injection, StudyGeometry
 from geometry.polymesh import cell_centres_and_volumes, read_polymesh
 
 # the keys of [geometry.valve] (their values and meaning: yade_scripts/scenes/ssv.toml, SPEC.md 3b)
 KEYS = ("casing_id", "housing_od", "bore_diameter", "duct_id", "port_diameter", "ports_per_row", "row_z",
         "port_angle0", "annulus_length", "sump_z", "ledge_z", "duct_top", "trim_margin", "ledge_band", "sump_band",
-        "sector", "cell_size", "port_cell_size")
+        "sector", "cell_size", "port_cell_size", "injection_z")
 REGIONS = ("trim", "ledge", "sump", "annulus", "bore", "duct")
 _GMSH_UP = False
 
@@ -48,6 +48,10 @@ def _check(g):
         raise ValueError("[geometry.valve] sump_z must be above 0 and below the lower ports")
     if not max(g["row_z"]) + g["port_diameter"] / 2 < g["ledge_z"] < g["annulus_length"] < g["duct_top"]:
         raise ValueError("[geometry.valve] needs the ports below ledge_z < annulus_length < duct_top")
+    z0, z1 = g["injection_z"]
+    if not 0 <= z0 < z1 < min(g["row_z"]) - g["port_diameter"] / 2:
+        raise ValueError(f"[geometry.valve] injection_z = {list(g['injection_z'])} must be a band z0 < z1 of the annulus "
+                         "between entrance 1 (z = 0) and the lower ports")
     n = int(g["ports_per_row"])
     if n < 1:
         raise ValueError(f"[geometry.valve] ports_per_row must be >= 1, got {n}")
@@ -81,6 +85,9 @@ class Valve(StudyGeometry):
             raise ValueError(f"[geometry.valve] missing keys: {', '.join(missing)}")
         self.g = dict(g)
         self.g["row_z"] = tuple(float(z) for z in self.g["row_z"])
+        if len(self.g["injection_z"]) != 2:
+            raise ValueError(f"[geometry.valve] injection_z must be [z0, z1], got {self.g['injection_z']}")
+        self.g["injection_z"] = tuple(float(z) for z in self.g["injection_z"])
         _check(self.g)
         if not flow_rate >= 0:
             raise ValueError(f"Valve: flow_rate must be >= 0, got {flow_rate}")
@@ -95,7 +102,26 @@ class Valve(StudyGeometry):
         self.outlet = Frame(np.array([0, 0, self.g["duct_top"]]), np.array([0, 0, 1.0]), r["duct"])
         self._cells = None
         # symGaussSeidel diverges across the rotational cyclic seams (coupling/yadefoam.U_SOLVERS)
-        self.u_solver = "smooth" if self.g["sector"] >= 360.0 - 1e-9 else "krylov"
+        whole = self.g["sector"] >= 360.0 - 1e-9
+        self.u_solver = "smooth" if whole else "krylov"
+        self.seams = None if whole else dict(axisPoint=(0.0, 0.0, 0.0), axis=(0.0, 0.0, 1.0), seam0=(1.0, 0.0, 0.0),
+                                              angle=math.radians(self.g["sector"]))
+
+    @property
+    def hydraulic_diameter(self):
+        """The narrower of the annulus (2 x its gap) and a port, for wall-shear estimates."""
+        r = self.r
+        return min(2 * (r["casing"] - r["housing"]), 2 * r["port"])
+
+    def injection(self, d, fraction, flux):
+        """SPEC 3b: the annulus band injection_z "near the trim entrance", over the sector's arc at
+        its share of the rate; centres kept (1 - fraction)/2 of the gap from either wall."""
+        r, (z0, z1) = self.r, self.g["injection_z"]
+        gap = r["casing"] - r["housing"]
+        return Injection(np.array([0.0, 0.0, z0]), np.array([0.0, 0.0, 1.0]), r["housing"] + 0.5 * (1 - fraction) * gap,
+                         r["casing"] - 0.5 * (1 - fraction) * gap, z1 - z0, r["casing"] if flux else 0.0,
+                         r["housing"] if flux else 0.0, (1.0, 0.0, 0.0), math.radians(self.g["sector"]),
+                         self.g["sector"] / 360.0)
 
     # --- dimensions ------------------------------------------------------------------------------
     @property

@@ -8,19 +8,14 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from postproc import acceleration_error, landing, mass_budget  # noqa: E402
+from postproc import acceleration_error, landing, mass_budget, study_run  # noqa: E402
 from postproc.fit import fit_power_time, power_time  # noqa: E402
 from postproc.foam_fields import read_csv, region_names  # noqa: E402
 from yade_scripts import scene_file  # noqa: E402
 
 
 def load_run(folder):
-    if not os.path.exists(os.path.join(folder, "series.csv")):
-        raise SystemExit(f"dtb_report: {folder}/series.csv not found (run make dtb first)")
-    run = json.load(open(os.path.join(folder, "run.json"))) if os.path.exists(os.path.join(folder, "run.json")) else None
-    if run is None:
-        raise SystemExit(f"dtb_report: {folder}/run.json not found: the run did not finish (make dtb RESUME=1 continues it)")
-    return run, read_csv(os.path.join(folder, "series.csv")), read_csv(os.path.join(folder, "regions.csv"))
+    return study_run.load_run(folder, "dtb_report", "make dtb")
 
 
 def clean_dp(S, run):

@@ -18,7 +18,8 @@ P = st.parse_args(dict(out="case.json", e=0.5, E=1e8, r=10e-6, rho=2795.0, v=0.1
                        range_pp=5e-6, range_pw=20e-6, mu_s=0.7, mu_d=0.7, pull=0.0, gap=0.0,
                        tan_ratio=1.0, steps=0, n=0, dt_frac=1e-3, seed=1, vz=0.2, freeze=False,
                        rest_duration=1e-4, rest_fraction=0.05, vx=0.5, e_wall=0.0, mu_r=0.0, mu_f=1e-2, shear_ratio=1.0,
-                       angle=0.0, model="full", ring=1.2, ox=0.5, roll_time=0.0, block=0.0, morph=1.0), sys.argv[2:])
+                       angle=0.0, model="full", ring=1.2, ox=0.5, roll_time=0.0, block=0.0, morph=1.0, flux_inner=0.0,
+                       arc=360.0), sys.argv[2:])
 R = {}
 
 
@@ -466,14 +467,21 @@ def inject_profile():
     r, Rt = P["r"], 100 * P["r"]
     led = yade.MassLedger()
     m = mat.density * math.pi / 6 * (2 * r) ** 3
+    # flux_inner > 0: the annulus flux_inner R..R, centres over 5% to 95% of the gap and the arc
+    # 0..arc degrees from +y about the normal x (the valve's injection band)
+    fi = P["flux_inner"] * Rt
+    r_in, r_out = (fi + 0.05 * (Rt - fi), Rt - 0.05 * (Rt - fi)) if fi > 0 else (P["gap"] * Rt, 0.95 * Rt)
     inj = yade.CrystalInjector(massRate=P["v"] * m, diameter=2 * r, centre=(0, 0, 0), normal=(1, 0, 0),
-                               outerRadius=0.95 * Rt, innerRadius=P["gap"] * Rt, depth=400 * r, velocity=(P["vx"], 0, 0),
-                               fluxRadius=Rt, material=mat, ledger=led, seed=P["seed"])
+                               outerRadius=r_out, innerRadius=r_in, depth=400 * r, velocity=(P["vx"], 0, 0),
+                               fluxRadius=Rt, fluxInnerRadius=fi, arcAngle=math.radians(P["arc"]), arcStart=(0, 1, 0),
+                               material=mat, ledger=led, seed=P["seed"])
     O.engines = [yade.ForceResetter(), inj]
     O.dt = 1.0
     O.run(P["steps"], True)
     bs = [b for b in O.bodies if isinstance(b.shape, yade.Sphere)]
-    R.update(R=Rt, r_in=P["gap"] * Rt, r_out=0.95 * Rt, U=P["vx"], deferred=inj.deferred, radial=[math.hypot(b.state.pos[1], b.state.pos[2]) for b in bs], ux=[b.state.vel[0] for b in bs])
+    R.update(R=Rt, r_in=r_in, r_out=r_out, R_inner=fi, U=P["vx"], deferred=inj.deferred,
+             radial=[math.hypot(b.state.pos[1], b.state.pos[2]) for b in bs], ux=[b.state.vel[0] for b in bs],
+             angle=[math.degrees(math.atan2(b.state.pos[2], b.state.pos[1])) for b in bs])
 
 
 def energy_box():

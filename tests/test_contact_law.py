@@ -7,6 +7,7 @@ up to the range delta_adh (Marshall & Li 2014); Coulomb's law for a block on an 
 """
 import json
 import os
+import sys
 
 import numpy as np
 import pytest
@@ -195,6 +196,34 @@ def test_injector_brings_crystals_as_the_poiseuille_flux_does(inner, tmp_path):
     assert stats.kstest(s, flux_cdf).pvalue > 0.01
     s_in, s_out = (r["r_in"] / R) ** 2, (r["r_out"] / R) ** 2
     assert stats.kstest(s, lambda x: (x - s_in) / (s_out - s_in)).pvalue < 0.01, "cannot tell the flux from uniform"
+
+
+def test_injector_brings_crystals_as_the_annulus_flux_does_over_an_arc(tmp_path):
+    """With fluxInnerRadius = k R (k = 0.8, the valve's housing over casing), centres follow the flux
+    of the developed laminar annular flow (Bird, Stewart & Lightfoot 2.4: u ~ 1 - x^2 + (1 - k^2)
+    ln x / ln(1/k), x = r/R) over 5-95% of the gap, each at its local velocity (U the annulus' mean),
+    and stay within the 45 deg arc from arcStart. Kolmogorov-Smirnov on 2000 crystals at 1% against
+    the CDF of u r dr; the area-uniform placement and the tube's Poiseuille weighting (fluxInnerRadius
+    = 0) are rejected by the same test."""
+    from scipy import stats
+    from scipy.integrate import quad
+    sys.path.insert(0, REPO)
+    from geometry.valve import annular_profile
+    r = case("inject_profile", tmp_path, v=20, steps=100, r=10e-6, vx=0.8, flux_inner=0.8, arc=45.0)
+    R, k, U = r["R"], r["R_inner"] / r["R"], r["U"]
+    x = np.array(r["radial"]) / R
+    assert len(x) >= 1900, len(x)
+    assert np.allclose(r["ux"], annular_profile(x * R, k * R, R, U), rtol=1e-9, atol=0), "not the local annular velocity"
+    assert min(r["angle"]) >= 0 and max(r["angle"]) <= 45.0 and max(r["angle"]) > 44.0, (min(r["angle"]), max(r["angle"]))
+    xi, xo = r["r_in"] / R, r["r_out"] / R
+    u = lambda y: 1 - y * y + (1 - k * k) * np.log(y) / np.log(1 / k)  # noqa: E731
+    total = quad(lambda y: u(y) * y, xi, xo)[0]
+    flux_cdf = np.vectorize(lambda y: quad(lambda q: u(q) * q, xi, min(max(y, xi), xo))[0] / total)
+    assert stats.kstest(x, flux_cdf).pvalue > 0.01
+    assert stats.kstest(x ** 2, lambda s: (s - xi ** 2) / (xo ** 2 - xi ** 2)).pvalue < 0.01, "cannot tell the flux from uniform"
+    tube = np.vectorize(lambda y: quad(lambda q: (1 - q * q) * q, xi, min(max(y, xi), xo))[0]
+                        / quad(lambda q: (1 - q * q) * q, xi, xo)[0])
+    assert stats.kstest(x, tube).pvalue < 0.01, "cannot tell the annulus' flux from the tube's"
 
 
 

@@ -101,6 +101,18 @@ Real CrystalInjector::fluxWeightedRadius(Real u) const
 	return fluxRadius * std::sqrt(s);
 }
 
+Real CrystalInjector::annularShape(Real rr) const
+{
+	const Real k = fluxInnerRadius / fluxRadius, x = rr / fluxRadius;
+	return std::max(Real(0), 1 - x * x + (1 - k * k) * std::log(x) / std::log(1 / k));
+}
+
+Real CrystalInjector::annularMean() const
+{
+	const Real k = fluxInnerRadius / fluxRadius, L = std::log(1 / k);
+	return 0.5 * ((1 - k * k * k * k) / (1 - k * k) - (1 - k * k) / L);
+}
+
 std::string CrystalInjector::rngState() const
 {
 	std::ostringstream o;
@@ -126,6 +138,13 @@ void CrystalInjector::action()
 	requireThat(outerRadius > innerRadius && innerRadius >= 0, "CrystalInjector: need outerRadius > innerRadius >= 0");
 	requireThat(normal.norm() > 0, "CrystalInjector.normal must be non-zero");
 	requireThat(fluxRadius == 0 || fluxRadius >= outerRadius, "CrystalInjector.fluxRadius must be 0 or >= outerRadius");
+	requireThat(fluxInnerRadius == 0 || (fluxRadius > 0 && fluxInnerRadius <= innerRadius),
+	            "CrystalInjector.fluxInnerRadius must be 0, or with fluxRadius > 0 at most innerRadius");
+	const bool annular = fluxRadius > 0 && fluxInnerRadius > 0;
+	Real       shapeMax = 0; // the annular profile's largest value over the placement radii (rejection sampling)
+	if (annular)
+		for (int k = 0; k <= 200; ++k)
+			shapeMax = std::max(shapeMax, annularShape(innerRadius + (outerRadius - innerRadius) * k / 200.0));
 	requireThat(bool(material), "CrystalInjector.material is not set");
 	requireThat(bool(ledger), "CrystalInjector.ledger is not set");
 	requireThat(material->density > 0, "CrystalInjector.material.density must be > 0");
@@ -135,7 +154,11 @@ void CrystalInjector::action()
 	}
 	massDebt += massRate * scene->dt;
 	const Vector3r n  = normal.normalized();
-	const Vector3r e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+	requireThat(arcAngle > 0 && arcAngle <= 2 * M_PI, "CrystalInjector.arcAngle must be in (0, 2 pi]");
+	Vector3r e1 = arcStart - arcStart.dot(n) * n;
+	requireThat(arcStart.norm() == 0 || e1.norm() > 0, "CrystalInjector.arcStart must not be parallel to the normal");
+	e1             = e1.norm() > 0 ? Vector3r(e1.normalized()) : Vector3r(n.unitOrthogonal());
+	const Vector3r e2 = n.cross(e1);
 	std::uniform_real_distribution<Real> U(0, 1);
 	auto& bodies = *scene->bodies;
 	// forget old insertions that have left the injection slab
@@ -152,9 +175,13 @@ void CrystalInjector::action()
 		bool     placed = false;
 		Vector3r x;
 		for (int k = 0; k < maxAttempts && !placed; ++k) {
-			const Real rr = fluxRadius > 0 ? fluxWeightedRadius(U(rng))
-			                               : std::sqrt(U(rng) * (outerRadius * outerRadius - innerRadius * innerRadius) + innerRadius * innerRadius);
-			const Real th = 2 * M_PI * U(rng);
+			Real rr = fluxRadius > 0 && !annular
+			        ? fluxWeightedRadius(U(rng))
+			        : std::sqrt(U(rng) * (outerRadius * outerRadius - innerRadius * innerRadius) + innerRadius * innerRadius);
+			// the annulus' flux: area-uniform radii kept in proportion to the local velocity
+			while (annular && U(rng) * shapeMax * 1.001 > annularShape(rr))
+				rr = std::sqrt(U(rng) * (outerRadius * outerRadius - innerRadius * innerRadius) + innerRadius * innerRadius);
+			const Real th = arcAngle * U(rng);
 			const Real ax = r + U(rng) * (depth > 0 ? depth : d);
 			x             = centre + n * ax + rr * (std::cos(th) * e1 + std::sin(th) * e2);
 			placed        = true;
@@ -177,7 +204,8 @@ void CrystalInjector::action()
 		b->state->vel       = velocity;
 		if (fluxRadius > 0) {
 			const Real rr = (x - centre - n * n.dot(x - centre)).norm();
-			b->state->vel = 2 * velocity * (1 - rr * rr / (fluxRadius * fluxRadius));
+			const Real f  = annular ? annularShape(rr) / annularMean() : 2 * (1 - rr * rr / (fluxRadius * fluxRadius));
+			b->state->vel = f * velocity;
 		}
 		b->state->mass      = m;
 		b->state->inertia   = Vector3r::Constant(0.4 * m * r * r);

@@ -53,6 +53,8 @@ public:
 	std::vector<Body::id_t> recent; // inserted lately, checked for overlap
 	Real drawDiameter();
 	Real        fluxWeightedRadius(Real u) const;
+	Real        annularShape(Real rr) const; // developed annular profile between fluxInnerRadius and fluxRadius, 0 at both walls
+	Real        annularMean() const;         // its mean over the annulus
 	std::string rngState() const;
 	void        restoreState(const std::string& rngText, const std::vector<Body::id_t>& recentIds);
 	// clang-format off
@@ -69,8 +71,11 @@ public:
 		((Real, outerRadius, 0, , "Outer radius of the disc/annulus where centres are placed [m]."))
 		((Real, innerRadius, 0, , "Inner radius (annulus) [m]."))
 		((Real, depth, 0, , "Centres are placed between 0 and depth along the normal (0: one diameter) [m]."))
+		((Real, arcAngle, 2 * M_PI, , "Centres are placed at angles 0 to arcAngle about the normal, from `arcStart` (a sector of the disc or annulus) [rad]."))
+		((Vector3r, arcStart, Vector3r::Zero(), , "Direction of angle 0 (projected on the inlet plane); zero: any direction perpendicular to the normal."))
 		((Vector3r, velocity, Vector3r::Zero(), , "Initial velocity [m/s]; with fluxRadius > 0, the mean velocity of the Poiseuille profile."))
 		((Real, fluxRadius, 0, , "0: centres uniform over the disc's area, all at `velocity`. > 0: the radius R of a tube whose Poiseuille flow brings the crystals: centres distributed as the flux, weight 1 - r^2/R^2 per area (crystals arrive as the fluid does), each at the local velocity 2 velocity (1 - r^2/R^2) [m]."))
+		((Real, fluxInnerRadius, 0, , "> 0 (with fluxRadius): the flow is the developed laminar one of the annulus between fluxInnerRadius and fluxRadius (Bird, Stewart & Lightfoot 2.4; the valve's annulus): centres distributed as its flux, each at the local velocity, `velocity` being the annulus' mean [m]."))
 		((shared_ptr<Material>, material, , , "Material of the new spheres (its density gives the mass)."))
 		((shared_ptr<MassLedger>, ledger, , , "Ledger to record injections."))
 		((shared_ptr<Engine>, coupling, , , "FoamCoupling engine to add the new spheres to (optional)."))

@@ -69,10 +69,11 @@ SHARED = {
                  "solver_tol": POSITIVE, "rest_window": COUNT, "freeze_check": COUNT, "verlet_dist": POSITIVE,
                  "overlap_limit": POSITIVE, "displacement_continuity": FLAG, "entrance_length": NON_NEGATIVE,
                  "flow_hold": NON_NEGATIVE,
-                 "flow_hold_settle": POSITIVE},
+                 "flow_hold_settle": POSITIVE, "precursor_dt": POSITIVE},
 }
 # keys that may be left out (the flow's turbulence only matters for realizableKE)
-OPTIONAL = {"flow": {"turbulence_intensity", "turbulence_length"}, "contact": {"model"}}
+# precursor_dt: the particle-free precursor's step (default: the run's fluid step)
+OPTIONAL = {"flow": {"turbulence_intensity", "turbulence_length"}, "contact": {"model"}, "numerics": {"precursor_dt"}}
 GEOMETRIES = {
     "coil": {"inner_diameter": POSITIVE, "coil_diameter": POSITIVE, "pitch": POSITIVE, "length": POSITIVE,
              "n_core": COUNT, "n_ring": COUNT, "cell_length": POSITIVE, "segments": COUNT},
@@ -87,7 +88,8 @@ GEOMETRIES["valve"] = {   # SPEC.md 3b: an assumed geometry around the seed's 16
     "port_diameter": POSITIVE, "ports_per_row": COUNT, "row_z": HEIGHTS, "port_angle0": NON_NEGATIVE,
     "annulus_length": POSITIVE, "sump_z": POSITIVE, "ledge_z": POSITIVE, "duct_top": POSITIVE,
     "trim_margin": POSITIVE, "ledge_band": POSITIVE, "sump_band": POSITIVE,
-    "sector": (lambda v: 0 < v <= 360, "in (0, 360] degrees", float), "cell_size": POSITIVE, "port_cell_size": POSITIVE}
+    "sector": (lambda v: 0 < v <= 360, "in (0, 360] degrees", float), "cell_size": POSITIVE, "port_cell_size": POSITIVE,
+    "injection_z": HEIGHTS}
 SCENES = {  # each scene kind's own sections
     "dtb": {"seed_fit": {"A": POSITIVE, "B": NON_NEGATIVE, "t_fit": POSITIVE, "t_extrapolate": POSITIVE}},
     "pipe": {},
@@ -99,9 +101,15 @@ SCENES = {  # each scene kind's own sections
 SCALE = {"length": POSITIVE, "t_end": POSITIVE, "soften": (lambda v: v >= 1, ">= 1", float),
          "injection": POSITIVE, "freeze": (lambda v: v in (0, 1), "0 or 1", float), "fluid_dt": POSITIVE,
          "output_dt": POSITIVE, "vtk_dt": POSITIVE, "checkpoint_dt": POSITIVE,
-         "morph": (lambda v: v >= 1, ">= 1", float), "morph_spinup": NON_NEGATIVE}
-# scale keys that may be left out, with their values then
-SCALE_DEFAULTS = {"morph": 1.0, "morph_spinup": 0.0}
+         "morph": (lambda v: v >= 1, ">= 1", float), "morph_spinup": NON_NEGATIVE,
+         "parcel_weight": (lambda v: v >= 1, ">= 1", float)}
+# scale keys that may be left out, with their values then; parcel_weight W: each simulated crystal
+# stands for W (the injector inserts 1/W of the rate; masses are written as W x the simulated ones)
+SCALE_DEFAULTS = {"morph": 1.0, "morph_spinup": 0.0, "parcel_weight": 1.0}
+# scale keys of one scene kind (optional, with their defaults): the valve's mesh_factor multiplies
+# both cell sizes of [geometry.valve] (a coarse mesh for the default scale)
+SCALE_KIND = {"ssv": {"mesh_factor": (lambda v: v >= 1, ">= 1", float)}}
+SCALE_KIND_DEFAULTS = {"ssv": {"mesh_factor": 1.0}}
 TOP = {"scene", "title", "gravity", "geometry", "scales"} | set(SHARED)
 
 
@@ -164,7 +172,8 @@ def validate(data, path="<scene>"):
     if not isinstance(scales, dict) or not scales:
         raise SceneFileError(f"{path}: no [scales.<name>] section")
     for name, sc in scales.items():
-        _check_keys(sc, SCALE, f"{path}: [scales.{name}]", optional=SCALE_DEFAULTS)
+        _check_keys(sc, dict(SCALE, **SCALE_KIND.get(kind, {})), f"{path}: [scales.{name}]",
+                    optional=dict(SCALE_DEFAULTS, **SCALE_KIND_DEFAULTS.get(kind, {})))
     c = data["contact"]
     if c["mu_d"] > c["mu_s"]:
         raise SceneFileError(f"{path}: [contact] mu_d ({c['mu_d']}) must not exceed mu_s ({c['mu_s']})")
@@ -257,7 +266,7 @@ def scale(S, name):
     """The run scale `name` of scene S; an unknown name lists the known ones."""
     if name not in S["scales"]:
         raise SceneFileError(f"scale {name!r} is not in the scene file; known: {sorted(S['scales'])}")
-    return dict(SCALE_DEFAULTS, **S["scales"][name])
+    return {**SCALE_DEFAULTS, **SCALE_KIND_DEFAULTS.get(S["scene"], {}), **S["scales"][name]}
 
 
 def deposit_time(R, t):

@@ -133,8 +133,8 @@ def _hms(s):
 
 # command-line keys of every study runner (0 for an override: keep the scale's value)
 ARGS = dict(scene="", scale="default", out="", resume=False, t_end=0.0, soften=0.0, injection=0.0, morph=0.0, fluid_dt=0.0, n_procs=1,
-            seed=1, safety=0.0, morph_spinup=-1.0, beyond_limits=False, timing=False)
-OVERRIDES = ("t_end", "soften", "injection", "morph", "fluid_dt")   # of the run scale; t_end is flow time
+            seed=1, safety=0.0, morph_spinup=-1.0, beyond_limits=False, timing=False, parcel_weight=0.0)
+OVERRIDES = ("t_end", "soften", "injection", "morph", "fluid_dt", "parcel_weight")   # of the run scale; t_end is flow time
 
 
 class StudyError(SystemExit):
@@ -167,7 +167,7 @@ class Study:
         if S["scene"] != kind:
             raise StudyError(f"{kind}: {P['scene']} is a '{S['scene']}' scene, not '{kind}'")
         for key in OVERRIDES:
-            at_least_1 = key in ("soften", "morph")
+            at_least_1 = key in ("soften", "morph", "parcel_weight")
             if P[key] < 0 or (at_least_1 and 0 < P[key] < 1):
                 raise StudyError(f"{kind}: {key} = {P[key]} is invalid ({'>= 1' if at_least_1 else '> 0'}, "
                                  "or 0 for the scale's value)")
@@ -238,6 +238,9 @@ class Study:
         t = np.asarray(tris, float)
         area = 0.5 * np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
         self.region_area = {r: float(area[[rn == r for rn in region_of]].sum()) for r in self.regions}   # m2
+        # the wall facets with their regions, for a report's picture of where deposits sit
+        np.savez_compressed(os.path.join(self.out_dir, "walls.npz"), triangles=t, regions=np.array(self.regions),
+                            region=np.array([self.regions.index(rn) for rn in region_of], int))
         self.dt_crit = AdhesiveTimeStep(automatic=False).critical()
         for i in probe:
             O.bodies.erase(i)
@@ -270,10 +273,10 @@ class Study:
             if ids:
                 self.tracker.setRegion(r, ids)
 
-    def _case_values(self, geo, end_time, write_interval):
+    def _case_values(self, geo, end_time, write_interval, dt):
         S, N, fl = self.scene, self.numerics, self.scene["flow"]
         return yadefoam.case_values(
-            rho=S["fluid"]["rho"], mu=S["fluid"]["mu"], fluid_dt=self.fluid_dt, end_time=end_time,
+            rho=S["fluid"]["rho"], mu=S["fluid"]["mu"], fluid_dt=dt, end_time=end_time,
             write_interval=write_interval, initial_U=geo.initial_velocity(geo.cell_centres()),
             inlet_U=lambda m: m.inlet_velocity(), gravity=self.gravity, flow=fl["model"], U_ref=geo.mean_velocity,
             turbulence_intensity=fl.get("turbulence_intensity"), turbulence_length=fl.get("turbulence_length"),
@@ -288,12 +291,13 @@ class Study:
         """The fluid case: the precursor (particle-free flow from the initial velocity, so the
         pressure rise of the study is fouling, not flow development), then the decomposition."""
         NP, pre = self.params["n_procs"], self.numerics["precursor"]
-        n_pre = int(round(pre / self.fluid_dt))
-        values = dict(self._case_values(geo, pre, max(1, n_pre)), N_PROCS=NP)
+        pre_dt = self.numerics.get("precursor_dt", self.fluid_dt)   # a flow that develops over many fluid steps
+        n_pre = int(round(pre / pre_dt))
+        values = dict(self._case_values(geo, n_pre * pre_dt, max(1, n_pre), pre_dt), N_PROCS=NP)
         yadefoam.prepare_case("conduit", self.case, geo, values)
         if n_pre > 0:
             yadefoam.develop_clean_flow(self.case)
-        yadefoam.set_control(self.case, endTime=1e9, writeInterval=self.n_of["checkpoint"])
+        yadefoam.set_control(self.case, endTime=1e9, writeInterval=self.n_of["checkpoint"], deltaT=self.fluid_dt)
         if NP > 1:
             yadefoam.decompose(self.case)
 
@@ -433,7 +437,7 @@ class Study:
     # --- the run --------------------------------------------------------------------------------
     def run(self, geo, info=None):
         """Sets up and runs the study on geometry geo; writes run.json with info added."""
-        from yade import O, AdhesiveTimeStep, CrystalInjector, MassLedger, OutletRemover, utils
+        from yade import O, AdhesiveTimeStep, CrystalInjector, MassLedger, OutletRemover, SectorSeams, utils
         S, R, N, P = self.scene, self.scale, self.numerics, self.params
         c, k = S["crystals"], S["contact"]
         d, dt = c["d"], self.fluid_dt
@@ -451,7 +455,7 @@ class Study:
         self._walls_and_step(geo)
         self.validity = {}
         if self.contact_model == "capture":
-            m = capture_validity.a_priori(S, geo.mean_velocity, 2 * geo.inlet.radius)
+            m = capture_validity.a_priori(S, geo.mean_velocity, geo.hydraulic_diameter)
             self.validity = {"a_priori": m}
             try:
                 capture_validity.check(S, m, "for this scene (a priori)")
@@ -502,25 +506,35 @@ class Study:
         # YADE time restarts at 0 on resume (O.time is read-only); the outputs count fluid steps
         rate = scene_file.solid_mass_rate(S, geo.volume) * R["injection"]
         fc = yadefoam.start_fluid(self.case, [self.park] + restored, P["n_procs"])
-        inj = geo.inlet
-        self.injector = injector = CrystalInjector(massRate=rate, diameter=d, centre=tuple(inj.point), normal=tuple(inj.normal),
-                                   outerRadius=N["injection_radius"] * inj.radius, depth=2 * d,
-                                   velocity=tuple(geo.mean_velocity * inj.normal), material=self.mat, ledger=self.ledger,
-                                   fluxRadius=inj.radius if N["injection_profile"] == "flux" else 0.0,
+        inj = geo.injection(d, N["injection_radius"], N["injection_profile"] == "flux")
+        # parcels: 1/W of the zone's share of the rate, each simulated crystal standing for W
+        self.injector = injector = CrystalInjector(massRate=rate * inj.share / R["parcel_weight"], diameter=d,
+                                   centre=tuple(inj.centre), normal=tuple(inj.normal), innerRadius=inj.inner,
+                                   outerRadius=inj.outer, depth=inj.depth, velocity=tuple(geo.mean_velocity * inj.normal),
+                                   material=self.mat, ledger=self.ledger, fluxRadius=inj.flux_outer,
+                                   fluxInnerRadius=inj.flux_inner, arcStart=tuple(inj.arc_start), arcAngle=inj.arc_angle,
                                    coupling=fc, seed=P["seed"], label="injector")
+        self.share = inj.share
+        # a sector's seams (the geometry's rotational periodicity), before the remover, to which the
+        # rest of the ring is outside
+        seams = [] if geo.seams is None else [SectorSeams(label="seams", **geo.seams)]
+        if seams and arr is not None:
+            seams[0].nCrossed, seams[0].massCrossed = meta["seams"]["nCrossed"], meta["seams"]["massCrossed"]
         margin = N["outlet_radius"] * geo.outlet.radius   # crystals farther than this outside the fluid's box are lost
         remover = OutletRemover(point=tuple(geo.outlet.point), normal=tuple(geo.outlet.normal), outletRadius=margin,
                                 domainMin=tuple(lo - margin), domainMax=tuple(hi + margin), ledger=self.ledger,
                                 coupling=fc, label="remover")
         O.engines = st.dem_engines(fc, gravity=self.gravity, range_factor=1 + k["range_pp"] / d, wall_range=k["range_pw"],
-                                   extra=[injector, remover] + (
+                                   extra=[injector] + seams + [remover] + (
                                        [self.tracker, AdhesiveTimeStep(automatic=False, interval=10000)]
                                        if self.contact_model == "full" else []),
                                    verlet_dist=N["verlet_dist"] * d, contact_model=self.contact_model)
         if self.contact_model == "capture":
             cap = self._capture_engine()
             cap.rollTime, cap.depositMask = self.roll_time, DEPOSIT_MASK
-            cap.entrancePoint, cap.entranceNormal = tuple(inj.point), tuple(inj.normal)
+            cap.entrancePoint, cap.entranceNormal = tuple(inj.centre), tuple(inj.normal)
+            for s in seams:
+                s.capture = cap   # agglomerates cross a seam as a whole
             cap.entranceLength = self.numerics["entrance_length"] * d
             # the morphological factor's copies join the ledger and, like captured crystals, the coupling
             # (the factor itself is set by the run loop: 1 during the spin-up)
@@ -597,19 +611,22 @@ class Study:
                 if self.contact_model == "capture":
                     self._check_capture(t)
                 travel, speed = self._post_capture()
-                out.row("series", dict(t=t, t_dep=scene_file.deposit_time(self.scale, t), dp_Pa=self.last_dp(), adhered_mass_kg=tr.adheredMass,
-                                       adhered_count=tr.adheredCount, injected_mass_kg=L.injectedMass,
-                                       added_mass_kg=L.addedMass,
-                                       present_mass_kg=L.presentMass(), removed_mass_kg=L.removedMass,
-                                       lost_mass_kg=sum(L.lostMasses), n_frozen=tr.nFrozen,
-                                       archived_mass_kg=tr.archivedMass if self.contact_model == "capture" else 0.0,
+                W, seams = self.scale["parcel_weight"], self._seams()
+                # masses: W x the simulated ones (parcels), of the simulated domain (a sector: its share)
+                out.row("series", dict(t=t, t_dep=scene_file.deposit_time(self.scale, t), dp_Pa=self.last_dp(), adhered_mass_kg=W * tr.adheredMass,
+                                       adhered_count=tr.adheredCount, injected_mass_kg=W * L.injectedMass,
+                                       added_mass_kg=W * L.addedMass,
+                                       present_mass_kg=W * L.presentMass(), removed_mass_kg=W * L.removedMass,
+                                       lost_mass_kg=W * sum(L.lostMasses), n_frozen=tr.nFrozen,
+                                       archived_mass_kg=W * tr.archivedMass if self.contact_model == "capture" else 0.0,
+                                       seam_crossings=seams.nCrossed if seams else 0,
                                        n_bodies=len(O.bodies), injection_deferred=self.injector.deferred,
                                        n_particles=L.presentCount(),
                                        adhered_travel_median_m=np.median(travel) if travel else 0.0,
                                        adhered_travel_p90_m=np.percentile(travel, 90) if travel else 0.0,
                                        adhered_speed_median_m_s=np.median(speed) if speed else 0.0,
                                        wall_s=time.time() - self.wall0))
-                out.row("regions", dict(t=t, t_dep=scene_file.deposit_time(self.scale, t), **{rn: m for rn, m in zip(tr.regionNames, tr.regionMass)}))
+                out.row("regions", dict(t=t, t_dep=scene_file.deposit_time(self.scale, t), **{rn: W * m for rn, m in zip(tr.regionNames, tr.regionMass)}))
                 if self.params["timing"]:
                     now = {(e.label or type(e).__name__): e.execTime for e in O.engines}
                     out.row("engines", dict(t=t, wall_s=time.time() - wall_row, outputs_s=outputs_s + time.time() - t_out,
@@ -624,7 +641,8 @@ class Study:
                     self._fluid_written(t)   # a checkpoint never gets ahead of the fluid state it resumes with
                 out.save_checkpoint(t, self._state(), dict(
                     scene=os.path.abspath(self.params["scene"]), scene_data=self.scene, scale=self.params["scale"],
-                    n_procs=self.params["n_procs"], ledger=self.ledger_state(), capture=self._capture_counters()))
+                    n_procs=self.params["n_procs"], ledger=self.ledger_state(), capture=self._capture_counters(),
+                    seams=self._seams_state()))
             progress.show(t, f"crystals {L.presentCount()}  adhered {tr.adheredCount}")
             outputs_s += time.time() - t_out
         progress.done()
@@ -644,6 +662,15 @@ class Study:
         travel = [float(np.linalg.norm(np.array(O.bodies[i].state.pos) - self.capture[i])) for i in ids]
         speed = [float(O.bodies[i].state.vel.norm()) for i in ids]
         return travel, speed
+
+    def _seams(self):
+        """The SectorSeams engine of a sector's study, or None."""
+        from yade import O
+        return next((e for e in O.engines if e.label == "seams"), None)
+
+    def _seams_state(self):
+        s = self._seams()
+        return dict(nCrossed=s.nCrossed, massCrossed=s.massCrossed) if s else {}
 
     def _capture_engine(self):
         """The CaptureEngine of the engine list (scene_tools.dem_engines labels it), or None."""
@@ -679,7 +706,6 @@ class Study:
 
     def _capture_counters(self):
         """The capture engine's counters, for a checkpoint (empty for the full law)."""
-        from yade import O
         if self.contact_model != "capture":
             return {}
         c = self._capture_engine()
@@ -693,7 +719,6 @@ class Study:
 
     def _capture_summary(self):
         """The capture model's counters (empty for the full law)."""
-        from yade import O
         if self.contact_model != "capture":
             return {}
         c = self._capture_engine()
@@ -712,7 +737,7 @@ class Study:
         wall = time.time() - self.wall0
         yadefoam.stop_fluid(fc)
         S, R, P = self.scene, self.scale, self.params
-        full = scene_file.geometry_section(S)["length"]
+        full = scene_file.geometry_section(S).get("length")   # a conduit's length (a valve has none)
         st.write_json(os.path.join(self.out_dir, "run.json"), dict(
             scene=os.path.abspath(P["scene"]), scene_data=S, scale_name=P["scale"], scale=R, numerics=self.numerics,
             params=P, title=S["title"],
@@ -722,7 +747,9 @@ class Study:
                            "morphological factor (deposit growth multiplied by)": R["morph"],
                            "morphological factor from flow time [s]": R["morph_spinup"],
                            "deposit time over flow time at the end": scene_file.deposit_time(R, self.t_end) / self.t_end,
-                           "length simulated / full length": R["length"] / full,
+                           "length simulated / full length": R["length"] / full if full else 1.0,
+                           "share of the scene simulated (a sector of a symmetric scene)": self.share,
+                           "parcel weight (crystals per simulated crystal)": R["parcel_weight"],
                            "frozen deposits": bool(R["freeze"]),
                            "fluid displaced by crystals in continuity (displacementContinuity)":
                                "on" if self.numerics["displacement_continuity"] else "off (spikes otherwise)"},
@@ -733,6 +760,7 @@ class Study:
             resumed_from=t0, wall_seconds_this_run=wall, ledger=self.ledger_state(), present_mass_kg=self.ledger.presentMass(),
             entrance_length_m=self.numerics["entrance_length"] * S["crystals"]["d"], entrance_wall_m=self.entrance_m,
             injection_deferred=self.injector.deferred, beyond_limits=self.beyond_limits,
+            parcel_weight=R["parcel_weight"], share_of_scene=self.share, seams=self._seams_state(),
             **info))
         print(f"{self.kind}: {self.name} scale {P['scale']}: t = {self.t_end:.4g} s in {wall:.0f} s; outputs in {self.out_dir}")
         if self.injector.deferred:

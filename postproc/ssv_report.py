@@ -1,0 +1,249 @@
+"""SSV report: adhered mass per wall region over time, capture efficiency, pressure drop with its
+clean baseline and the hydrostatic head apart, linear fits A t + B extrapolated to 2 h beside the
+seed and the experiment, where deposits sit (a picture and a VTK file of the wall facets), from
+a run folder of yade_scripts/ssv.py. Masses are of the whole valve (a sector's times 360/sector).
+    /usr/bin/python3 postproc/ssv_report.py runs/ssv_default"""
+import json
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from postproc import study_run  # noqa: E402
+from postproc.foam_fields import read_csv, region_names  # noqa: E402
+
+# the outflow of crystals counts as steady when, over the last STEADY_WINDOW of the run, the mass
+# leaving is within STEADY_TOL of the mass entering less the mass adhering (a mass balance)
+STEADY_WINDOW, STEADY_TOL = 0.2, 0.2
+
+
+def linear_fit(t, y):
+    """y = A t + B by least squares: A, B, R^2 and the standard errors of A and B (scipy)."""
+    from scipy import stats
+    if len(t) < 3 or np.ptp(t) == 0:
+        return None
+    r = stats.linregress(t, y)
+    return dict(A=float(r.slope), B=float(r.intercept), R2=float(r.rvalue ** 2), A_stderr=float(r.stderr),
+                B_stderr=float(r.intercept_stderr), n=int(len(t)))
+
+
+def extrapolate(fit, t):
+    """The fit at t with a 95% band from the standard errors of A and B (taken as independent)."""
+    if fit is None:
+        return None
+    v = fit["A"] * t + fit["B"]
+    half = 1.96 * np.hypot(fit["A_stderr"] * t, fit["B_stderr"])
+    return dict(value=float(v), low=float(v - half), high=float(v + half))
+
+
+def clean_baseline(folder, series):
+    """The clean valve's dp: the end of the particle-free precursor (case/precursor_pressureDrop.csv),
+    and the run's first row as a check."""
+    path = os.path.join(folder, "case", "precursor_pressureDrop.csv")
+    pre = read_csv(path)["dp_Pa"] if os.path.exists(path) else None
+    end = float(pre[-1]) if pre is not None else float(series["dp_Pa"][0])
+    # how far from steady the precursor ended: the dp change over its last 10% of steps
+    tail = pre[int(0.9 * len(pre)):] if pre is not None and len(pre) >= 10 else None
+    return dict(dp_Pa=end, first_row_dp_Pa=float(series["dp_Pa"][0]), source="precursor" if pre is not None else "first row",
+                precursor_last_tenth_spread=float(np.ptp(tail) / max(abs(end), 1e-300)) if tail is not None else None)
+
+
+def deposit_on_facets(folder, factor, rho):
+    """Adhered mass per wall facet [kg] (the nearest facet to each deposit crystal of the last
+    checkpoint, times `factor`: parcel weight x 360/sector), with the facets (walls.npz)."""
+    from scipy.spatial import cKDTree
+    w = np.load(os.path.join(folder, "walls.npz"))
+    tris = w["triangles"]
+    ck = np.load(os.path.join(folder, "checkpoint.npz"))
+    pos, mass = ck["archived_pos"].reshape(-1, 3), ck["archived_mass"]
+    # deposit crystals still YADE bodies (not held): the static ones
+    static = ck["static"]
+    if len(static):
+        r = ck["radius"][static]
+        pos = np.vstack([pos, ck["pos"][static]])
+        mass = np.concatenate([mass, rho * 4 / 3 * np.pi * r ** 3])
+    on = np.zeros(len(tris))
+    if len(pos):
+        _, k = cKDTree(tris.mean(axis=1)).query(pos)
+        np.add.at(on, k, mass)
+    area = 0.5 * np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1)
+    return tris, w["region"], [str(n) for n in w["regions"]], on * factor, area, pos
+
+
+def analyse(folder):
+    run, series, regions = study_run.load_run(folder, "ssv_report", "make ssv")
+    S, whole, W = run["scene_data"], 1.0 / run["share_of_scene"], run["parcel_weight"]
+    seed = S["seed_results"]
+    t, td = series["t"], series["t_dep"]
+    names = region_names(regions)
+    inj, adh, rem = (whole * series[k] for k in ("injected_mass_kg", "adhered_mass_kg", "removed_mass_kg"))
+    ledger = whole * (series["injected_mass_kg"] + series["added_mass_kg"] - series["present_mass_kg"]
+                      - series["removed_mass_kg"] - series["lost_mass_kg"])
+    # capture efficiency adhered / (adhered + exited), once the outflow is steady
+    k0 = int((1 - STEADY_WINDOW) * (len(t) - 1))
+    d_in, d_adh, d_out = inj[-1] - inj[k0], adh[-1] - adh[k0], rem[-1] - rem[k0]
+    steady = d_out > 0 and abs(d_out - (d_in - d_adh)) <= STEADY_TOL * max(d_in - d_adh, 1e-300)
+    eff = dict(steady_outflow=bool(steady), adhered_over_injected=float(adh[-1] / inj[-1]) if inj[-1] > 0 else None,
+               window_s=[float(t[k0]), float(t[-1])], mass_in_kg=float(d_in), mass_adhered_kg=float(d_adh),
+               mass_out_kg=float(d_out))
+    if steady:
+        eff["capture_efficiency"] = float(d_adh / (d_adh + d_out))
+    clean = clean_baseline(folder, series)
+    rise = series["dp_Pa"] - clean["dp_Pa"]
+    T = seed["t_extrapolate"]
+    fit_m, fit_dp = linear_fit(td, adh), linear_fit(td, rise)
+    res = dict(
+        title=S["title"], crystal_density=S["crystals"]["rho"], t_end=float(t[-1]), t_dep_end=float(td[-1]), parcel_weight=W, sector_deg=run["sector_deg"],
+        mesh_factor=run["mesh_factor"], cells=run["cells"], wall_seconds=run["wall_seconds_this_run"],
+        flow_model=S["flow"]["model"], flow_rate=S["fluid"]["flow_rate"], flow_rate_unit=S["fluid"]["flow_rate_unit"],
+        valve=run["valve"], accelerations=run["accelerations"], capture=run.get("capture", {}),
+        injected_mass_kg=float(inj[-1]), adhered_mass_kg=float(adh[-1]), removed_mass_kg=float(rem[-1]),
+        region_mass_kg={n: float(whole * regions[n][-1]) for n in names},
+        ledger_error_kg=float(np.abs(ledger).max()), seam_crossings=int(series["seam_crossings"][-1]),
+        efficiency=eff, clean=clean, hydrostatic_head_Pa=run["valve"]["hydrostatic_head_Pa"],
+        dp_end_Pa=float(series["dp_Pa"][-1]), dp_rise_end_Pa=float(rise[-1]),
+        fit_mass=fit_m, fit_dp_rise=fit_dp, t_extrapolate=T,
+        mass_at_extrapolate_kg=extrapolate(fit_m, T), dp_rise_at_extrapolate_Pa=extrapolate(fit_dp, T),
+        seed=dict(mass_2h_kg=seed["adhered_mass_2h"], pressure_2h_Pa=seed["pressure_2h"],
+                  capture_efficiency=seed["adhered_mass_2h"] / (S["crystals"]["solid_rate"] * T)),
+        experiment=dict(mass_2h_kg=seed["experiment_mass_2h"], pressure_2h_Pa=[seed["experiment_pressure_low"],
+                                                                               seed["experiment_pressure_high"]],
+                        capture_efficiency=seed["experiment_mass_2h"] / (S["crystals"]["solid_rate"] * T)))
+    return res, series, regions, names, whole
+
+
+def plots(res, series, regions, names, whole, folder):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    td = series["t_dep"]
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+    for n in names:
+        ax[0].plot(td, 1e6 * whole * regions[n], label=n)
+    ax[0].plot(td, 1e6 * whole * series["adhered_mass_kg"], "k-", lw=2, label="all")
+    ax[0].set(xlabel="deposit time [s]", ylabel="adhered mass, whole valve [mg]", title="adhered mass per wall region")
+    ax[0].legend(fontsize=7)
+    ax[1].plot(series["t"], series["dp_Pa"], ".", ms=3, label="coupled run")
+    ax[1].axhline(res["clean"]["dp_Pa"], color="k", ls="--", label=f"clean valve {res['clean']['dp_Pa']:.3g} Pa")
+    ax[1].set(xlabel="flow time [s]", ylabel="dp, dynamic (p_rgh) [Pa]",
+              title=f"pressure drop (hydrostatic head {res['hydrostatic_head_Pa'] / 1e3:.2f} kPa apart)")
+    ax[1].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "regions_pressure.png"), dpi=120)
+    plt.close(fig)
+    tris, region, rnames, on, area, _ = deposit_on_facets(folder, whole * res["parcel_weight"], res["crystal_density"])
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+    dens = on / area
+    fig = plt.figure(figsize=(11, 5))
+    vmax = max(dens.max(), 1e-300)
+    for k, (elev, azim) in enumerate(((15, -60), (15, 120))):
+        ax = fig.add_subplot(1, 2, k + 1, projection="3d")
+        col = plt.cm.inferno_r(np.where(on > 0, 0.15 + 0.85 * dens / vmax, 0.0))
+        col[on == 0] = (0.85, 0.85, 0.85, 0.15)
+        ax.add_collection3d(Poly3DCollection(1e3 * tris, facecolors=col, edgecolors="none"))
+        lo, hi = 1e3 * tris.reshape(-1, 3).min(0), 1e3 * tris.reshape(-1, 3).max(0)
+        ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), zlim=(lo[2], hi[2]), xlabel="x [mm]", ylabel="y [mm]",
+               zlabel="z [mm]")
+        ax.set_box_aspect(hi - lo)
+        ax.view_init(elev, azim)
+    fig.suptitle(f"adhered mass per wall facet at t = {res['t_end']:.3g} s (darker: more; largest "
+                 f"{1e3 * vmax:.3g} g/m2 of the whole valve's equivalent)", fontsize=9)
+    fig.savefig(os.path.join(folder, "deposit_facets.png"), dpi=110)
+    plt.close(fig)
+    import meshio
+    pts = tris.reshape(-1, 3)
+    meshio.write(os.path.join(folder, "deposit_walls.vtu"),
+                 meshio.Mesh(pts, [("triangle", np.arange(len(pts)).reshape(-1, 3))],
+                             cell_data={"deposit_kg_m2": [dens], "region": [region.astype(float)]}))
+
+
+def _g(x):
+    return "n/a" if x is None else f"{1e3 * x:.4g} g"
+
+
+def report(res, folder):
+    e, v, c = res["efficiency"], res["valve"], res["clean"]
+    fm, fd = res["fit_mass"], res["fit_dp_rise"]
+    mx, dx = res["mass_at_extrapolate_kg"], res["dp_rise_at_extrapolate_Pa"]
+    rows = "\n".join(f"| {n} | {1e6 * m:.4g} mg |" for n, m in res["region_mass_kg"].items())
+    eff_text = (f"{100 * e['capture_efficiency']:.3g}% over t = {e['window_s'][0]:.3g}-{e['window_s'][1]:.3g} s"
+                if e["steady_outflow"] else
+                f"not defined yet: the outflow of crystals is not steady by the end ({1e6 * e['mass_out_kg']:.3g} mg left "
+                f"over the last {100 * STEADY_WINDOW:g}% of the run against {1e6 * (e['mass_in_kg'] - e['mass_adhered_kg']):.3g} mg "
+                f"entering and not adhering); a crystal needs about {v['transit_to_outlet_s']:.0f} s to cross the valve "
+                f"(residence {v['residence_s']:.0f} s). Adhered / injected so far: {100 * (e['adhered_over_injected'] or 0):.3g}%")
+    fit_text = ("too few rows to fit" if fm is None else
+                f"adhered mass = {1e6 * fm['A']:.4g} mg/s x t + {1e6 * fm['B']:.3g} mg (R² {fm['R2']:.3f}, standard error of "
+                f"the slope {1e6 * fm['A_stderr']:.2g} mg/s)")
+    dp_fit = ("too few rows to fit" if fd is None else
+              f"dp rise = {fd['A']:.4g} Pa/s x t + {fd['B']:.3g} Pa (R² {fd['R2']:.3f}, slope's standard error "
+              f"{fd['A_stderr']:.2g} Pa/s)")
+    T = res["t_extrapolate"]
+    text = f"""# {res['title']}: valve study report
+
+Geometry {v['geometry']}. A {res['sector_deg']:g} deg sector with rotational periodic seams, {res['cells']} cells
+(mesh factor {res['mesh_factor']:g}), {res['flow_model']} flow at {res['flow_rate']:g} {res['flow_rate_unit']}
+(Reynolds numbers: {', '.join(f"{k} {x:.0f}" for k, x in v['reynolds'].items())}). Flow time {res['t_end']:.4g} s,
+deposit time {res['t_dep_end']:.4g} s, {res['wall_seconds']:.0f} s of wall time. Each simulated crystal stands for
+{res['parcel_weight']:g} (parcels); masses are of the whole valve (the sector's x {360 / res['sector_deg']:g}).
+Plots: `regions_pressure.png`, `deposit_facets.png`; ParaView: `deposit_walls.vtu` (mass per facet area),
+`vtk/particles_*.vtu`.
+
+## Time scales (plug flow at the passages' mean velocities)
+
+| | s |
+|---|---|
+| injection band to the lower ports | {v['transit_to_ports_s']:.3g} |
+| to the ledge | {v['transit_to_ledge_s']:.3g} |
+| to the outlet | {v['transit_to_outlet_s']:.3g} |
+| residence (valve volume / Q) | {v['residence_s']:.3g} |
+
+Within the seed's 5 s window crystals reach the trim and the ports but not the ledge or the duct:
+a 5 s run shows trim capture only, and no capture efficiency (nothing leaves yet).
+
+## Deposits (whole valve)
+
+| region | adhered mass at the end |
+|---|---|
+{rows}
+| all | {1e6 * res['adhered_mass_kg']:.4g} mg |
+
+- injected {1e6 * res['injected_mass_kg']:.4g} mg, left through the outlet {1e6 * res['removed_mass_kg']:.4g} mg;
+  ledger (injected - present - removed - lost) largest error {res['ledger_error_kg']:.2g} kg; seam crossings
+  {res['seam_crossings']} (parcels)
+- capture efficiency adhered / (adhered + exited): {eff_text}
+- linear fit on deposit time: {fit_text}
+
+## Pressure drop
+
+- clean valve: {c['dp_Pa']:.4g} Pa ({c['source']}; first coupled row {c['first_row_dp_Pa']:.4g} Pa). The solver's
+  pressure has no hydrostatic part: the head rho g H = {res['hydrostatic_head_Pa']:.4g} Pa is apart.
+- at the end {res['dp_end_Pa']:.4g} Pa, rise {res['dp_rise_end_Pa']:.3g} Pa; {dp_fit}
+
+## Extrapolated to {T:g} s, beside the seed and the experiment
+
+| | adhered mass | pressure | capture efficiency |
+|---|---|---|---|
+| this run (linear fit, 95% band) | {_g(mx and mx['value'])} ({_g(mx and mx['low'])} to {_g(mx and mx['high'])}) | rise {(dx or {}).get('value', float('nan')):.3g} Pa (band {(dx or {}).get('low', float('nan')):.3g} to {(dx or {}).get('high', float('nan')):.3g}) | {'%.3g%%' % (100 * e['capture_efficiency']) if e['steady_outflow'] else 'not yet steady'} |
+| seed (fits over 5 s) | {_g(res['seed']['mass_2h_kg'])} | {res['seed']['pressure_2h_Pa'] / 1e5:.3g} bar | {100 * res['seed']['capture_efficiency']:.3g}% |
+| experiment | about {_g(res['experiment']['mass_2h_kg'])} | {res['experiment']['pressure_2h_Pa'][0] / 1e5:.2g}-{res['experiment']['pressure_2h_Pa'][1] / 1e5:.2g} bar | {100 * res['experiment']['capture_efficiency']:.3g}% |
+
+A linear fit over a window far shorter than the residence time extrapolates the trim's early
+capture, not the valve's: read the efficiency once the outflow is steady.
+"""
+    with open(os.path.join(folder, "report.md"), "w") as fh:
+        fh.write(text)
+    with open(os.path.join(folder, "report.json"), "w") as fh:
+        json.dump(res, fh, indent=1)
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        raise SystemExit(__doc__)
+    folder = os.path.abspath(sys.argv[1])
+    res, series, regions, names, whole = analyse(folder)
+    plots(res, series, regions, names, whole, folder)
+    report(res, folder)
+    print(f"ssv_report: {folder}/report.md (adhered {1e6 * res['adhered_mass_kg']:.4g} mg of {1e6 * res['injected_mass_kg']:.4g} "
+          f"mg injected, dp {res['clean']['dp_Pa']:.4g} -> {res['dp_end_Pa']:.4g} Pa)")

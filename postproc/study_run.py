@@ -1,0 +1,18 @@
+"""A finished study run's outputs (yade_scripts/study.py writes them): run.json, series.csv,
+regions.csv; the one reader every report uses."""
+import json
+import os
+
+from postproc.foam_fields import read_csv
+
+
+def load_run(folder, tool, make):
+    """(run.json, series, regions) of the run in folder; `tool` and `make` name the report and the
+    command that makes the run, for the messages."""
+    if not os.path.exists(os.path.join(folder, "series.csv")):
+        raise SystemExit(f"{tool}: {folder}/series.csv not found (run {make} first)")
+    if not os.path.exists(os.path.join(folder, "run.json")):
+        raise SystemExit(f"{tool}: {folder}/run.json not found: the run did not finish ({make} RESUME=1 continues it)")
+    with open(os.path.join(folder, "run.json")) as fh:
+        run = json.load(fh)
+    return run, read_csv(os.path.join(folder, "series.csv")), read_csv(os.path.join(folder, "regions.csv"))
