@@ -225,15 +225,23 @@ def flow_state(flow):
 FLOW_STATE = flow_state("realizableKE")
 
 
-def develop_clean_flow(case_dir):
+def develop_clean_flow(case_dir, settle=None):
     """Runs our solver alone (no particles, serial, on the undecomposed case) to the case's
     endTime and makes its last state the initial one (0/U, p, phi and the turbulence fields);
     its outputs are removed (its dp history kept as precursor_pressureDrop.csv), so the study
-    starts at t = 0. Decompose after it."""
+    starts at t = 0. Decompose after it. settle = (dt, n): then n more steps of dt (a precursor run
+    at a longer step than the study's: the pressure's step-dependent flux correction relaxes over
+    a time of its own after a change of step, which a held flow would otherwise freeze)."""
     exe = solver_path()
     log = os.path.join(case_dir, "log.precursor")
     with open(log, "w") as fh:
         rc = subprocess.call([exe, "-case", case_dir], stdout=fh, stderr=subprocess.STDOUT)
+    if rc == 0 and settle is not None and settle[1] > 0:
+        dt, n = settle
+        end = time_folders(case_dir)[latest_time(case_dir)]
+        set_control(case_dir, deltaT=dt, endTime=end + n * dt, writeInterval=n)
+        with open(log, "a") as fh:
+            rc = subprocess.call([exe, "-case", case_dir], stdout=fh, stderr=subprocess.STDOUT)
     if rc != 0:
         raise RuntimeError(f"precursor flow run failed (exit {rc}); log: {log}")
     last = os.path.join(case_dir, latest_time(case_dir))
@@ -252,6 +260,23 @@ def develop_clean_flow(case_dir):
     if os.path.exists(dp):
         shutil.copy(dp, os.path.join(case_dir, "precursor_pressureDrop.csv"))
     shutil.rmtree(os.path.join(case_dir, "postProcessing"), ignore_errors=True)
+
+
+def clean_flow(case_dir, geo, rho, mu, dt, steps, timeout=3600, **values):
+    """The particle-free flow of geometry geo from its initial velocity, our solver alone, `steps`
+    steps of dt: the pressure drop [Pa] after each step (postProcessing/pressureDrop.csv). values:
+    further case_values entries (u_solver defaults to the geometry's)."""
+    values.setdefault("u_solver", getattr(geo, "u_solver", "smooth"))
+    prepare_case("conduit", case_dir, geo, case_values(
+        rho=rho, mu=mu, fluid_dt=dt, end_time=steps * dt, write_interval=steps,
+        initial_U=geo.initial_velocity(geo.cell_centres()), inlet_U=lambda m: m.inlet_velocity(), **values))
+    log = os.path.join(case_dir, "log.scalePimpleFoam")
+    with open(log, "w") as fh:
+        rc = subprocess.call([standalone_solver(), "-case", case_dir], stdout=fh, stderr=subprocess.STDOUT, timeout=timeout)
+    if rc != 0:
+        raise RuntimeError(f"clean flow in {case_dir} failed (exit {rc}); log: {log}")
+    with open(os.path.join(case_dir, "postProcessing", "pressureDrop.csv")) as fh:
+        return np.array([float(line.split(",")[1]) for line in fh.read().splitlines()[1:] if line.strip()])
 
 
 def foam_run(cmd, case_dir):
@@ -303,6 +328,13 @@ def solver_path():
     if not (path and os.access(path, os.X_OK)):
         raise RuntimeError(f"our OpenFOAM solver is not built ({path or 'SCALEDEM_SOLVER unset'}); run 'make setup' and start YADE with bin/yade")
     return path
+
+
+def standalone_solver():
+    """Our solver for a run without YADE: the build's (inside bin/yade), else bin/scalePimpleFoam,
+    which sets up OpenFOAM's environment itself."""
+    path = os.environ.get("SCALEDEM_SOLVER", "")
+    return path if path and os.access(path, os.X_OK) else os.path.join(REPO, "bin", "scalePimpleFoam")
 
 
 def drag_relaxation_of(case_dir):

@@ -71,6 +71,25 @@ def deposit_on_facets(folder, factor, rho):
     return tris, w["region"], [str(n) for n in w["regions"]], on * factor, area, pos
 
 
+def wall_approach(folder, S):
+    """Crystals in flight at the end: their surface gap to the nearest wall facet (exact distance to
+    the 16 facets nearest by centroid), against the capture distance (the wall range): how close
+    the flow brings crystals to walls."""
+    from scipy.spatial import cKDTree
+    from postproc.deposit_structure import triangle_distance
+    ck = np.load(os.path.join(folder, "checkpoint.npz"))
+    fly = np.setdiff1d(np.arange(len(ck["pos"])), ck["static"])
+    pos, rad = ck["pos"][fly], ck["radius"][fly]
+    tris = np.load(os.path.join(folder, "walls.npz"))["triangles"]
+    if not len(pos):
+        return None
+    _, near = cKDTree(tris.mean(axis=1)).query(pos, k=min(16, len(tris)))
+    gap = np.array([triangle_distance(p[None], tris[nb]).min() for p, nb in zip(pos, near)]) - rad
+    rng = S["contact"]["range_pw"]
+    return dict(in_flight=int(len(pos)), smallest_gap_m=float(gap.min()), median_gap_m=float(np.median(gap)),
+                within_2_ranges=int((gap < 2 * rng).sum()), capture_range_m=rng)
+
+
 def analyse(folder):
     run, series, regions = study_run.load_run(folder, "ssv_report", "make ssv")
     S, whole, W = run["scene_data"], 1.0 / run["share_of_scene"], run["parcel_weight"]
@@ -94,14 +113,14 @@ def analyse(folder):
     T = seed["t_extrapolate"]
     fit_m, fit_dp = linear_fit(td, adh), linear_fit(td, rise)
     res = dict(
-        title=S["title"], crystal_density=S["crystals"]["rho"], t_end=float(t[-1]), t_dep_end=float(td[-1]), parcel_weight=W, sector_deg=run["sector_deg"],
+        title=S["title"], crystal_density=S["crystals"]["rho"], range_pw_m=S["contact"]["range_pw"], t_end=float(t[-1]), t_dep_end=float(td[-1]), parcel_weight=W, sector_deg=run["sector_deg"],
         mesh_factor=run["mesh_factor"], cells=run["cells"], wall_seconds=run["wall_seconds_this_run"],
         flow_model=S["flow"]["model"], flow_rate=S["fluid"]["flow_rate"], flow_rate_unit=S["fluid"]["flow_rate_unit"],
         valve=run["valve"], accelerations=run["accelerations"], capture=run.get("capture", {}),
         injected_mass_kg=float(inj[-1]), adhered_mass_kg=float(adh[-1]), removed_mass_kg=float(rem[-1]),
         region_mass_kg={n: float(whole * regions[n][-1]) for n in names},
         ledger_error_kg=float(np.abs(ledger).max()), seam_crossings=int(series["seam_crossings"][-1]),
-        efficiency=eff, clean=clean, hydrostatic_head_Pa=run["valve"]["hydrostatic_head_Pa"],
+        efficiency=eff, clean=clean, approach=wall_approach(folder, S), physics=valve_physics(S, run), hydrostatic_head_Pa=run["valve"]["hydrostatic_head_Pa"],
         dp_end_Pa=float(series["dp_Pa"][-1]), dp_rise_end_Pa=float(rise[-1]),
         fit_mass=fit_m, fit_dp_rise=fit_dp, t_extrapolate=T,
         mass_at_extrapolate_kg=extrapolate(fit_m, T), dp_rise_at_extrapolate_Pa=extrapolate(fit_dp, T),
@@ -111,6 +130,17 @@ def analyse(folder):
                                                                                seed["experiment_pressure_high"]],
                         capture_efficiency=seed["experiment_mass_2h"] / (S["crystals"]["solid_rate"] * T)))
     return res, series, regions, names, whole
+
+
+def valve_physics(S, run):
+    """Why crystals do or do not reach walls: Stokes number in the ports, settling speed and the
+    distance it covers within the run."""
+    c, f = S["crystals"], S["fluid"]
+    tau = c["rho"] * c["d"] ** 2 / (18 * f["mu"])
+    w_s = (c["rho"] - f["rho"]) * 9.81 * c["d"] ** 2 / (18 * f["mu"])
+    v = run["valve"]
+    return dict(relaxation_time_s=tau, stokes_ports=tau * v["mean_velocity_m_s"]["ports"] / v["hydraulic_diameter_m"]["ports"],
+                settling_m_s=w_s, settling_distance_m=w_s * run["scale"]["t_end"])
 
 
 def plots(res, series, regions, names, whole, folder):
@@ -156,6 +186,20 @@ def plots(res, series, regions, names, whole, folder):
     meshio.write(os.path.join(folder, "deposit_walls.vtu"),
                  meshio.Mesh(pts, [("triangle", np.arange(len(pts)).reshape(-1, 3))],
                              cell_data={"deposit_kg_m2": [dens], "region": [region.astype(float)]}))
+
+
+def approach_text(res):
+    ph, a = res["physics"], res["approach"]
+    text = (f"Crystals relax to the flow in {1e6 * ph['relaxation_time_s']:.3g} us: Stokes number {ph['stokes_ports']:.2g} "
+            f"in the ports, so they follow the streamlines (no inertial impaction); they settle at "
+            f"{1e3 * ph['settling_m_s']:.3g} mm/s, {1e3 * ph['settling_distance_m']:.3g} mm over the run. A crystal is "
+            f"captured when its surface comes within the wall range {1e6 * res['range_pw_m']:.3g} um of a wall: "
+            "in laminar flow only the streamlines that pass that close bring crystals to a wall, and settling in "
+            "slow regions (the sump, the dead annulus above the ports, the ledge's lee) over longer times.")
+    if a:
+        text += (f" At the end, of {a['in_flight']} crystals in flight the closest is {1e6 * a['smallest_gap_m']:.4g} um "
+                 f"from a wall (median {1e3 * a['median_gap_m']:.3g} mm); {a['within_2_ranges']} within two ranges.")
+    return text
 
 
 def _g(x):
@@ -214,6 +258,10 @@ a 5 s run shows trim capture only, and no capture efficiency (nothing leaves yet
   {res['seam_crossings']} (parcels)
 - capture efficiency adhered / (adhered + exited): {eff_text}
 - linear fit on deposit time: {fit_text}
+
+## Why crystals do or do not reach walls
+
+{approach_text(res)}
 
 ## Pressure drop
 

@@ -176,16 +176,8 @@ def test_a_crystal_and_an_agglomerate_cross_the_sector_seams_as_rotated_images(t
 
 def _clean_flow(v, case, steps, dt=0.05, u_solver=None):
     """dp [Pa] per step of the valve's clean flow from the annular inlet profile (solver alone)."""
-    import subprocess
-    from postproc.foam_fields import read_csv
-    yadefoam.prepare_case("conduit", case, v, yadefoam.case_values(
-        rho=SSV["fluid"]["rho"], mu=SSV["fluid"]["mu"], fluid_dt=dt, end_time=steps * dt,
-        initial_U=v.initial_velocity(v.cell_centres()), inlet_U=lambda m: m.inlet_velocity(),
-        u_solver=u_solver or v.u_solver))
-    p = subprocess.run([os.path.join(REPO, "bin", "scalePimpleFoam"), "-case", case], stdout=subprocess.PIPE,
-                       stderr=subprocess.STDOUT, text=True, timeout=300)
-    assert p.returncode == 0, p.stdout[-3000:]
-    return read_csv(os.path.join(case, "postProcessing", "pressureDrop.csv"))["dp_Pa"]
+    return yadefoam.clean_flow(case, v, SSV["fluid"]["rho"], SSV["fluid"]["mu"], dt, steps, timeout=300,
+                               u_solver=u_solver or v.u_solver)
 
 
 def test_the_sector_clean_flow_is_stable_with_its_u_solver(sector, tmp_path):
@@ -210,3 +202,103 @@ def test_the_sector_clean_flow_is_near_the_whole_valves(tmp_path):
     s, w = dp[45.0], dp[360.0]
     assert len(s) == len(w) == 20 and np.isfinite(s).all() and s[-1] < 0.05 * s[0], s
     assert abs(s[-1] - w[-1]) < 0.25 * w[-1], (s[-1], w[-1])
+
+
+# --- the valve study (yade_scripts/ssv.py on the study machinery) --------------------------------
+
+SSV_SCENE = os.path.join(REPO, "yade_scripts", "scenes", "ssv.toml")
+
+
+def _ssv(out, t_end, *extra, resume=False, timeout=900):
+    from conftest import run_yade
+    return run_yade(os.path.join(REPO, "yade_scripts", "ssv.py"),
+                    [f"scene={SSV_SCENE}", "scale=default", f"out={out}", f"t_end={t_end}", f"resume={int(resume)}",
+                     "numerics.precursor=2.0", "numerics.precursor_settle=0.0", *extra], timeout)
+
+
+def test_ssv_smoke_run_balances_its_ledger_keeps_crystals_in_the_sector_and_resumes(tmp_path):
+    """The default scale's sector, 0.5 s of flow then resumed to 1 s, parcels of 200: crystals
+    enter at the scene's rate times the sector's share (1.34e-5 kg/s / 8, to one parcel); every one
+    is present, removed or lost with a reason (none lost: a crystal crossing a seam is brought back,
+    not lost outside the sector's box); every crystal present is inside the 45 deg sector and above
+    the injection band; seam crossings counted in the rows and run.json alike; the resumed rows
+    continue the first run's without loss or repeat; the report writes its files."""
+    import json
+    from postproc.foam_fields import read_csv
+    out = str(tmp_path / "ssv")
+    W = 200.0
+    rc, log, _ = _ssv(out, 0.5, f"parcel_weight={W:g}")
+    assert rc == 0, log[-4000:]
+    s1 = read_csv(os.path.join(out, "series.csv"))
+    assert np.allclose(s1["t"], [0.1, 0.2, 0.3, 0.4, 0.5]), s1["t"]
+    m_p = scene_file.crystal_mass(SSV)
+    rate = SSV["crystals"]["solid_rate"] * G["sector"] / 360.0
+    assert abs(s1["injected_mass_kg"][-1] - rate * 0.5) <= W * m_p, (s1["injected_mass_kg"][-1], rate * 0.5)
+    ck = np.load(os.path.join(out, "checkpoint.npz"))
+    pos = ck["pos"]
+    theta = np.degrees(np.arctan2(pos[:, 1], pos[:, 0]))
+    assert len(pos) > 50 and theta.min() >= 0 and theta.max() < G["sector"], (theta.min(), theta.max())
+    assert pos[:, 2].min() >= G["injection_z"][0], pos[:, 2].min()
+    rc, log, _ = _ssv(out, 1.0, f"parcel_weight={W:g}", resume=True)
+    assert rc == 0, log[-4000:]
+    s = read_csv(os.path.join(out, "series.csv"))
+    assert np.allclose(s["t"], np.arange(1, 11) * 0.1), s["t"]
+    assert np.allclose(s["injected_mass_kg"][:5], s1["injected_mass_kg"], rtol=1e-12)
+    bal = s["injected_mass_kg"] - s["present_mass_kg"] - s["removed_mass_kg"] - s["lost_mass_kg"]
+    assert np.abs(bal).max() <= 1e-12 * s["injected_mass_kg"][-1], bal
+    assert s["lost_mass_kg"].max() == 0.0, s["lost_mass_kg"]
+    run = json.load(open(os.path.join(out, "run.json")))
+    assert run["seams"]["nCrossed"] == s["seam_crossings"][-1]
+    # crystals enter over the sector's arc: crossings are the flow's (few: the annulus flow is axial,
+    # the ports' radial), not 7 in 8 insertions folded in from the rest of the ring
+    n_in = s["injected_mass_kg"][-1] / (W * m_p)
+    assert s["seam_crossings"][-1] < 0.05 * n_in, (s["seam_crossings"][-1], n_in)
+    assert run["parcel_weight"] == W and run["share_of_scene"] == G["sector"] / 360.0
+    assert run["valve"]["reynolds"]["ports"] < 2300
+    import subprocess
+    p = subprocess.run(["/usr/bin/python3", os.path.join(REPO, "postproc", "ssv_report.py"), out],
+                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=300)
+    assert p.returncode == 0, p.stdout[-3000:]
+    for f in ("report.md", "report.json", "regions_pressure.png", "deposit_facets.png", "deposit_walls.vtu"):
+        assert os.path.getsize(os.path.join(out, f)) > 0, f
+    rep = json.load(open(os.path.join(out, "report.json")))
+    assert abs(rep["injected_mass_kg"] - 8 * s["injected_mass_kg"][-1]) <= 1e-12 * rep["injected_mass_kg"]
+    assert rep["efficiency"]["steady_outflow"] is False   # nothing leaves a valve of 49 s residence in 1 s
+
+
+@pytest.mark.parametrize("args, words", [
+    (["fluid.flow_rate_unit=m3/h"], 'model = "laminar" at a passage Reynolds number'),
+    (["parcel_weight=0.5"], "parcel_weight = 0.5 is invalid"),
+    (["geometry.valve.injection_z=[0.07,0.2]"], "injection_z"),
+])
+def test_ssv_refuses_bad_settings_by_name(args, words, tmp_path):
+    rc, log, _ = _ssv(str(tmp_path / "bad"), 0.1, *args, timeout=300)
+    assert rc != 0 and words in log, log[-3000:]
+
+
+def test_make_ssv_builds_the_toolchain_first():
+    """`make ssv` (and `make dtb`) depend on `setup`: without a built toolchain they build it
+    first (make's dry run lists the set-up before the run)."""
+    import subprocess
+    for target in ("ssv", "dtb"):
+        p = subprocess.run(["make", "-n", target], cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        lines = [ln for ln in p.stdout.splitlines() if ln.strip()]
+        assert p.returncode == 0 and "toolchain/setup.sh" in lines[0], p.stdout[:2000]
+        assert any(f"yade_scripts/{target}.py" in ln for ln in lines[1:]), p.stdout[:2000]
+
+
+def test_clean_valve_dp_is_mesh_and_sector_independent(tmp_path):
+    """The clean valve's dp after 40 s of flow (400 steps of 0.1 s from the annular inlet profile,
+    the study's precursor; mean over the last quarter): the 45 deg sector at 12/6 mm tets against
+    18/9 mm within 5%, and against the 90 deg sector (two ports per row, its own tessellation)
+    within 2% (issue 16's targets; measured 3.9% and 0.3%, bench/valve_clean_flow.json). A sector
+    carrying the whole Q, or a seam left a wall, is far off."""
+    dp = {}
+    for sector, f in ((45.0, 2.0), (45.0, 3.0), (90.0, 2.0)):
+        v = Valve(dict(G, sector=sector, cell_size=f * G["cell_size"], port_cell_size=f * G["port_cell_size"]),
+                  flow_rate=Q_PRINTED)
+        d = _clean_flow(v, str(tmp_path / f"s{sector:g}x{f:g}"), 400, dt=0.1)
+        assert np.isfinite(d).all()
+        dp[(sector, f)] = d[300:].mean()
+    assert abs(dp[(45.0, 3.0)] / dp[(45.0, 2.0)] - 1) < 0.05, dp
+    assert abs(dp[(45.0, 2.0)] / dp[(90.0, 2.0)] - 1) < 0.02, dp

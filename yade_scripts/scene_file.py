@@ -69,11 +69,15 @@ SHARED = {
                  "solver_tol": POSITIVE, "rest_window": COUNT, "freeze_check": COUNT, "verlet_dist": POSITIVE,
                  "overlap_limit": POSITIVE, "displacement_continuity": FLAG, "entrance_length": NON_NEGATIVE,
                  "flow_hold": NON_NEGATIVE,
-                 "flow_hold_settle": POSITIVE, "precursor_dt": POSITIVE},
+                 "flow_hold_settle": POSITIVE, "precursor_dt": POSITIVE, "precursor_settle": NON_NEGATIVE,
+                 "flight_safety": POSITIVE},
 }
 # keys that may be left out (the flow's turbulence only matters for realizableKE)
-# precursor_dt: the particle-free precursor's step (default: the run's fluid step)
-OPTIONAL = {"flow": {"turbulence_intensity", "turbulence_length"}, "contact": {"model"}, "numerics": {"precursor_dt"}}
+# precursor_dt: the particle-free precursor's step (default: the run's fluid step); precursor_settle:
+# then this long at the run's step [s] (default 0)
+# flight_safety: the capture model's DEM step in relaxation times, with the relaxed drag (default: safety)
+OPTIONAL = {"flow": {"turbulence_intensity", "turbulence_length"}, "contact": {"model"},
+            "numerics": {"precursor_dt", "precursor_settle", "flight_safety"}}
 GEOMETRIES = {
     "coil": {"inner_diameter": POSITIVE, "coil_diameter": POSITIVE, "pitch": POSITIVE, "length": POSITIVE,
              "n_core": COUNT, "n_ring": COUNT, "cell_length": POSITIVE, "segments": COUNT},

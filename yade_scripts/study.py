@@ -246,15 +246,21 @@ class Study:
             O.bodies.erase(i)
         self.sub = max(1, math.ceil(self.fluid_dt / (self.numerics["safety"] * self.dt_crit)))
         if self.contact_model == "capture":
-            # no springs: the step only has to resolve the flight (safety x the relaxation time)
-            # and keep every crystal from crossing a capture surface within one step, at twice
-            # the peak Poiseuille velocity (CaptureEngine checks the real speeds each step)
-            S, k = self.scene, self.scene["contact"]
+            # no springs: the step only has to resolve the flight (safety x the relaxation time;
+            # with the relaxed drag, implicit, flight_safety x it: a crystal far lighter than its
+            # drag moves at its terminal velocity) and keep every crystal from crossing a capture
+            # surface within one step, at twice the peak Poiseuille velocity (CaptureEngine checks
+            # the real speeds each step)
+            S, k, N = self.scene, self.scene["contact"], self.numerics
             ranges = [x for x in (k["range_pp"], k["range_pw"]) if x > 0]
             if not ranges:
                 raise StudyError(f"{self.kind}: [contact] model = \"capture\" needs range_pp or range_pw > 0")
+            flight = N.get("flight_safety", N["safety"])
+            if flight != N["safety"] and S["forces"]["drag_coupling"] != "relaxed":
+                raise StudyError(f"{self.kind}: [numerics] flight_safety = {flight:g} needs [forces] drag_coupling = "
+                                 "\"relaxed\" (the held drag is explicit: its step must resolve the relaxation time)")
             tau = S["crystals"]["rho"] * d ** 2 / (18 * S["fluid"]["mu"])
-            self.dt_capture = min(self.numerics["safety"] * tau, CAPTURE_SWEPT * min(ranges) / (2 * 4 * geo.mean_velocity))
+            self.dt_capture = min(flight * tau, CAPTURE_SWEPT * min(ranges) / (2 * 4 * geo.mean_velocity))
             self.sub = max(1, math.ceil(self.fluid_dt / self.dt_capture))
         O.dt = self.fluid_dt / self.sub
         if self.contact_model == "capture":
@@ -296,7 +302,8 @@ class Study:
         values = dict(self._case_values(geo, n_pre * pre_dt, max(1, n_pre), pre_dt), N_PROCS=NP)
         yadefoam.prepare_case("conduit", self.case, geo, values)
         if n_pre > 0:
-            yadefoam.develop_clean_flow(self.case)
+            n_settle = int(round(self.numerics.get("precursor_settle", 0.0) / self.fluid_dt))
+            yadefoam.develop_clean_flow(self.case, settle=(self.fluid_dt, n_settle))
         yadefoam.set_control(self.case, endTime=1e9, writeInterval=self.n_of["checkpoint"], deltaT=self.fluid_dt)
         if NP > 1:
             yadefoam.decompose(self.case)

@@ -1,0 +1,113 @@
+"""The exchange interval and the DEM step the valve allows (issue 16, item 2). The crystals relax in
+tau = 3.75e-5 s, far below the seed's fluid step of 1e-2 s; with the relaxed drag (implicit, the
+drag's beta and u_f of the last exchange applied at every DEM step) the question is how far the
+fluid may fall behind the crystals (the exchange interval fluid_dt) and how long a DEM step may be
+(numerics flight_safety: the step in relaxation times, capped by the capture's swept limit).
+
+Each variant runs the default scale's sector (coarse mesh, parcels of `weight`) to t_end, seed 1,
+from the same particle-free precursor; crystals are matched by id (the same injection sequence).
+Error against the reference (fluid_dt 3.125e-4 s = 8.3 tau, flight_safety 0.3): the median, 95th
+percentile and largest distance between a crystal's positions at t_end, also in units of the wall
+capture range delta_pw; the crystals counted in the annulus, ports and bore; wall time.
+Writes bench/valve_exchange.json (resumes: finished variants are kept).
+    /usr/bin/python3 bench/valve_exchange.py [t_end=1.5] [weight=1000]
+        [variants=3.125e-4:0.3,3.125e-4:1,3.125e-4:3,1e-3:3,3.125e-3:3,1e-2:3]"""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, REPO)
+from bench.resumable import Record  # noqa: E402
+from yade_scripts import scene_file  # noqa: E402
+from yade_scripts.scene_tools import parse_args  # noqa: E402
+
+SCENE = os.path.join(REPO, "yade_scripts", "scenes", "ssv.toml")
+REFERENCE = "3.125e-4:0.3"
+
+
+def where(pos, g):
+    """Crystals in the annulus, the ports (between the bore and the housing) and the bore."""
+    r = np.hypot(pos[:, 0], pos[:, 1])
+    return dict(annulus=int((r > g["housing_od"] / 2).sum()),
+                ports=int(((r <= g["housing_od"] / 2) & (r > g["bore_diameter"] / 2)).sum()),
+                bore=int((r <= g["bore_diameter"] / 2).sum()))
+
+
+def run(key, P, folder):
+    fluid_dt, flight = key.split(":")
+    out = os.path.join(folder, key.replace(":", "_"))
+    cmd = [os.path.join(REPO, "bin", "yade"), "-n", "-x", os.path.join(REPO, "yade_scripts", "ssv.py"), f"scene={SCENE}",
+           "scale=default", f"out={out}", f"t_end={P['t_end']}", f"parcel_weight={P['weight']}", f"fluid_dt={fluid_dt}",
+           f"numerics.flight_safety={flight}", "beyond_limits=1", "seed=1"]
+    t0 = time.time()
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    wall = time.time() - t0
+    if p.returncode != 0:
+        return dict(completed=False, log_tail=p.stdout[-1500:], wall_s=wall)
+    ck = np.load(os.path.join(out, "checkpoint.npz"))
+    with open(os.path.join(out, "run.json")) as fh:
+        r = json.load(fh)
+    return dict(completed=True, ids=ck["ids"].tolist(), pos=ck["pos"].tolist(), wall_s=wall,
+                dem_dt_s=r["dem_dt"], dem_steps_per_fluid_step=r["dem_steps_per_fluid_step"],
+                fluid_dt_s=r["fluid_dt"], wall_seconds_run=r["wall_seconds_this_run"])
+
+
+def main():
+    P = parse_args(dict(t_end=1.5, weight=1000.0,
+                        variants="3.125e-4:0.3,3.125e-4:1,3.125e-4:3,1e-3:3,3.125e-3:3,1e-2:3"), sys.argv[1:])
+    S = scene_file.load(SCENE)
+    g, tau = S["geometry"]["valve"], S["crystals"]["rho"] * S["crystals"]["d"] ** 2 / (18 * S["fluid"]["mu"])
+    rec = Record("bench/valve_exchange.json", "bench/valve_exchange.py", P, one_line=True)
+    rec.data.update(relaxation_time_s=tau, range_pw_m=S["contact"]["range_pw"], reference=REFERENCE)
+    folder = tempfile.mkdtemp(prefix="valve_exchange_")
+    keys = P["variants"].split(",")
+    if REFERENCE not in keys:
+        keys.insert(0, REFERENCE)
+    raw = {}
+    try:
+        for key in keys:
+            if key in rec.runs and "raw" in rec.runs[key]:
+                raw[key] = rec.runs[key]["raw"]
+                continue
+            res = run(key, P, folder)
+            raw[key] = res
+            rec.runs[key] = dict(raw=res)
+            rec.save()
+            print(f"{key}: {'done' if res['completed'] else 'FAILED'} in {res['wall_s']:.0f} s", flush=True)
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+    ref = raw[REFERENCE]
+    ref_pos = dict(zip(ref["ids"], np.array(ref["pos"])))
+    for key in keys:
+        res = raw[key]
+        entry = rec.runs[key]
+        entry.update(fluid_dt_over_tau=float(key.split(":")[0]) / tau, flight_safety=float(key.split(":")[1]),
+                     completed=res["completed"], wall_s=res["wall_s"])
+        if not res["completed"]:
+            continue
+        pos = np.array(res["pos"])
+        common = [k for k, i in enumerate(res["ids"]) if i in ref_pos]
+        err = np.linalg.norm(pos[common] - np.array([ref_pos[res["ids"][k]] for k in common]), axis=1)
+        entry.update(crystals=len(res["ids"]), matched=len(common), where=where(pos, g),
+                     error_median_m=float(np.median(err)), error_p95_m=float(np.percentile(err, 95)),
+                     error_max_m=float(err.max()), error_p95_over_range_pw=float(np.percentile(err, 95)) / S["contact"]["range_pw"],
+                     dem_dt_s=res["dem_dt_s"], wall_seconds_run=res["wall_seconds_run"],
+                     speedup_vs_reference=ref["wall_seconds_run"] / res["wall_seconds_run"])
+    rec.save()
+    for key in keys:
+        e = rec.runs[key]
+        if e.get("completed"):
+            print(f"{key}: fluid_dt {e['fluid_dt_over_tau']:.3g} tau, DEM dt {e['dem_dt_s']:.3g} s: error p95 "
+                  f"{1e6 * e['error_p95_m']:.3g} um ({e['error_p95_over_range_pw']:.3g} range_pw), max {1e6 * e['error_max_m']:.3g} um, "
+                  f"{e['where']}, x{e['speedup_vs_reference']:.3g}")
+
+
+if __name__ == "__main__":
+    main()
