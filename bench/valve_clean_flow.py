@@ -2,9 +2,11 @@
 precursor's step, to `t_end` of flow, for the sector at three mesh resolutions (mesh_factor 1 =
 6/3 mm tets, 2, 3), a 90 deg sector and the whole valve (coarse). Per variant: cells, dp at the
 end, the mean and the spread (max - min) of dp over the last quarter, wall time. Targets (issue 16):
-two resolutions within 5%, the 45 deg sector against the 90 deg one within 2%. Resumes (runs kept
+two resolutions within 5%, the 45 deg sector against the 90 deg one within 2%. The whole valve
+(360x2, 130k cells) with its smoother U solver stopped on a floating-point exception at this
+step (tests/test_valve.py compares it with the sector at 0.05 s steps over 1 s). Resumes (runs kept
 in the JSON). Writes bench/valve_clean_flow.json.
-    /usr/bin/python3 bench/valve_clean_flow.py [t_end=40] [dt=0.1] [variants=45x2,45x3,90x2,45x1,360x2]"""
+    /usr/bin/python3 bench/valve_clean_flow.py [t_end=40] [dt=0.1] [variants=45x2,45x3,90x2,45x1]"""
 import os
 import sys
 import tempfile
@@ -30,7 +32,7 @@ def valve(S, sector, factor):
 
 
 def main():
-    P = parse_args(dict(t_end=40.0, dt=0.1, variants="45x2,45x3,90x2,45x1,360x2"), sys.argv[1:])
+    P = parse_args(dict(t_end=40.0, dt=0.1, variants="45x2,45x3,90x2,45x1"), sys.argv[1:])
     S = scene_file.load(SCENE)
     rec = Record("bench/valve_clean_flow.json", "bench/valve_clean_flow.py", P)
     rec.data.update(t_end_s=P["t_end"], dt_s=P["dt"], flow_rate_m3_s=scene_file.flow_rate(S))

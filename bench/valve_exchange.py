@@ -8,7 +8,8 @@ Each variant runs the default scale's sector (coarse mesh, parcels of `weight`) 
 from the same particle-free precursor; crystals are matched by id (the same injection sequence).
 Error against the reference (fluid_dt 3.125e-4 s = 8.3 tau, flight_safety 0.3): the median, 95th
 percentile and largest distance between a crystal's positions at t_end, also in units of the wall
-capture range delta_pw; the crystals counted in the annulus, ports and bore; wall time.
+capture range delta_pw; the crystals counted in the annulus, ports and bore; wall time; whether the
+p95 error is within CRITERION (r + delta_pw) (about 10% of an interception capture).
 Writes bench/valve_exchange.json (resumes: finished variants are kept).
     /usr/bin/python3 bench/valve_exchange.py [t_end=1.5] [weight=1000]
         [variants=3.125e-4:0.3,3.125e-4:1,3.125e-4:3,1e-3:3,3.125e-3:3,1e-2:3]"""
@@ -30,6 +31,10 @@ from yade_scripts.scene_tools import parse_args  # noqa: E402
 
 SCENE = os.path.join(REPO, "yade_scripts", "scenes", "ssv.toml")
 REFERENCE = "3.125e-4:0.3"
+CRITERION = 0.05
+# a crystal is captured when it comes within r + delta_pw of a wall; with the flow's shear near
+# the wall the flux of those is ~ (r + delta_pw)^2, so a position error e moves the captured
+# fraction by ~2 e / (r + delta_pw): 0.05 of it is about 10%
 
 
 def where(pos, g):
@@ -65,7 +70,9 @@ def main():
     S = scene_file.load(SCENE)
     g, tau = S["geometry"]["valve"], S["crystals"]["rho"] * S["crystals"]["d"] ** 2 / (18 * S["fluid"]["mu"])
     rec = Record("bench/valve_exchange.json", "bench/valve_exchange.py", P, one_line=True)
-    rec.data.update(relaxation_time_s=tau, range_pw_m=S["contact"]["range_pw"], reference=REFERENCE)
+    allowed = S["crystals"]["d"] / 2 + S["contact"]["range_pw"]
+    rec.data.update(relaxation_time_s=tau, range_pw_m=S["contact"]["range_pw"], reference=REFERENCE,
+                    criterion=f"p95 position error <= {CRITERION:g} (r + range_pw) = {1e6 * CRITERION * allowed:.3g} um")
     folder = tempfile.mkdtemp(prefix="valve_exchange_")
     keys = P["variants"].split(",")
     if REFERENCE not in keys:
@@ -98,6 +105,7 @@ def main():
         entry.update(crystals=len(res["ids"]), matched=len(common), where=where(pos, g),
                      error_median_m=float(np.median(err)), error_p95_m=float(np.percentile(err, 95)),
                      error_max_m=float(err.max()), error_p95_over_range_pw=float(np.percentile(err, 95)) / S["contact"]["range_pw"],
+                     within_criterion=bool(np.percentile(err, 95) <= CRITERION * allowed),
                      dem_dt_s=res["dem_dt_s"], wall_seconds_run=res["wall_seconds_run"],
                      speedup_vs_reference=ref["wall_seconds_run"] / res["wall_seconds_run"])
     rec.save()

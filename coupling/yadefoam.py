@@ -205,6 +205,16 @@ def latest_time(case_dir):
     return max(times, key=times.get)
 
 
+def set_flow_hold(case_dir, flow_hold, flow_hold_settle):
+    """Sets constant/couplingProperties' flowHold entry (case_values' flow_hold, flow_hold_settle)."""
+    path = os.path.join(case_dir, "constant", "couplingProperties")
+    text, n = re.subn(r"^flowHold\s+\{[^}]*\};", f"flowHold        {{ dpChange {float(flow_hold)!r}; settle {float(flow_hold_settle)!r}; }};",
+                      open(path).read(), flags=re.M)
+    if n != 1:
+        raise KeyError(f"{path} has no single flowHold entry")
+    open(path, "w").write(text)
+
+
 def set_control(case_dir, **entries):
     """Sets entries of system/controlDict (endTime, writeInterval, ...)."""
     path = os.path.join(case_dir, "system", "controlDict")

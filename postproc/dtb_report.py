@@ -1,7 +1,6 @@
 """DTB report: fit of the pressure drop to f(t) = A t^(B t), extrapolation to the lab time,
 plots (pressure, adhered mass, hotspots along the coil) and report.md, from a run folder.
     /usr/bin/python3 postproc/dtb_report.py runs/dtb_case_I_default"""
-import json
 import os
 import sys
 
@@ -292,10 +291,7 @@ seed's curve), `adhered_mass.png`, `hotspots.png`, `landing.png`.
 | insertions deferred for lack of room in the injection slab (the crystal rate fell short when > 0) | {res['injection_deferred']} |
 | entrance: no captures / non-adhesive wall | {1e3 * res['entrance_length_m']:.3g} / {1e3 * res['entrance_wall_m']:.3g} mm |
 {budget_text(res)}{landing_text(res)}{physics_text(res['physics'])}"""
-    with open(os.path.join(folder, "report.md"), "w") as fh:
-        fh.write(text)
-    with open(os.path.join(folder, "report.json"), "w") as fh:
-        json.dump(res, fh, indent=1)
+    study_run.write_report(folder, text, res)
 
 
 if __name__ == "__main__":

@@ -3,7 +3,6 @@ clean baseline and the hydrostatic head apart, linear fits A t + B extrapolated 
 seed and the experiment, where deposits sit (a picture and a VTK file of the wall facets), from
 a run folder of yade_scripts/ssv.py. Masses are of the whole valve (a sector's times 360/sector).
     /usr/bin/python3 postproc/ssv_report.py runs/ssv_default"""
-import json
 import os
 import sys
 
@@ -280,10 +279,7 @@ a 5 s run shows trim capture only, and no capture efficiency (nothing leaves yet
 A linear fit over a window far shorter than the residence time extrapolates the trim's early
 capture, not the valve's: read the efficiency once the outflow is steady.
 """
-    with open(os.path.join(folder, "report.md"), "w") as fh:
-        fh.write(text)
-    with open(os.path.join(folder, "report.json"), "w") as fh:
-        json.dump(res, fh, indent=1)
+    study_run.write_report(folder, text, res)
 
 
 if __name__ == "__main__":

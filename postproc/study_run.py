@@ -16,3 +16,11 @@ def load_run(folder, tool, make):
     with open(os.path.join(folder, "run.json")) as fh:
         run = json.load(fh)
     return run, read_csv(os.path.join(folder, "series.csv")), read_csv(os.path.join(folder, "regions.csv"))
+
+
+def write_report(folder, text, res):
+    """report.md (text) and report.json (res) of a run folder."""
+    with open(os.path.join(folder, "report.md"), "w") as fh:
+        fh.write(text)
+    with open(os.path.join(folder, "report.json"), "w") as fh:
+        json.dump(res, fh, indent=1)

@@ -209,11 +209,11 @@ def test_the_sector_clean_flow_is_near_the_whole_valves(tmp_path):
 SSV_SCENE = os.path.join(REPO, "yade_scripts", "scenes", "ssv.toml")
 
 
-def _ssv(out, t_end, *extra, resume=False, timeout=900):
+def _ssv(out, t_end, *extra, resume=False, timeout=900, settle=0.0):
     from conftest import run_yade
     return run_yade(os.path.join(REPO, "yade_scripts", "ssv.py"),
                     [f"scene={SSV_SCENE}", "scale=default", f"out={out}", f"t_end={t_end}", f"resume={int(resume)}",
-                     "numerics.precursor=2.0", "numerics.precursor_settle=0.0", *extra], timeout)
+                     "numerics.precursor=2.0", f"numerics.precursor_settle={settle}", *extra], timeout)
 
 
 def test_ssv_smoke_run_balances_its_ledger_keeps_crystals_in_the_sector_and_resumes(tmp_path):
@@ -227,8 +227,13 @@ def test_ssv_smoke_run_balances_its_ledger_keeps_crystals_in_the_sector_and_resu
     from postproc.foam_fields import read_csv
     out = str(tmp_path / "ssv")
     W = 200.0
-    rc, log, _ = _ssv(out, 0.5, f"parcel_weight={W:g}")
+    rc, log, _ = _ssv(out, 0.5, f"parcel_weight={W:g}", settle=0.05)
     assert rc == 0, log[-4000:]
+    # the precursor and its settling at the run's step are solved at every step: the scene's held
+    # flow (flow_hold) starts with the run (held, dp would repeat to the digit once it changed by
+    # under 1e-4 in a step, freezing the step change's transient)
+    pre = read_csv(os.path.join(out, "case", "precursor_pressureDrop.csv"))["dp_Pa"]
+    assert len(pre) == 20 + 160 and len(set(pre[-10:])) == 10, pre[-10:]
     s1 = read_csv(os.path.join(out, "series.csv"))
     assert np.allclose(s1["t"], [0.1, 0.2, 0.3, 0.4, 0.5]), s1["t"]
     m_p = scene_file.crystal_mass(SSV)
@@ -270,6 +275,7 @@ def test_ssv_smoke_run_balances_its_ledger_keeps_crystals_in_the_sector_and_resu
     (["fluid.flow_rate_unit=m3/h"], 'model = "laminar" at a passage Reynolds number'),
     (["parcel_weight=0.5"], "parcel_weight = 0.5 is invalid"),
     (["geometry.valve.injection_z=[0.07,0.2]"], "injection_z"),
+    (["numerics.flight_safety=10"], "flight_safety = 10 is beyond the largest measured"),
 ])
 def test_ssv_refuses_bad_settings_by_name(args, words, tmp_path):
     rc, log, _ = _ssv(str(tmp_path / "bad"), 0.1, *args, timeout=300)

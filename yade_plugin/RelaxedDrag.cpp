@@ -37,6 +37,18 @@ void RelaxedDrag::action()
 		fc->relaxDragSum[id] += F;
 		fc->relaxSteps[id] += 1;
 	}
+	// a crystal coupled since the last exchange has no drag yet: carried at its velocity (the
+	// injector's, the local flow's) until its first exchange, instead of falling free for up to
+	// an exchange interval (10 mm/s per ms under gravity: bench/valve_exchange.json)
+	if (carryNew)
+		for (const int id : fc->bodyList) {
+			if (id < 0 || ((size_t)id < seen.size() && seen[id] == scene->iter)) continue;
+			if ((size_t)id < fc->relaxBeta.size() && fc->relaxBeta[id] > 0) continue;
+			const shared_ptr<Body>& b = Body::byId(Body::id_t(id), scene);
+			if (!b || !b->isDynamic() || !(b->state->mass > 0)) continue;
+			add.emplace_back(Body::id_t(id), -scene->forces.getForce(Body::id_t(id)) - b->state->mass * gravity);
+			nCarried += 1;
+		}
 	for (const auto& a : add)
 		scene->forces.addForce(a.first, a.second);
 	nApplied += long(add.size());

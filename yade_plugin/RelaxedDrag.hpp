@@ -24,6 +24,8 @@ public:
 		((shared_ptr<Engine>, coupling, , , "The FoamCoupling engine (relaxDrag must be on)."))
 		((Vector3r, gravity, Vector3r::Zero(), , "The integrator's gravity [m/s2] (part of the body's other forces)."))
 		((long, nApplied, 0, Attr::readonly, "Drag applications (bodies x steps) so far."))
+		((bool, carryNew, true, , "A coupled body that no exchange has reached yet (inserted since the last one) keeps its velocity: its other forces and gravity are cancelled until its first exchange gives it beta and u_f (an injected crystal moves with the flow it was inserted into instead of falling free)."))
+		((long, nCarried, 0, Attr::readonly, "Body-steps carried so far (carryNew)."))
 	);
 	// clang-format on
 };

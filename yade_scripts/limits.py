@@ -22,6 +22,13 @@ RELAXED_PARTICLE_COURANT = 0.8
 # held flow: re-solved once the deposit's drag changed by this fraction of dp x A; 0.01 stays
 # within 1.32% of the transient solve, 0.02 and 0.04 miss a jump by 14.6% (bench/flow_hold.json)
 FLOW_HOLD_MAX = 0.01
+# the capture model's DEM step in relaxation times with the relaxed drag ([numerics] flight_safety),
+# per scene kind: the largest measured within the criterion of bench/valve_exchange.py (crystal
+# positions after 1.5 s within 0.05 (r + delta_pw) of the reference's at p95: about 10% of an
+# interception capture); a kind not measured keeps flight_safety = safety. Valve: 3 (the swept
+# limit caps the step at 7.8e-5 s; p95 1.15 um against 4.8 um allowed; 2.2x faster); the exchange
+# interval there stays under 10 relaxation times (26.7 gives 60 um: bench/valve_exchange.json)
+FLIGHT_SAFETY_MAX = {"ssv": 3.0}
 # the morphological factor, per scene kind: the largest M measured within the error budget on the
 # scene's deposit set-up (bench/morph_factor.json); a kind not measured takes none (M = 1 only)
 MORPH_MAX = {}
@@ -61,6 +68,10 @@ def check(kind, S, R, numerics, mean_velocity, cell_size):
             raise LimitError(f"fluid_dt = {R['fluid_dt']:.3g} s gives a particle Courant number of {courant:.3g} (2 U dt / cell "
                              f"{cell_size:.3g} m); the limit of the relaxed drag is {RELAXED_PARTICLE_COURANT:g} "
                              "(bench/drag_relaxation.json)")
+    flight = numerics.get("flight_safety", numerics["safety"])
+    if flight > numerics["safety"] and flight > FLIGHT_SAFETY_MAX.get(kind, 0.0):
+        raise LimitError(f"[numerics] flight_safety = {flight:g} is beyond the largest measured for '{kind}' scenes "
+                         f"({FLIGHT_SAFETY_MAX.get(kind, numerics['safety']):g}; bench/valve_exchange.json)")
     if numerics["flow_hold"] > FLOW_HOLD_MAX:
         raise LimitError(f"[numerics] flow_hold = {numerics['flow_hold']:g} is beyond the measured {FLOW_HOLD_MAX:g} "
                          "(0.02 missed a dp jump by 14.6%: bench/flow_hold.json)")
@@ -89,6 +100,8 @@ def table():
             ("exchange interval, relaxed drag", f"{RELAXED_INTERVAL_OVER_TAU:g} relaxation times", "bench/drag_relaxation.json"),
             ("particle Courant number, relaxed drag", f"{RELAXED_PARTICLE_COURANT:g}", "bench/drag_relaxation.json"),
             ("[numerics] flow_hold", f"{FLOW_HOLD_MAX:g}", "bench/flow_hold.json"),
+            ("[numerics] flight_safety (capture model, relaxed drag)",
+             ", ".join(f"{k}: {v:g}" for k, v in FLIGHT_SAFETY_MAX.items()) + "; others: = safety", "bench/valve_exchange.json"),
             ("morphological factor", ", ".join(f"{k}: {v:g}" for k, v in MORPH_MAX.items()) or "1 (none validated)",
              "bench/morph_factor.json"),
             ("contact softening", "crystal-wall overlap <= [numerics] overlap_limit d", "scene files, yade_scripts/limits.py"),

@@ -302,8 +302,12 @@ class Study:
         values = dict(self._case_values(geo, n_pre * pre_dt, max(1, n_pre), pre_dt), N_PROCS=NP)
         yadefoam.prepare_case("conduit", self.case, geo, values)
         if n_pre > 0:
+            # the precursor develops the flow: solved at every step (a held flow would stop it
+            # developing as soon as dp changes little in one step)
+            yadefoam.set_flow_hold(self.case, 0.0, self.numerics["flow_hold_settle"])
             n_settle = int(round(self.numerics.get("precursor_settle", 0.0) / self.fluid_dt))
             yadefoam.develop_clean_flow(self.case, settle=(self.fluid_dt, n_settle))
+            yadefoam.set_flow_hold(self.case, self.numerics["flow_hold"], self.numerics["flow_hold_settle"])
         yadefoam.set_control(self.case, endTime=1e9, writeInterval=self.n_of["checkpoint"], deltaT=self.fluid_dt)
         if NP > 1:
             yadefoam.decompose(self.case)
