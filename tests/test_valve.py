@@ -244,7 +244,7 @@ def test_ssv_smoke_run_balances_its_ledger_keeps_crystals_in_the_sector_and_resu
     theta = np.degrees(np.arctan2(pos[:, 1], pos[:, 0]))
     assert len(pos) > 50 and theta.min() >= 0 and theta.max() < G["sector"], (theta.min(), theta.max())
     assert pos[:, 2].min() >= G["injection_z"][0], pos[:, 2].min()
-    rc, log, _ = _ssv(out, 1.0, f"parcel_weight={W:g}", resume=True)
+    rc, log, _ = _ssv(out, 1.0, f"parcel_weight={W:g}", resume=True, settle=0.05)
     assert rc == 0, log[-4000:]
     s = read_csv(os.path.join(out, "series.csv"))
     assert np.allclose(s["t"], np.arange(1, 11) * 0.1), s["t"]
@@ -288,7 +288,7 @@ def test_make_ssv_builds_the_toolchain_first():
     import subprocess
     for target in ("ssv", "dtb"):
         p = subprocess.run(["make", "-n", target], cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        lines = [ln for ln in p.stdout.splitlines() if ln.strip()]
+        lines = [ln for ln in p.stdout.splitlines() if ln.strip() and not ln.startswith("make[")]
         assert p.returncode == 0 and "toolchain/setup.sh" in lines[0], p.stdout[:2000]
         assert any(f"yade_scripts/{target}.py" in ln for ln in lines[1:]), p.stdout[:2000]
 
