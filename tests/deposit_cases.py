@@ -36,7 +36,10 @@ P = st.parse_args(dict(
     deposit_file=0,
     # how the fluid feels deposit crystals: particles, or wallLayer (a porous wall layer of that
     # porosity; 0: the lining's own, 1 - packing); wallLayer implies deposit_file=1
-    deposit_model="particles", porosity=0.0, n_procs=1), sys.argv[2:])
+    deposit_model="particles", porosity=0.0, n_procs=1,
+    # sparse: the crystals' centres this far further in from the circle R - a (inside the O-grid's
+    # polygon, whose edges lie inside the circle, for crystals much smaller than its faces)
+    inset=0.0), sys.argv[2:])
 if case_name not in ("lined", "sparse"):
     raise SystemExit(f"unknown case '{case_name}'; known: lined, sparse")
 out = os.path.abspath(P["out"])
@@ -55,7 +58,7 @@ else:
     pts = []
     while len(pts) < n:
         x, th = L / 3 + rng.random() * L / 3, rng.random() * 2 * math.pi
-        p = np.array([x, (R - a) * math.cos(th), (R - a) * math.sin(th)])
+        p = np.array([x, (R - a - P["inset"]) * math.cos(th), (R - a - P["inset"]) * math.sin(th)])
         if all(np.linalg.norm(p - q) >= 2 * d for q in pts):
             pts.append(p)
     centres = [tuple(p) for p in pts]

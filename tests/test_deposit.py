@@ -64,6 +64,19 @@ def test_wall_layer_pressure_rise_is_brinkman(layers, clean, tmp_path):
     assert abs(ratio - ref) < 0.15 * ref, f"{layers} layers: dp ratio {ratio:.4g}, Brinkman {ref:.4g}"
 
 
+def test_wall_layer_holds_crystals_far_smaller_than_its_faces(tmp_path):
+    """Crystals of 1 um on wall faces about 100 times wider (the valve's 17 um crystals on its mm
+    tets are the same case): the Gaussian that spreads a crystal's volume over the faces around it
+    (std dev 1 d) reaches no face centre, and its weights underflow; the face below the crystal
+    then takes the whole volume, so the layer holds the crystals' volume to 1e-9. Without that the
+    solver divided 0 by 0 (a floating-point exception at the first deposit of the valve's m3/h run)."""
+    # inset 6 um: inside the 16-gon's edges (0.981 R), still 5 um from a wall face of 100 um
+    r = deposit_case("sparse", tmp_path, ["n_core=4", "n_ring=2", "fluid_dt=3e-5", "fluid_steps=3", "d=1e-6",
+                                          "coverage=1e-4", "deposit_model=wallLayer", "inset=6e-6"])
+    assert r["n"] > 100, r["n"]
+    assert abs(r["layer_volume"] - r["crystal_volume"]) < 1e-9 * r["crystal_volume"], (r["layer_volume"], r["crystal_volume"])
+
+
 def test_sparse_deposit_drag_is_goldman_cox_brenner(tmp_path):
     """Crystals resting on the wall, 5% of it covered, one-way (each sees the clean flow), drag
     wall-corrected (FaxenBrenner) with the fluid velocity interpolated to the centre (cellPoint):

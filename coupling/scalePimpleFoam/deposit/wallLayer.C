@@ -109,7 +109,7 @@ void wallLayer::share(const point& p, scalar d, labelList& faces, scalarField& v
     // smoothing x d, by area): thickness varies on the crystals' scale, not the faces' (a face
     // that happens to get one crystal more would be a step in the layer)
     point xw; scalar y;
-    below(p, xw, y);
+    const label f0 = below(p, xw, y);
     const scalar sigma = smoothing_*d;
     faces = tree_->findSphere(xw, sqr(3*sigma));
     if (faces.empty()) faces = labelList(1, tree_->findNearest(xw, GREAT).index());
@@ -117,6 +117,15 @@ void wallLayer::share(const point& p, scalar d, labelList& faces, scalarField& v
     forAll(faces, k) w[k] = faceA_[faces[k]]*std::exp(-magSqr(faceC_[faces[k]] - xw)/(2*sqr(sigma)));
     const scalar vol = constant::mathematical::pi/6*pow3(d);
     const scalar W = sum(w);
+    if (!(W > VSMALL))
+    {
+        // faces far wider than the crystal (the valve's mm tets, 17 um crystals): no face centre
+        // within the Gaussian's reach, the weights underflow; the face below the crystal takes it
+        faces = labelList(1, f0);
+        v = scalarField(1, vol);
+        vd = scalarField(1, vol*d);
+        return;
+    }
     v = vol*w/W;
     vd = vol*d*w/W;
 }
