@@ -96,8 +96,9 @@ def analyse(folder):
     t, td = series["t"], series["t_dep"]
     names = region_names(regions)
     inj, adh, rem = (whole * series[k] for k in ("injected_mass_kg", "adhered_mass_kg", "removed_mass_kg"))
+    # deposit crystals out of the DEM (a held or wall-layer deposit) are archived, not present
     ledger = whole * (series["injected_mass_kg"] + series["added_mass_kg"] - series["present_mass_kg"]
-                      - series["removed_mass_kg"] - series["lost_mass_kg"])
+                      - series["removed_mass_kg"] - series["lost_mass_kg"] - series["archived_mass_kg"])
     # capture efficiency adhered / (adhered + exited), once the outflow is steady
     k0 = int((1 - STEADY_WINDOW) * (len(t) - 1))
     d_in, d_adh, d_out = inj[-1] - inj[k0], adh[-1] - adh[k0], rem[-1] - rem[k0]
@@ -193,8 +194,11 @@ def approach_text(res):
             f"in the ports, so they follow the streamlines (no inertial impaction); they settle at "
             f"{1e3 * ph['settling_m_s']:.3g} mm/s, {1e3 * ph['settling_distance_m']:.3g} mm over the run. A crystal is "
             f"captured when its surface comes within the wall range {1e6 * res['range_pw_m']:.3g} um of a wall: "
-            "in laminar flow only the streamlines that pass that close bring crystals to a wall, and settling in "
-            "slow regions (the sump, the dead annulus above the ports, the ledge's lee) over longer times.")
+            + ("in laminar flow only the streamlines that pass that close bring crystals to a wall, and settling in "
+               "slow regions (the sump, the dead annulus above the ports, the ledge's lee) over longer times."
+               if res["flow_model"] == "laminar" else
+               "with RANS and no turbulent dispersion model the crystals follow the mean flow's streamlines; the "
+               "fluctuations that carry crystals to walls are not modelled yet."))
     if a:
         text += (f" At the end, of {a['in_flight']} crystals in flight the closest is {1e6 * a['smallest_gap_m']:.4g} um "
                  f"from a wall (median {1e3 * a['median_gap_m']:.3g} mm); {a['within_2_ranges']} within two ranges.")
@@ -253,7 +257,7 @@ a 5 s run shows trim capture only, and no capture efficiency (nothing leaves yet
 | all | {1e6 * res['adhered_mass_kg']:.4g} mg |
 
 - injected {1e6 * res['injected_mass_kg']:.4g} mg, left through the outlet {1e6 * res['removed_mass_kg']:.4g} mg;
-  ledger (injected - present - removed - lost) largest error {res['ledger_error_kg']:.2g} kg; seam crossings
+  ledger (injected - present - removed - lost - archived) largest error {res['ledger_error_kg']:.2g} kg; seam crossings
   {res['seam_crossings']} (parcels)
 - capture efficiency adhered / (adhered + exited): {eff_text}
 - linear fit on deposit time: {fit_text}

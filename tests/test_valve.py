@@ -249,7 +249,7 @@ def test_ssv_smoke_run_balances_its_ledger_keeps_crystals_in_the_sector_and_resu
     s = read_csv(os.path.join(out, "series.csv"))
     assert np.allclose(s["t"], np.arange(1, 11) * 0.1), s["t"]
     assert np.allclose(s["injected_mass_kg"][:5], s1["injected_mass_kg"], rtol=1e-12)
-    bal = s["injected_mass_kg"] - s["present_mass_kg"] - s["removed_mass_kg"] - s["lost_mass_kg"]
+    bal = s["injected_mass_kg"] - s["present_mass_kg"] - s["removed_mass_kg"] - s["lost_mass_kg"] - s["archived_mass_kg"]
     assert np.abs(bal).max() <= 1e-12 * s["injected_mass_kg"][-1], bal
     assert s["lost_mass_kg"].max() == 0.0, s["lost_mass_kg"]
     run = json.load(open(os.path.join(out, "run.json")))
