@@ -39,7 +39,6 @@ def main():
     steps = int(round(P["t_end"] / P["dt"]))
     for key in P["variants"].split(","):
         if key in rec.runs:
-            rec.runs[key].pop("dp_small_step_Pa", None)   # an earlier version's (a step-change transient)
             continue
         sector, factor = (float(x) for x in key.split("x"))
         v = valve(S, sector, factor)
