@@ -163,22 +163,21 @@ def plots(res, series, regions, names, whole, folder):
     fig.savefig(os.path.join(folder, "regions_pressure.png"), dpi=120)
     plt.close(fig)
     tris, region, rnames, on, area, _ = deposit_on_facets(folder, whole * res["parcel_weight"], res["crystal_density"])
-    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
     dens = on / area
-    fig = plt.figure(figsize=(11, 5))
     vmax = max(dens.max(), 1e-300)
-    for k, (elev, azim) in enumerate(((15, -60), (15, 120))):
-        ax = fig.add_subplot(1, 2, k + 1, projection="3d")
-        col = plt.cm.inferno_r(np.where(on > 0, 0.15 + 0.85 * dens / vmax, 0.0))
-        col[on == 0] = (0.85, 0.85, 0.85, 0.15)
-        ax.add_collection3d(Poly3DCollection(1e3 * tris, facecolors=col, edgecolors="none"))
-        lo, hi = 1e3 * tris.reshape(-1, 3).min(0), 1e3 * tris.reshape(-1, 3).max(0)
-        ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), zlim=(lo[2], hi[2]), xlabel="x [mm]", ylabel="y [mm]",
-               zlabel="z [mm]")
-        ax.set_box_aspect(hi - lo)
-        ax.view_init(elev, azim)
-    fig.suptitle(f"adhered mass per wall facet at t = {res['t_end']:.3g} s (darker: more; largest "
-                 f"{1e3 * vmax:.3g} g/m2 of the whole valve's equivalent)", fontsize=9)
+    # two flat views of the sector's walls, facet centres in grey, facets holding deposit coloured by
+    # mass per area: the side view (radius, height) and the unrolled one (angle, height)
+    c = tris.mean(axis=1)
+    r, th, z = np.hypot(c[:, 0], c[:, 1]), np.degrees(np.arctan2(c[:, 1], c[:, 0])), c[:, 2]
+    hit = on > 0
+    fig, ax = plt.subplots(1, 2, figsize=(11, 6), sharey=True)
+    for a, x, label in ((ax[0], 1e3 * r, "radius [mm]"), (ax[1], th, "angle about the axis [deg]")):
+        a.scatter(x[~hit], 1e3 * z[~hit], s=1, c="0.8", lw=0)
+        sc = a.scatter(x[hit], 1e3 * z[hit], s=12, c=1e3 * dens[hit], cmap="inferno_r", vmin=0, vmax=1e3 * vmax)
+        a.set(xlabel=label)
+    ax[0].set(ylabel="height [mm]")
+    fig.colorbar(sc, ax=ax, label="adhered mass per wall area [g/m2], whole valve's equivalent")
+    fig.suptitle(f"where deposits sit at t = {res['t_end']:.3g} s (grey: wall facets without deposit)", fontsize=9)
     fig.savefig(os.path.join(folder, "deposit_facets.png"), dpi=110)
     plt.close(fig)
     import meshio
