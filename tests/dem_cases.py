@@ -640,6 +640,22 @@ def morph_rain():
              copy_offsets=float(np.percentile(np.hypot(X[:, 0], X[:, 1]) / r, 90)))
 
 
+def seam_held_force():
+    """A crystal at rest 5 deg beyond the far seam of a 45 deg sector with a permanent force and
+    torque (what FoamCoupling holds between exchanges), no gravity: one step of SectorSeams."""
+    mat = material(f_adh=0.0)
+    r, a = P["r"], math.pi / 4
+    th = a + math.radians(5)
+    b = O.bodies.append(utils.sphere((100 * r * math.cos(th), 100 * r * math.sin(th), 0), r, material=mat))
+    F, T = (1e-12, 2e-12, 3e-12), (4e-18, 5e-18, 6e-18)
+    O.forces.setPermF(b, F)
+    O.forces.setPermT(b, T)
+    O.engines = [yade.ForceResetter(), yade.SectorSeams(angle=a, label="seams")]
+    O.dt = 1e-9
+    O.run(1, True)
+    R.update(F0=F, T0=T, F=list(O.forces.permF(b)), T=list(O.forces.permT(b)), angle=a, n_crossed=O.engines[1].nCrossed)
+
+
 def sector_seams():
     """A 45 deg sector about z with rotational seams (SectorSeams), no gravity, no fluid: a lone
     crystal flies tangentially from theta = 40 deg at radius 10 r and crosses the far seam (and
@@ -695,7 +711,7 @@ def sector_seams():
              mass=O.bodies[lone].state.mass, v0=list(v0), t=t, a=a)
 
 
-{"sector_seams": sector_seams, "ledger": ledger, "morph_rain": morph_rain, "impact_pp": lambda: impact(False), "impact_pw": lambda: impact(True), "pull_off": pull_off,
+{"sector_seams": sector_seams, "seam_held_force": seam_held_force, "ledger": ledger, "morph_rain": morph_rain, "impact_pp": lambda: impact(False), "impact_pw": lambda: impact(True), "pull_off": pull_off,
  "passing": passing, "incline": incline, "energy_box": energy_box, "robustness": robustness,
  "dt_check": dt_check, "critical_step": critical_step, "pull_off_pp": pull_off_pp, "passing_pp": passing_pp, "rolling": rolling, "shear_roll": shear_roll,
  "inject_profile": inject_profile, "capture_wall": capture_wall, "capture_pair": capture_pair,

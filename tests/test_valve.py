@@ -174,6 +174,25 @@ def test_a_crystal_and_an_agglomerate_cross_the_sector_seams_as_rotated_images(t
     assert R["n_crossed"] == R["lone_turns"] + R["group_turns"]
 
 
+def test_the_fluid_force_held_between_exchanges_turns_with_a_crossing_crystal(tmp_path):
+    """FoamCoupling holds a crystal's fluid force (and the relaxed drag its fluid velocity) from one
+    exchange to the next; a crystal that crosses a seam in between is rotated by the sector angle,
+    and so must those be (else it is pushed in the old frame for up to a fluid step): a crystal 5
+    deg past the far seam with a held force and torque comes back rotated by -45 deg, force and
+    torque rotated alike to round-off."""
+    import json
+    from conftest import run_yade
+    out = tmp_path / "held.json"
+    rc, log, _ = run_yade(os.path.join(REPO, "tests", "dem_cases.py"), ["seam_held_force", f"out={out}"], 120)
+    assert rc == 0, log[-3000:]
+    R = json.loads(out.read_text())
+    c, s = math.cos(-R["angle"]), math.sin(-R["angle"])
+    rot = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+    assert R["n_crossed"] == 1
+    assert np.allclose(R["F"], rot @ np.array(R["F0"]), atol=1e-12 * np.linalg.norm(R["F0"]), rtol=0), (R["F"], R["F0"])
+    assert np.allclose(R["T"], rot @ np.array(R["T0"]), atol=1e-12 * np.linalg.norm(R["T0"]), rtol=0), (R["T"], R["T0"])
+
+
 def _clean_flow(v, case, steps, dt=0.05, u_solver=None):
     """dp [Pa] per step of the valve's clean flow from the annular inlet profile (solver alone)."""
     return yadefoam.clean_flow(case, v, SSV["fluid"]["rho"], SSV["fluid"]["mu"], dt, steps, timeout=300,

@@ -3,6 +3,7 @@
 #include "PresentBodies.hpp"
 #include <core/Scene.hpp>
 #include <pkg/common/Sphere.hpp>
+#include <pkg/openfoam/FoamCoupling.hpp>
 #include <cmath>
 #include <set>
 
@@ -22,6 +23,7 @@ void SectorSeams::action()
 	e1.normalize();
 	const Vector3r e2  = k.cross(e1);
 	auto*          cap = dynamic_cast<CaptureEngine*>(capture.get());
+	auto*          fc  = coupling ? dynamic_cast<FoamCoupling*>(coupling.get()) : nullptr;
 	BodyContainer&       B = *scene->bodies;
 	std::set<Body::id_t> done;
 	for (Body::id_t id : presentBodyIds(scene)) {
@@ -52,6 +54,12 @@ void SectorSeams::action()
 			s.vel    = q * s.vel;
 			s.angVel = q * s.angVel;
 			s.ori    = (q * s.ori).normalized();
+			// the fluid's data of the last exchange, held until the next, turn with the body
+			if (scene->forces.getPermForceUsed()) { // (reading an unused container's permanent forces is out of bounds)
+				scene->forces.setPermForce(i, q * Vector3r(scene->forces.getPermForce(i)));
+				scene->forces.setPermTorque(i, q * Vector3r(scene->forces.getPermTorque(i)));
+			}
+			if (fc && (size_t)i < fc->relaxUf.size()) fc->relaxUf[i] = q * fc->relaxUf[i];
 		}
 		nCrossed += 1;   // a body folded in from several sectors away counts once
 		massCrossed += M;

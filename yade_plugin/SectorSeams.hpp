@@ -31,6 +31,7 @@ public:
 		((Vector3r, seam0, Vector3r::UnitX(), , "Direction of seam0 (theta = 0), perpendicular to the axis."))
 		((Real, angle, M_PI / 4, , "Sector angle [rad], in (0, pi]."))
 		((shared_ptr<Engine>, capture, , , "CaptureEngine whose agglomerates cross as a whole (optional)."))
+		((shared_ptr<Engine>, coupling, , , "FoamCoupling (optional): the fluid force held since the last exchange (permanent force and torque) and the relaxed drag's fluid velocity turn with a crossing body, so it is not driven in the old frame until the next exchange."))
 		((long, nCrossed, 0, , "Bodies (crystals, or agglomerates) moved across a seam so far; set on resume."))
 		((Real, massCrossed, 0, , "Their mass [kg]; set on resume."))
 	);

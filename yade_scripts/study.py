@@ -528,7 +528,7 @@ class Study:
         self.share = inj.share
         # a sector's seams (the geometry's rotational periodicity), before the remover, to which the
         # rest of the ring is outside
-        seams = [] if geo.seams is None else [SectorSeams(label="seams", **geo.seams)]
+        seams = [] if geo.seams is None else [SectorSeams(coupling=fc, label="seams", **geo.seams)]
         if seams and arr is not None:
             seams[0].nCrossed, seams[0].massCrossed = meta["seams"]["nCrossed"], meta["seams"]["massCrossed"]
         margin = N["outlet_radius"] * geo.outlet.radius   # crystals farther than this outside the fluid's box are lost
