@@ -18,7 +18,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.resumable import Record, sig7  # noqa: E402
 from coupling import yadefoam  # noqa: E402
-from geometry.valve import Valve  # noqa: E402
+from geometry.valve import Valve, coarsened  # noqa: E402
 from yade_scripts import scene_file  # noqa: E402
 from yade_scripts.scene_tools import parse_args  # noqa: E402
 
@@ -27,7 +27,7 @@ SCENE = os.path.join(REPO, "yade_scripts", "scenes", "ssv.toml")
 
 def valve(S, sector, factor):
     g = S["geometry"]["valve"]
-    return Valve(dict(g, sector=sector, cell_size=factor * g["cell_size"], port_cell_size=factor * g["port_cell_size"]),
+    return Valve(coarsened(g, factor, sector=sector),
                  flow_rate=scene_file.flow_rate(S))
 
 

@@ -63,6 +63,11 @@ def _check(g):
         raise ValueError(f"[geometry.valve] ports of {g['port_diameter']} m overlap at the bore ({n} per row)")
 
 
+def coarsened(g, factor, **changes):
+    """[geometry.valve] keys g with both cell sizes times factor (a scale's mesh_factor), and changes."""
+    return dict(g, cell_size=factor * g["cell_size"], port_cell_size=factor * g["port_cell_size"], **changes)
+
+
 def annular_profile(r, r_in, r_out, mean_velocity):
     """Developed laminar axial velocity in the annulus r_in < r < r_out with mean
     mean_velocity (Bird, Stewart & Lightfoot, Transport Phenomena, section 2.4); 0 outside."""

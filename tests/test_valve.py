@@ -12,7 +12,7 @@ from conftest import REPO
 
 sys.path.insert(0, REPO)
 from coupling import yadefoam  # noqa: E402
-from geometry.valve import Valve  # noqa: E402
+from geometry.valve import Valve, coarsened  # noqa: E402
 from yade_scripts import scene_file  # noqa: E402
 
 pytest.importorskip("gmsh", reason="python3-gmsh (toolchain/packages.txt) is not installed")
@@ -320,7 +320,7 @@ def test_clean_valve_dp_is_mesh_and_sector_independent(tmp_path):
     carrying the whole Q, or a seam left a wall, is far off."""
     dp = {}
     for sector, f in ((45.0, 2.0), (45.0, 3.0), (90.0, 2.0)):
-        v = Valve(dict(G, sector=sector, cell_size=f * G["cell_size"], port_cell_size=f * G["port_cell_size"]),
+        v = Valve(coarsened(G, f, sector=sector),
                   flow_rate=Q_PRINTED)
         d = _clean_flow(v, str(tmp_path / f"s{sector:g}x{f:g}"), 400, dt=0.1)
         assert np.isfinite(d).all()

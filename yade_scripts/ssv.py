@@ -14,7 +14,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from geometry.valve import Valve  # noqa: E402
+from geometry.valve import Valve, coarsened  # noqa: E402
 from yade_scripts.study import Study, StudyError  # noqa: E402
 
 # pipe-flow transition: above it a laminar model of the passage is wrong
@@ -33,13 +33,13 @@ def valve_numbers(S, geo, Q):
     Re = {k: rho * u[k] * D[k] / mu for k in u}
     z_port = min(g["row_z"]) - r["port"]
     whole = geo.volume * 360.0 / g["sector"]
+    # plug-flow estimates at the passages' mean velocities, leg by leg
+    to_ports = (z_port - g["injection_z"][1]) / u["annulus"]
+    to_ledge = to_ports + (g["ledge_z"] - z_port) / u["bore"]
     return dict(
         reynolds=Re, mean_velocity_m_s=u, hydraulic_diameter_m=D,
-        # plug-flow estimates at the passages' mean velocities
-        transit_to_ports_s=(z_port - g["injection_z"][1]) / u["annulus"],
-        transit_to_ledge_s=(z_port - g["injection_z"][1]) / u["annulus"] + (g["ledge_z"] - z_port) / u["bore"],
-        transit_to_outlet_s=((z_port - g["injection_z"][1]) / u["annulus"] + (g["ledge_z"] - z_port) / u["bore"]
-                             + (g["duct_top"] - g["ledge_z"]) / u["duct"]),
+        transit_to_ports_s=to_ports, transit_to_ledge_s=to_ledge,
+        transit_to_outlet_s=to_ledge + (g["duct_top"] - g["ledge_z"]) / u["duct"],
         residence_s=whole / Q, valve_volume_m3=whole,
         hydrostatic_head_Pa=rho * abs(S["gravity"][2]) * g["duct_top"],
         geometry="assumed (SPEC.md 3b): the seed gives only the 16 x 32 mm ports")
@@ -47,8 +47,7 @@ def valve_numbers(S, geo, Q):
 
 study = Study("ssv", default_scene="yade_scripts/scenes/ssv.toml")
 S, f = study.scene, study.scale["mesh_factor"]
-g = dict(S["geometry"]["valve"], cell_size=S["geometry"]["valve"]["cell_size"] * f,
-         port_cell_size=S["geometry"]["valve"]["port_cell_size"] * f)
+g = coarsened(S["geometry"]["valve"], f)
 valve = Valve(g, flow_rate=study.flow_rate)
 numbers = valve_numbers(S, valve, study.flow_rate)
 Re_max = max(numbers["reynolds"].values())
