@@ -15,7 +15,7 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CASES = os.path.join(REPO, "foam_cases")
 sys.path.insert(0, REPO)
-from yade_scripts.scene_file import FLOW_MODELS  # noqa: E402  (the flow models, defined once)
+from yade_scripts.scene_file import DISPERSION_MODELS, FLOW_MODELS  # noqa: E402  (defined once)
 
 
 # the U (and k, epsilon) linear solver: "smooth" for the conduits (PBiCGStab breaks down on an
@@ -28,6 +28,8 @@ U_SOLVERS = {"smooth": "solver smoothSolver; smoother symGaussSeidel;",
 
 def _foam_value(v):
     """Python value -> OpenFOAM dictionary text."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
     if isinstance(v, dict):
         return "{ " + " ".join(f"{k} {_foam_value(x)};" for k, x in v.items()) + " }"
     if isinstance(v, (list, tuple)):
@@ -73,7 +75,7 @@ def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0
                 U_ref=None, turbulence_intensity=None, turbulence_length=None, force_models=None,
                 void_fraction=None, alpha_min=0.3, tol=1e-8, write_interval=10 ** 9, trace_particles=0,
                 displacement=True, wall_U="noSlip", two_way=True, velocity_interpolation="cell", deposit=None,
-                flow_hold=0.0, flow_hold_settle=1e-4, drag_relaxation=False, u_solver="smooth"):
+                flow_hold=0.0, flow_hold_settle=1e-4, drag_relaxation=False, u_solver="smooth", dispersion=None):
     """The one builder of the values of the conduit template (foam_cases/conduit), for scenes,
     tests and benches alike.
     initial_U: a vector or (cells,3) array at the cell centres; inlet_U: a vector, or a callable
@@ -90,7 +92,10 @@ def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0
     changes by less than flow_hold_settle per step (0: solved every step; flowHold/flowHold.H).
     drag_relaxation: YADE applies the drag at every DEM step from the exchange's drag coefficient
     and fluid velocity and the fluid feels its mean (start_fluid and dem_engines follow the case).
-    u_solver: a key of U_SOLVERS (the geometry's `u_solver`, where it has one)."""
+    u_solver: a key of U_SOLVERS (the geometry's `u_solver`, where it has one). dispersion: the
+    turbulent fluctuation the particles see, {'model': 'none'} (the default) or {'model':
+    'LangevinRAS', 'Sct': 0.9, 'seed': 1} (a RAS flow only;
+    scalePimpleFoam/dispersion/dispersionModel.H)."""
     if u_solver not in U_SOLVERS:
         raise ValueError(f"u_solver must be one of {', '.join(U_SOLVERS)}, got {u_solver!r}")
     deposit = dict(deposit or {"model": "particles"})
@@ -104,6 +109,13 @@ def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0
         raise ValueError(f"velocity_interpolation must be 'cell' or 'cellPoint', got {velocity_interpolation!r}")
     if flow not in FLOW_MODELS:
         raise ValueError(f"flow model {flow!r} is not one of {', '.join(FLOW_MODELS)}")
+    dispersion = dict(dispersion or {"model": "none"})
+    if dispersion.get("model") not in DISPERSION_MODELS:
+        raise ValueError(f"dispersion model must be one of {', '.join(DISPERSION_MODELS)}, got {dispersion.get('model')!r}")
+    if dispersion["model"] != "none" and flow == "laminar":
+        raise ValueError(f"dispersion model {dispersion['model']} needs a RAS flow (k and nu_t), not flow laminar")
+    if not dispersion.get("Sct", 1.0) > 0:
+        raise ValueError(f"dispersion Sct (turbulent Schmidt number) must be > 0, got {dispersion['Sct']!r}")
     values = dict(
         RHO_F=float(rho), NU_F=float(mu) / float(rho), FLUID_DT=float(fluid_dt), END_TIME=float(end_time),
         WRITE_INTERVAL=int(write_interval), GRAVITY="(%r %r %r)" % tuple(float(g) for g in gravity),
@@ -113,7 +125,7 @@ def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0
         DISPLACEMENT="true" if displacement else "false", WALL_U=wall_U, TWO_WAY="true" if two_way else "false",
         VELOCITY_INTERPOLATION=velocity_interpolation, DEPOSIT=deposit,
         FLOW_HOLD=dict(dpChange=float(flow_hold), settle=float(flow_hold_settle)),
-        DRAG_RELAXATION="true" if drag_relaxation else "false",
+        DRAG_RELAXATION="true" if drag_relaxation else "false", DISPERSION=dispersion,
         VOID_FRACTION=dict(void_fraction or {"model": "diffusionKernel", "widthFactor": 1.0}),
         FORCE_MODELS=force_models_block(force_models or {}),
         SIMULATION_TYPE="laminar" if flow == "laminar" else "RAS",

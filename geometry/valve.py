@@ -30,7 +30,7 @@ from geometry.polymesh import cell_centres_and_volumes, read_polymesh
 # the keys of [geometry.valve] (their values and meaning: yade_scripts/scenes/ssv.toml, SPEC.md 3b)
 KEYS = ("casing_id", "housing_od", "bore_diameter", "duct_id", "port_diameter", "ports_per_row", "row_z",
         "port_angle0", "annulus_length", "sump_z", "ledge_z", "duct_top", "trim_margin", "ledge_band", "sump_band",
-        "sector", "cell_size", "port_cell_size", "injection_z")
+        "sector", "cell_size", "port_cell_size", "injection_z", "sleeve_od")
 REGIONS = ("trim", "ledge", "sump", "annulus", "bore", "duct")
 _GMSH_UP = False
 
@@ -42,6 +42,8 @@ def _check(g):
             raise ValueError(f"[geometry.valve] {k} must be > 0, got {g[k]}")
     if not g["casing_id"] > g["housing_od"] > g["bore_diameter"]:
         raise ValueError("[geometry.valve] needs casing_id > housing_od > bore_diameter (annulus outside the sleeve wall)")
+    if not g["housing_od"] > g["sleeve_od"] > g["bore_diameter"]:
+        raise ValueError("[geometry.valve] needs housing_od > sleeve_od > bore_diameter (the sliding gap lies in the port wall)")
     if not g["housing_od"] > g["duct_id"] > g["bore_diameter"]:
         raise ValueError("[geometry.valve] needs housing_od > duct_id > bore_diameter (the ledge is the step from the bore to the duct)")
     if not 0 < g["sump_z"] < min(g["row_z"]) - g["port_diameter"] / 2:
@@ -344,6 +346,17 @@ class Valve(StudyGeometry):
                 off = pts - np.outer(along, axis) - np.array([0, 0, zc])
                 out |= (np.linalg.norm(off, axis=1) < radius) & (along > 0) & (along < reach)
         return out
+
+    def sliding_gap_facets(self, tris, band):
+        """Facets of the port walls whose centres lie within `band` of the sliding gap, the cylinder
+        r = sleeve_od/2 where the sleeve's port edge slides past the housing's (the clearance itself
+        is not meshed): the deposit that must be sheared to move the sleeve."""
+        g, r = self.g, self.r
+        c = tris.mean(axis=1)
+        rr = np.hypot(c[:, 0], c[:, 1])
+        sag = g["port_cell_size"] ** 2 / (4 * r["port"])
+        on_wall = self._near_port(c, r["port"] + sag) & ~self._near_port(c, r["port"] - sag)
+        return on_wall & (np.abs(rr - g["sleeve_od"] / 2) < band)
 
     def wall_regions(self):
         """(triangles (T,3,3), region name per triangle, region names in order), SPEC.md 3b:

@@ -9,7 +9,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from postproc import study_run  # noqa: E402
+from postproc import actuation, study_run  # noqa: E402
 from postproc.foam_fields import read_csv, region_names  # noqa: E402
 
 # the outflow of crystals counts as steady when, over the last STEADY_WINDOW of the run, the mass
@@ -115,7 +115,7 @@ def analyse(folder):
     res = dict(
         title=S["title"], crystal_density=S["crystals"]["rho"], range_pw_m=S["contact"]["range_pw"], t_end=float(t[-1]), t_dep_end=float(td[-1]), parcel_weight=W, sector_deg=run["sector_deg"],
         mesh_factor=run["mesh_factor"], cells=run["cells"], wall_seconds=run["wall_seconds_this_run"],
-        flow_model=S["flow"]["model"], flow_rate=S["fluid"]["flow_rate"], flow_rate_unit=S["fluid"]["flow_rate_unit"],
+        flow_model=S["flow"]["model"], dispersion=S["flow"].get("dispersion", "none"), flow_rate=S["fluid"]["flow_rate"], flow_rate_unit=S["fluid"]["flow_rate_unit"],
         valve=run["valve"], accelerations=run["accelerations"], capture=run.get("capture", {}),
         injected_mass_kg=float(inj[-1]), adhered_mass_kg=float(adh[-1]), removed_mass_kg=float(rem[-1]),
         region_mass_kg={n: float(whole * regions[n][-1]) for n in names},
@@ -129,6 +129,13 @@ def analyse(folder):
         experiment=dict(mass_2h_kg=seed["experiment_mass_2h"], pressure_2h_Pa=[seed["experiment_pressure_low"],
                                                                                seed["experiment_pressure_high"]],
                         capture_efficiency=seed["experiment_mass_2h"] / (S["crystals"]["solid_rate"] * T)))
+    from geometry.valve import Valve, coarsened
+    valve = Valve(coarsened(S["geometry"]["valve"], run["mesh_factor"]))
+    tris, _, _, on, area, _ = deposit_on_facets(folder, whole * W, S["crystals"]["rho"])
+    mx = res["mass_at_extrapolate_kg"]
+    res["actuation"] = actuation.assess(S, valve, tris, on, area, {
+        f"{T:g} s, this run's fit": mx["value"] if mx and mx["value"] > 0 else None,
+        f"the seed's {T:g} s": seed["adhered_mass_2h"], f"the experiment's {T:g} s": seed["experiment_mass_2h"]})
     return res, series, regions, names, whole
 
 
@@ -196,8 +203,12 @@ def approach_text(res):
             + ("in laminar flow only the streamlines that pass that close bring crystals to a wall, and settling in "
                "slow regions (the sump, the dead annulus above the ports, the ledge's lee) over longer times."
                if res["flow_model"] == "laminar" else
-               "with RANS and no turbulent dispersion model the crystals follow the mean flow's streamlines; the "
-               "fluctuations that carry crystals to walls are not modelled yet."))
+               "with RANS and no turbulent dispersion (dispersion = \"none\") the crystals follow the mean flow's "
+               "streamlines; the fluctuations that carry crystals to walls are not modelled."
+               if res["dispersion"] == "none" else
+               f"in RANS the crystals see the fluctuations of the dispersion model {res['dispersion']} (an "
+               f"Ornstein-Uhlenbeck walk of variance 2k/3 and diffusivity nu_t/Sc_t), which carry them across the mean "
+               f"streamlines to the walls."))
     if a:
         text += (f" At the end, of {a['in_flight']} crystals in flight the closest is {1e6 * a['smallest_gap_m']:.4g} um "
                  f"from a wall (median {1e3 * a['median_gap_m']:.3g} mm); {a['within_2_ranges']} within two ranges.")
@@ -281,7 +292,8 @@ a 5 s run shows trim capture only, and no capture efficiency (nothing leaves yet
 
 A linear fit over a window far shorter than the residence time extrapolates the trim's early
 capture, not the valve's: read the efficiency once the outflow is steady.
-"""
+
+{actuation.text(res['actuation'])}"""
     study_run.write_report(folder, text, res)
 
 

@@ -47,6 +47,10 @@ P = st.parse_args(dict(
     # packed bed: the crystals in this downstream fraction of the duct are deposit crystals of the
     # fluid (constant/depositCrystals), not YADE bodies
     deposit_part=0.0,
+    # dispersion: an n_side^3 lattice of free tracers (spacing 2 d, no contacts) at the box centre
+    # in a fluid at rest whose turbulence is frozen at k, epsilon (fvOptions constraints, RAS flow);
+    # the walk (none | LangevinRAS) with this Schmidt number
+    n_side=4, k=1e-4, epsilon=1e-3, dispersion="none", sct=0.9,
 ), sys.argv[2:])
 out = os.path.abspath(P["out"])
 case = os.path.join(out, "case")
@@ -68,11 +72,23 @@ def flow(x):
     return u
 
 
-yadefoam.prepare_case("conduit", case, box, yadefoam.case_values(
+turb = {}
+if case_name == "dispersion":
+    # inlet values that give k and epsilon (yadefoam.inlet_turbulence with U_ref = 1 m/s)
+    turb = dict(flow="realizableKE", U_ref=1.0, turbulence_intensity=float(np.sqrt(P["k"] / 1.5)),
+                turbulence_length=0.09 ** 0.75 * P["k"] ** 1.5 / P["epsilon"],
+                dispersion={"model": P["dispersion"], "Sct": P["sct"]})
+yadefoam.prepare_case("conduit", case, box, yadefoam.case_values(**turb,
     rho=P["rho_f"], mu=P["mu_f"], initial_U=flow(box.cell_centres()), inlet_U=lambda m: flow(m.inlet_face_centres),
     wall_U=P["wall"], gravity=g, end_time=1e9, fluid_dt=P["fluid_dt"], tol=P["tol"], alpha_min=0.2,
     trace_particles=1, void_fraction=vf, force_models=models, two_way=bool(P["two_way"]),
     velocity_interpolation=P["interpolation"], drag_relaxation=P["drag_coupling"] == "relaxed"), n_procs=P["n_procs"])
+if case_name == "dispersion":
+    # frozen turbulence: OpenFOAM's fixed-value constraints hold k and epsilon in every cell
+    with open(os.path.join(case, "system", "fvOptions"), "w") as fh:
+        fh.write("FoamFile { version 2.0; format ascii; class dictionary; object fvOptions; }\n"
+                 f"frozenTurbulence {{ type scalarFixedValueConstraint; active yes; selectionMode all; "
+                 f"fieldValues {{ k {P['k']!r}; epsilon {P['epsilon']!r}; }} }}\n")
 if P["drag_coupling"] not in ("held", "relaxed"):
     raise SystemExit(f"drag_coupling must be held or relaxed, got {P['drag_coupling']!r}")
 if P["accel"]:
@@ -119,8 +135,12 @@ elif case_name == "probe":
     if len(ys) != n_probe:
         raise SystemExit(f"probe: {len(ys)} heights for {n_probe} diameters")
     centres = [((i + 0.5) * h[0], ys[i], (P["nz"] // 2 + 0.5) * h[2]) for i in range(n_probe)]
+elif case_name == "dispersion":
+    n = int(P["n_side"])
+    grid = np.stack(np.meshgrid(*[np.arange(n)] * 3, indexing="ij"), -1).reshape(-1, 3)
+    centres = L / 2 + (grid - (n - 1) / 2) * 2 * P["d_p"]
 else:
-    raise SystemExit(f"unknown case '{case_name}'; known: settling, packed_bed, fixed, probe")
+    raise SystemExit(f"unknown case '{case_name}'; known: settling, packed_bed, fixed, probe, dispersion")
 
 if case_name == "probe":
     from yade import utils
@@ -134,7 +154,10 @@ else:
     if dep.any():
         yadefoam.write_deposit_crystals(case, np.arange(dep.sum()) + len(centres) + 10, centres[dep], [P["d_p"]] * int(dep.sum()))
     ids = st.add_spheres([tuple(c) for c in centres[~dep]], r, mat)
-if case_name != "settling":
+if case_name == "dispersion":
+    for i in ids:   # tracers: the collider pairs them with the fluid's domain (mask 1), never with each other
+        O.bodies[i].groupMask = 3
+elif case_name != "settling":
     for i in ids:
         O.bodies[i].dynamic = False
         if case_name == "probe":
@@ -145,6 +168,8 @@ if case_name != "settling":
 O.dt = P["fluid_dt"] / P["dem_sub"]
 fc = yadefoam.start_fluid(case, ids, P["n_procs"])
 O.engines = st.dem_engines(fc, gravity=g)
+if case_name == "dispersion":
+    next(e for e in O.engines if e.label == "collider").avoidSelfInteractionMask = 2
 
 hist = {"t": [], "vel": [], "pos": [], "angVel": [], "F": [], "F_each": []}
 t0 = time.time()
@@ -159,8 +184,13 @@ for k in range(P["fluid_steps"]):
     hist["F"].append(list(np.sum([np.array(O.forces.f(i)) for i in ids], axis=0)))
     if case_name == "probe":
         hist["F_each"].append([list(O.forces.f(i)) for i in ids])
+    if case_name == "dispersion":   # mean squared displacement per component from the start
+        x = np.array([O.bodies[i].state.pos for i in ids]) - centres
+        hist.setdefault("msd", []).append(list(np.mean(x ** 2, axis=0)))
 wall = time.time() - t0
 yadefoam.stop_fluid(fc)
+if case_name == "dispersion":
+    hist["pos_all"] = [list(O.bodies[i].state.pos) for i in ids]
 cpl = read_csv(os.path.join(case, "postProcessing", "coupling.csv"))
 st.write_json(os.path.join(out, "result.json"), dict(
     F_deposit=[float(cpl[f"F_deposit_{c}"][-1]) for c in "xyz"], n_deposit=int(dep.sum()) if case_name != "probe" else 0,

@@ -535,3 +535,54 @@ def test_fluid_momentum_balance_closes_only_when_two_way(tmp_path, two_way, coup
         assert residual < flux, f"F_YADE {F:.8g} N, dp A - flux {dp[-1] * A - flux:.8g} N (flux {flux:.3g} N)"
     else:
         assert residual > 100 * flux, f"one-way run balances: F_YADE {F:.8g} N, dp A {dp[-1] * A:.8g} N"
+
+
+# --- turbulent dispersion (issue 16: the crystals' walk in a RAS flow) -------------------------
+def _frozen_turbulence_walk(tmp_path, name, steps_per_T, n_T, **extra):
+    """Tracers (50 um, tau_p = 0.14 ms: 1/300 of T_L) at the centre of a box of
+    fluid at rest whose k and epsilon are frozen (fvOptions); returns (t, msd per component, D, T_L)
+    with D = nu_t/Sc_t from the solver's own nu_t and T_L = D/(2k/3)."""
+    k, eps, sct = 1e-4, 1e-3, 0.9
+    T_guess = 0.25 * k ** 2 / eps / sct / (2 * k / 3)   # realizable k-epsilon at rest: C_mu = 1/A0 = 0.25
+    dt = T_guess / steps_per_T
+    sub = max(1, int(round(dt / 5e-5)))
+    args = [f"k={k!r}", f"epsilon={eps!r}", f"sct={sct!r}", "dispersion=LangevinRAS", "d_p=5e-5", "rho_p=1000.0",
+            "gravity=0.0", "forces=MorsiAlexanderDrag", "drag_coupling=relaxed", "two_way=0", "U_in=0.0",
+            "nx=12", "ny=6", "nz=6", "n_side=16", f"fluid_dt={dt!r}", f"dem_sub={sub}",
+            f"fluid_steps={int(round(n_T * steps_per_T))}"] + [f"{a}={v}" for a, v in extra.items()]
+    res = run_fluid_case("dispersion", str(tmp_path / name), args, timeout=600)
+    case = tmp_path / name / "case"
+    last = max((d for d in os.listdir(case) if d.replace(".", "").replace("e-", "").isdigit() and float(d) > 0), key=float)
+    nut = foam_fields.read_internal_field(str(case / last / "nut"))
+    kf = foam_fields.read_internal_field(str(case / last / "k"))
+    assert np.allclose(kf, k, rtol=1e-9), "the fvOptions constraint did not freeze k"
+    D = float(np.mean(nut)) / sct
+    assert np.allclose(nut, np.mean(nut), rtol=1e-6), "nu_t is not uniform: the reference needs it uniform"
+    return np.array(res["t"]), np.array(res["msd"]), D, D / (2 * k / 3)
+
+
+def taylor_msd(t, D, T):
+    """Taylor (1921): a velocity with variance sigma^2 and exponential autocorrelation exp(-t/T)
+    gives a mean squared displacement 2 D [t - T (1 - exp(-t/T))] per component, D = sigma^2 T."""
+    return 2 * D * (t - T * (1 - np.exp(-t / T)))
+
+
+@pytest.mark.parametrize("steps_per_T", [10.0, 0.5])
+def test_dispersion_is_taylors_at_any_fluid_step(tmp_path, steps_per_T):
+    """LangevinRAS in frozen homogeneous turbulence: the tracers' mean squared displacement follows
+    Taylor's curve with the turbulence model's diffusivity nu_t/Sc_t, with the fluid step at
+    T_L/10 (the ballistic start resolved) and at 2 T_L (the walk's fluctuation held for two
+    Lagrangian times: the exact interval mean keeps it right; holding the value at the step's
+    start gives D x 1.31 there). 4096 tracers, 3 components: the sample variance's relative
+    standard error is sqrt(2/12288) = 1.3%; tolerance 5% (3.9 standard errors)."""
+    t, msd, D, T = _frozen_turbulence_walk(tmp_path, f"walk{steps_per_T:g}", steps_per_T, 12.0)
+    ref = taylor_msd(t, D, T)
+    got = msd.mean(axis=1)
+    assert t[-1] > 10 * T
+    if steps_per_T > 1:   # the ballistic start: sigma^2 t^2 at t << T (tests sigma, not only D)
+        i = np.searchsorted(t, 0.5 * T)
+        assert abs(got[i] / ref[i] - 1) < 0.05, f"at t = {t[i] / T:.2f} T_L: msd {got[i]:.4g}, Taylor {ref[i]:.4g}"
+    err = got[-1] / ref[-1] - 1
+    assert abs(err) < 0.05, f"after {t[-1] / T:.1f} T_L: msd {got[-1]:.4g} m2, Taylor {ref[-1]:.4g} m2 ({100 * err:+.1f}%)"
+    # isotropic: each component on its own (standard error 2.2%, 4 of them)
+    assert np.all(np.abs(msd[-1] / ref[-1] - 1) < 0.09), msd[-1] / ref[-1]

@@ -86,6 +86,22 @@ def test_valve_wall_regions_are_the_spec_surfaces(sector):
     assert ok.mean() > 0.99, (ok.mean(), c[~ok][:5])
 
 
+def test_the_sliding_gap_band_is_the_port_walls_around_the_sleeve_od(sector):
+    """postproc/actuation's band: the port-wall facets within +-5 mm of r = sleeve_od/2 have the
+    area of two port bores' strips, 2 x 2 pi r_p x 10 mm (within 15%: the band's two edges cut 3 mm
+    facets), all in the trim region; a band taken at the housing's radius (half of it outside the
+    port) or one that also takes the bore's or housing's walls fails it."""
+    v, _, _ = sector
+    tris, region, _ = v.wall_regions()
+    band = v.sliding_gap_facets(tris, 5 * MM)
+    area = 0.5 * np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1)
+    ref = 2 * 2 * math.pi * R_PORT * 10 * MM
+    assert abs(area[band].sum() - ref) < 0.15 * ref, (area[band].sum(), ref)
+    assert set(np.array(region)[band]) == {"trim"}
+    r = np.hypot(*tris[band].mean(axis=1)[:, :2].T)
+    assert np.all(np.abs(r - G["sleeve_od"] / 2) < 5 * MM)
+
+
 def test_the_whole_valve_is_eight_sectors(tmp_path):
     """sector = 360: the whole valve (16 ports, no seams), coarse: checkMesh passes and its
     volume is 8 sectors' within 1% (the coarse check of the 8-fold symmetry's geometry)."""
@@ -295,6 +311,9 @@ def test_ssv_smoke_run_balances_its_ledger_keeps_crystals_in_the_sector_and_resu
     (["parcel_weight=0.5"], "parcel_weight = 0.5 is invalid"),
     (["geometry.valve.injection_z=[0.07,0.2]"], "injection_z"),
     (["numerics.flight_safety=10"], "flight_safety = 10 is beyond the largest measured"),
+    (["flow.dispersion=LangevinRAS"], '[flow] dispersion = "LangevinRAS" needs a RAS flow model'),
+    (["geometry.valve.sleeve_od=0.2"], "housing_od > sleeve_od > bore_diameter"),
+    (["actuation.shear_strength=[1e7,1e5]"], "[actuation] shear_strength must be [low, high]"),
 ])
 def test_ssv_refuses_bad_settings_by_name(args, words, tmp_path):
     rc, log, _ = _ssv(str(tmp_path / "bad"), 0.1, *args, timeout=300)

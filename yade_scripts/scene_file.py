@@ -35,6 +35,8 @@ FLOW_UNITS = {"mL/min": lambda v: v * 1e-6 / 60, "m3/s": lambda v: v, "m3/h": la
               "m3/day": lambda v: v / 86400.0}
 READINGS = ("per_m3_solution", "per_m3_tube_day", "kg_per_s")
 FLOW_MODELS = ("laminar", "realizableKE")
+# the turbulent fluctuation crystals see in a RAS flow (coupling/scalePimpleFoam/dispersion/dispersionModel.H)
+DISPERSION_MODELS = ("none", "LangevinRAS")
 # "full": springs, hysteresis, friction and adhesion at every contact (the reference);
 # "capture": entering the adhesive range is capture, agglomerates in flight, no springs
 CONTACT_MODELS = ("full", "capture")
@@ -49,7 +51,8 @@ DEPOSIT_SURFACES = ("bodies", "held")
 
 SHARED = {
     "fluid": {"rho": POSITIVE, "mu": POSITIVE, "flow_rate": NON_NEGATIVE, "flow_rate_unit": one_of(*FLOW_UNITS)},
-    "flow": {"model": one_of(*FLOW_MODELS), "turbulence_intensity": POSITIVE, "turbulence_length": POSITIVE},
+    "flow": {"model": one_of(*FLOW_MODELS), "turbulence_intensity": POSITIVE, "turbulence_length": POSITIVE,
+             "dispersion": one_of(*DISPERSION_MODELS), "turbulent_schmidt": POSITIVE},
     "crystals": {"rho": POSITIVE, "d": POSITIVE, "f_adh": NON_NEGATIVE, "solid_rate": NON_NEGATIVE,
                  "solid_rate_reading": one_of(*READINGS)},
     "contact": {"E": POSITIVE, "e_pp": FRACTION, "e_pw": FRACTION, "mu_s": NON_NEGATIVE, "mu_d": NON_NEGATIVE,
@@ -72,11 +75,13 @@ SHARED = {
                  "flow_hold_settle": POSITIVE, "precursor_dt": POSITIVE, "precursor_settle": NON_NEGATIVE,
                  "flight_safety": POSITIVE},
 }
-# keys that may be left out (the flow's turbulence only matters for realizableKE)
+# keys that may be left out (the flow's turbulence only matters for realizableKE; dispersion: default
+# "none", turbulent_schmidt Sc_t of the dispersion's diffusivity nu_t/Sc_t: default 0.9)
 # precursor_dt: the particle-free precursor's step (default: the run's fluid step); precursor_settle:
 # then this long at the run's step [s] (default 0)
 # flight_safety: the capture model's DEM step in relaxation times, with the relaxed drag (default: safety)
-OPTIONAL = {"flow": {"turbulence_intensity", "turbulence_length"}, "contact": {"model"},
+TURBULENCE_KEYS = {"turbulence_intensity", "turbulence_length"}
+OPTIONAL = {"flow": TURBULENCE_KEYS | {"dispersion", "turbulent_schmidt"}, "contact": {"model"},
             "numerics": {"precursor_dt", "precursor_settle", "flight_safety"}}
 GEOMETRIES = {
     "coil": {"inner_diameter": POSITIVE, "coil_diameter": POSITIVE, "pitch": POSITIVE, "length": POSITIVE,
@@ -93,14 +98,19 @@ GEOMETRIES["valve"] = {   # SPEC.md 3b: an assumed geometry around the seed's 16
     "annulus_length": POSITIVE, "sump_z": POSITIVE, "ledge_z": POSITIVE, "duct_top": POSITIVE,
     "trim_margin": POSITIVE, "ledge_band": POSITIVE, "sump_band": POSITIVE,
     "sector": (lambda v: 0 < v <= 360, "in (0, 360] degrees", float), "cell_size": POSITIVE, "port_cell_size": POSITIVE,
-    "injection_z": HEIGHTS}
+    "injection_z": HEIGHTS, "sleeve_od": POSITIVE}
+RANGE = (lambda v: isinstance(v, list) and len(v) == 2 and all(
+    isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) and x > 0 for x in v) and v[0] <= v[1],
+    "[low, high], two numbers 0 < low <= high", list)
 SCENES = {  # each scene kind's own sections
     "dtb": {"seed_fit": {"A": POSITIVE, "B": NON_NEGATIVE, "t_fit": POSITIVE, "t_extrapolate": POSITIVE}},
     "pipe": {},
     # the seed's valve results over 5 s, extrapolated to 2 h, and the experiment's
     "ssv": {"seed_results": {"adhered_mass_2h": POSITIVE, "pressure_2h": POSITIVE, "experiment_mass_2h": POSITIVE,
                              "experiment_pressure_low": POSITIVE, "experiment_pressure_high": POSITIVE,
-                             "t_simulated": POSITIVE, "t_extrapolate": POSITIVE}},
+                             "t_simulated": POSITIVE, "t_extrapolate": POSITIVE},
+            # could the deposit jam the sleeve (postproc/actuation.py)
+            "actuation": {"gap_band": POSITIVE, "shear_strength": RANGE, "actuator_force": RANGE}},
 }
 SCALE = {"length": POSITIVE, "t_end": POSITIVE, "soften": (lambda v: v >= 1, ">= 1", float),
          "injection": POSITIVE, "freeze": (lambda v: v in (0, 1), "0 or 1", float), "fluid_dt": POSITIVE,
@@ -158,8 +168,11 @@ def validate(data, path="<scene>"):
         _check_keys(data[section], keys, f"{path}: [{section}]", OPTIONAL.get(section, ()))
     flow = data["flow"]
     if flow["model"] == "realizableKE":
-        for key in sorted(OPTIONAL["flow"] - set(flow)):
+        for key in sorted(TURBULENCE_KEYS - set(flow)):
             raise SceneFileError(f"{path}: [flow] {key} is missing (needed by model realizableKE)")
+    elif flow.get("dispersion", "none") != "none":
+        raise SceneFileError(f"{path}: [flow] dispersion = \"{flow['dispersion']}\" needs a RAS flow model (k and nu_t); "
+                             f"model is \"{flow['model']}\"")
     geo = data.get("geometry")
     if not isinstance(geo, dict) or len(geo) != 1 or next(iter(geo)) not in GEOMETRIES:
         raise SceneFileError(f"{path}: exactly one [geometry.<kind>] section is needed, kind one of {sorted(GEOMETRIES)}; "
@@ -290,6 +303,13 @@ def flow_time(R, t_dep):
     """The flow time at which run scale R reaches deposit time t_dep (deposit_time's inverse)."""
     t, ts = t_dep / R["injection"], R["morph_spinup"]
     return t if t <= ts else ts + (t - ts) / R["morph"]
+
+
+def dispersion(S):
+    """The solver's dispersion entry of scene S (yadefoam.case_values)."""
+    fl = S["flow"]
+    model = fl.get("dispersion", "none")
+    return {"model": model} if model == "none" else {"model": model, "Sct": float(fl.get("turbulent_schmidt", 0.9))}
 
 
 def force_models(S):

@@ -281,6 +281,9 @@ class Study:
 
     def _case_values(self, geo, end_time, write_interval, dt):
         S, N, fl = self.scene, self.numerics, self.scene["flow"]
+        disp = scene_file.dispersion(S)
+        if disp["model"] != "none":
+            disp["seed"] = int(self.params["seed"])   # the run's seed: repetitions differ in their walks too
         return yadefoam.case_values(
             rho=S["fluid"]["rho"], mu=S["fluid"]["mu"], fluid_dt=dt, end_time=end_time,
             write_interval=write_interval, initial_U=geo.initial_velocity(geo.cell_centres()),
@@ -291,7 +294,8 @@ class Study:
             deposit={"model": "particles"} if S["deposit"]["model"] == "particles" else dict(
                 model="wallLayer", porosity=S["deposit"]["porosity"]),
             flow_hold=N["flow_hold"], flow_hold_settle=N["flow_hold_settle"],
-            drag_relaxation=S["forces"]["drag_coupling"] == "relaxed", u_solver=getattr(geo, "u_solver", "smooth"))
+            drag_relaxation=S["forces"]["drag_coupling"] == "relaxed", u_solver=getattr(geo, "u_solver", "smooth"),
+            dispersion=disp)
 
     def _new_case(self, geo):
         """The fluid case: the precursor (particle-free flow from the initial velocity, so the

@@ -50,3 +50,6 @@ autoPtr<PhaseIncompressibleTurbulenceModel<singlePhaseTransportModel>> turbulenc
         alphaf, U, alphaPhi, phi, laminarTransport
     )
 );
+// nu_t from the initial k and epsilon (else 0 until the first correct(): the first step's momentum
+// equation and the dispersion model's first walk would see a laminar flow)
+turbulence->validate();

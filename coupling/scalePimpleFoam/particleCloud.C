@@ -60,6 +60,8 @@ particleCloud::particleCloud
     }
 
     voidFraction_ = voidFractionModel::New(*this, dict_.subDict("voidFraction"));
+    dispersion_ = dispersionModel::New(*this, dict_.subOrEmptyDict("dispersion"));
+    if (dispersion_.valid()) Info<< "turbulent dispersion: " << dispersion_->type() << endl;
 
     const dictionary deposit(dict_.subOrEmptyDict("deposit"));
     const word dm(deposit.lookupOrDefault<word>("model", "particles"));
@@ -371,6 +373,16 @@ void particleCloud::computeForces()
     else
     {
         for (label i = 0; i < n; ++i) Ufp_[i] = cell_[i] < 0 ? Zero : U_[cell_[i]];
+    }
+    if (dispersion_.valid())
+    {
+        // YADE's particles only: deposit crystals are at rest on the wall
+        dispersion_->correct();
+        const scalar dt = mesh_.time().deltaTValue();
+        for (label i = 0; i < nExchanged_; ++i)
+        {
+            if (cell_[i] >= 0) Ufp_[i] += dispersion_->fluctuation(i, dt);
+        }
     }
     F_.setSize(n); T_.setSize(n); beta_.setSize(n);
     scalarField& K = Kimp_.primitiveFieldRef();

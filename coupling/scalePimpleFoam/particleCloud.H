@@ -16,6 +16,7 @@
 #include "fvCFD.H"
 #include "particleForce.H"
 #include "voidFractionModel.H"
+#include "dispersionModel.H"
 #include "yadeLink.H"
 #include "wallLayer.H"
 #include <fstream>
@@ -45,6 +46,7 @@ class particleCloud
 
     PtrList<particleForce> forces_;
     autoPtr<voidFractionModel> voidFraction_;
+    autoPtr<dispersionModel> dispersion_;   // empty: none (dispersion/dispersionModel.H)
     volScalarField alphap_;   // particle volume fraction before the floor (written for ParaView)
 
     // particle state of this exchange
@@ -148,6 +150,7 @@ public:
     scalar volume(label i) const { return constant::mathematical::pi/6*pow3(d_[i]); }
     label cell(label i) const { return cell_[i]; }
     //- Fluid velocity at particle i (velocityInterpolation); valid inside computeForces and after.
+    //  With a dispersion model it includes the particle's turbulent fluctuation.
     const vector& Uf(label i) const { return Ufp_[i]; }
 
     //- Fields of the fluid shared by the force models, each evaluated once per exchange on its

@@ -1,0 +1,98 @@
+#include "dispersionModel.H"
+#include "particleCloud.H"
+#include "addToRunTimeSelectionTable.H"
+
+namespace Foam
+{
+defineTypeNameAndDebug(dispersionModel, 0);
+defineRunTimeSelectionTable(dispersionModel, dictionary);
+defineTypeNameAndDebug(LangevinRAS, 0);
+addToRunTimeSelectionTable(dispersionModel, LangevinRAS, dictionary);
+
+autoPtr<dispersionModel> dispersionModel::New(const particleCloud& cloud, const dictionary& dict)
+{
+    const word type(dict.lookupOrDefault<word>("model", "none"));
+    if (type == "none") return autoPtr<dispersionModel>();
+    auto cstrIter = dictionaryConstructorTablePtr_->cfind(type);
+    if (!cstrIter.found())
+    {
+        FatalIOErrorInFunction(dict)
+            << "Unknown dispersion model " << type << " in couplingProperties dispersion" << nl
+            << "Valid dispersion models: none " << dictionaryConstructorTablePtr_->sortedToc()
+            << exit(FatalIOError);
+    }
+    return cstrIter()(cloud, dict);
+}
+
+
+LangevinRAS::LangevinRAS(const particleCloud& cloud, const dictionary& coeffs)
+:
+    dispersionModel(cloud, coeffs),
+    Sct_(coeffs.lookupOrDefault<scalar>("Sct", 0.9)),
+    rnd_(coeffs.lookupOrDefault<label>("seed", 1) + 7919*Pstream::myProcNo())
+{
+    if (!(Sct_ > 0))
+    {
+        FatalIOErrorInFunction(coeffs) << "dispersion LangevinRAS: Sct (turbulent Schmidt number) must be > 0, got "
+            << Sct_ << exit(FatalIOError);
+    }
+    const fvMesh& mesh = cloud.mesh();
+    if (!mesh.foundObject<volScalarField>("k") || !mesh.foundObject<volScalarField>("nut"))
+    {
+        FatalIOErrorInFunction(coeffs) << "dispersion LangevinRAS needs a RAS turbulence model (fields k and nut);"
+            << " this case has none (simulationType laminar?)" << exit(FatalIOError);
+    }
+    k_ = &mesh.lookupObject<volScalarField>("k");
+    nut_ = &mesh.lookupObject<volScalarField>("nut");
+}
+
+
+void LangevinRAS::correct()
+{
+    ++exchange_;
+}
+
+
+void LangevinRAS::stepCoefficients(scalar a, scalar& e, scalar& s1, scalar& g, scalar& c, scalar& s2)
+{
+    // integrated OU process over a (time in T_L, unit variance): Var(w1) = 1 - e^2,
+    // E[m | w0] = w0 (1 - e)/a, Var(m) = (2a - 3 + 4e - e^2)/a^2, Cov(m, w1) = (1 - e)^2/a
+    e = exp(-a);
+    s1 = sqrt(max(1 - e*e, 0.0));
+    g = a > 1e-8 ? -expm1(-a)/a : 1 - 0.5*a;
+    if (a < 1e-3)
+    {
+        // the difference loses its digits; sqrt(a/6) is exact to 5e-8 here
+        c = s1 > 0 ? sqr(-expm1(-a))/(a*s1) : 0;
+        s2 = sqrt(a/6);
+        return;
+    }
+    const scalar varM = (2*a - 3 + 4*e - e*e)/(a*a);
+    c = sqr(-expm1(-a))/(a*s1);
+    s2 = sqrt(max(varM - c*c, 0.0));
+}
+
+
+vector LangevinRAS::fluctuation(label i, scalar dt)
+{
+    const label cell = cloud_.cell(i);
+    const scalar k = max((*k_)[cell], 0.0);
+    const scalar D = max((*nut_)[cell], 0.0)/Sct_;
+    const scalar sig2 = 2.0/3*k;
+    const label id = cloud_.id(i);
+    if (id >= w_.size()) { w_.setSize(2*id + 1, Zero); seen_.setSize(2*id + 1, -1); }
+    vector w0 = seen_[id] == exchange_ - 1 ? w_[id] : gauss();
+    seen_[id] = exchange_;
+    if (!(sig2 > 0 && D > 0))
+    {
+        w_[id] = w0;
+        return Zero;
+    }
+    scalar e, s1, g, c, s2;
+    stepCoefficients(dt*sig2/D, e, s1, g, c, s2);
+    const vector z1 = gauss(), z2 = gauss();
+    w_[id] = e*w0 + s1*z1;
+    return sqrt(sig2)*(g*w0 + c*z1 + s2*z2);
+}
+
+} // End namespace Foam

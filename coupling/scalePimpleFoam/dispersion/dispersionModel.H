@@ -1,0 +1,90 @@
+/*  Turbulent dispersion: the fluctuation u' a particle sees on top of the RAS mean velocity, added
+    to the fluid velocity the force models use (and the relaxed drag holds). Run-time selected in
+    constant/couplingProperties: dispersion { model none | LangevinRAS; ... }. Without it a RAS
+    flow carries crystals along its mean streamlines only and never to a wall by turbulence.
+
+    LangevinRAS: each velocity component of the fluid seen is an Ornstein-Uhlenbeck process
+    (Langevin model, the continuous random walk), variance sigma^2 = 2k/3 (isotropic) and
+    Lagrangian time T_L = D/sigma^2, where D = nu_t/Sc_t is the turbulence model's own
+    diffusivity (Sc_t, coefficient "Sct", default 0.9: T_L = 0.15 k/epsilon at C_mu = 0.09, the
+    value Fluent's random-walk models use). The particle keeps u' held over a fluid step; what
+    it is given is the exact mean of the process over that step, drawn jointly with the
+    process's value at the step's end (Gaussian; moments of the integrated OU process), so a
+    tracer's displacement has Taylor's (1921) variance 2 D [t - T_L (1 - exp(-t/T_L))] whatever
+    the step is against T_L (holding the value at the step's start would give D times
+    (a/2)(1+e)/(1-e), a = dt/T_L, e = exp(-a): +31% at a = 2). The state is kept per body id in units of sigma,
+    so it follows the particle through cells of different k; a particle new to this rank starts
+    from the stationary distribution. No drift correction: where D varies the walk does not meet
+    Thomson's (1987) well-mixed condition and tracers collect where D is small (at walls with
+    wall functions), which can over-predict deposition (not measured yet). "seed": the random
+    generator's seed (each rank adds its number).
+*/
+#ifndef dispersionModel_H
+#define dispersionModel_H
+
+#include "fvCFD.H"
+#include "Random.H"
+#include "runTimeSelectionTables.H"
+
+namespace Foam
+{
+
+class particleCloud;
+
+class dispersionModel
+{
+protected:
+    const particleCloud& cloud_;
+    const dictionary coeffs_;
+
+public:
+    TypeName("dispersionModel");
+
+    declareRunTimeSelectionTable
+    (
+        autoPtr, dispersionModel, dictionary,
+        (const particleCloud& cloud, const dictionary& coeffs),
+        (cloud, coeffs)
+    );
+
+    dispersionModel(const particleCloud& cloud, const dictionary& coeffs) : cloud_(cloud), coeffs_(coeffs) {}
+    virtual ~dispersionModel() = default;
+
+    //- The model named by dict's "model"; empty for none (nothing is built, nothing costs).
+    static autoPtr<dispersionModel> New(const particleCloud& cloud, const dictionary& dict);
+
+    //- Once per exchange on every rank, before the particles (collective field evaluations).
+    virtual void correct() {}
+
+    //- The fluctuation particle i sees over the coming fluid step dt (advances its state).
+    virtual vector fluctuation(label i, scalar dt) = 0;
+};
+
+
+class LangevinRAS : public dispersionModel
+{
+    const scalar Sct_;
+    Random rnd_;
+    const volScalarField* k_ = nullptr;
+    const volScalarField* nut_ = nullptr;
+    // by body id: the process's value in units of sigma, and the exchange that set it
+    List<vector> w_;
+    labelList seen_;
+    label exchange_ = 0;
+
+    vector gauss() { return vector(rnd_.GaussNormal<scalar>(), rnd_.GaussNormal<scalar>(), rnd_.GaussNormal<scalar>()); }
+
+public:
+    TypeName("LangevinRAS");
+    LangevinRAS(const particleCloud& cloud, const dictionary& coeffs);
+    void correct() override;
+    vector fluctuation(label i, scalar dt) override;
+
+    //- Coefficients of the exact step of the unit OU process over a = dt/T_L: given w0,
+    //  w1 = e w0 + s1 z1 and the step's mean m = g w0 + c z1 + s2 z2 (z1, z2 standard normal).
+    static void stepCoefficients(scalar a, scalar& e, scalar& s1, scalar& g, scalar& c, scalar& s2);
+};
+
+} // End namespace Foam
+
+#endif
