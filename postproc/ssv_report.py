@@ -109,6 +109,9 @@ def analyse(folder):
     if steady:
         eff["capture_efficiency"] = float(d_adh / (d_adh + d_out))
     clean = clean_baseline(folder, series)
+    # the clean loss in port velocity heads (whole valve's ports: the sector's velocity is the same)
+    v_port = run["valve"]["mean_velocity_m_s"]["ports"]
+    clean["K_ports"] = float(clean["dp_Pa"] / (0.5 * S["fluid"]["rho"] * v_port ** 2))
     rise = series["dp_Pa"] - clean["dp_Pa"]
     T = seed["t_extrapolate"]
     fit_m, fit_dp = linear_fit(td, adh), linear_fit(td, rise)
@@ -278,7 +281,8 @@ a 5 s run shows trim capture only, and no capture efficiency (nothing leaves yet
 
 ## Pressure drop
 
-- clean valve: {c['dp_Pa']:.4g} Pa ({c['source']}; first coupled row {c['first_row_dp_Pa']:.4g} Pa). The solver's
+- clean valve: {c['dp_Pa']:.4g} Pa ({c['source']}; first coupled row {c['first_row_dp_Pa']:.4g} Pa), {c['K_ports']:.3g}
+  velocity heads of the ports' mean velocity (a square-edged entry and exit alone would be 1.5). The solver's
   pressure has no hydrostatic part: the head rho g H = {res['hydrostatic_head_Pa']:.4g} Pa is apart.
 - at the end {res['dp_end_Pa']:.4g} Pa, rise {res['dp_rise_end_Pa']:.3g} Pa; {dp_fit}
 

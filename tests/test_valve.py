@@ -303,7 +303,50 @@ def test_ssv_smoke_run_balances_its_ledger_keeps_crystals_in_the_sector_and_resu
         assert os.path.getsize(os.path.join(out, f)) > 0, f
     rep = json.load(open(os.path.join(out, "report.json")))
     assert abs(rep["injected_mass_kg"] - 8 * s["injected_mass_kg"][-1]) <= 1e-12 * rep["injected_mass_kg"]
+    # the actuation risk: the seed's 2 h mass all in the sliding gap's band (the worst case), cut
+    # along the gap: F = tau m / (rho_p (1 - eps) 2 band), at both ends of the strength range
+    act = rep["actuation"]
+    A, c = SSV["actuation"], SSV["crystals"]
+    worst = act["worst_case"]["the seed's 7200 s"]
+    F = np.array(A["shear_strength"]) * SSV["seed_results"]["adhered_mass_2h"] / (
+        c["rho"] * (1 - SSV["deposit"]["porosity"]) * 2 * A["gap_band"])
+    assert np.allclose(worst["force_N"], F, rtol=1e-12), (worst["force_N"], F)
+    assert np.allclose(worst["ratio"], [F[0] / A["actuator_force"][1], F[1] / A["actuator_force"][0]], rtol=1e-12)
+    assert "## Actuation risk" in open(os.path.join(out, "report.md")).read()
     assert rep["efficiency"]["steady_outflow"] is False   # nothing leaves a valve of 49 s residence in 1 s
+
+
+def test_ssv_turbulent_run_with_its_walk_resumes_without_loss_or_repeat(tmp_path):
+    """The m3/h reading (realizable k-epsilon, the LangevinRAS walk): 0.1 s, then resumed to 0.2 s,
+    rows every 0.05 s: the resumed rows continue the first run's (no row lost or repeated, the
+    first rows unchanged), the ledger balances exactly, the solver ran the walk, and the resumed
+    fluid starts from the saved turbulence (a non-uniform k at the restart time, not the inlet's
+    uniform initial value: a restart from 0/ would fail it)."""
+    import glob
+    from postproc.foam_fields import read_csv, read_internal_field
+    out = str(tmp_path / "turb")
+    args = ["fluid.flow_rate_unit=m3/h", "flow.model=realizableKE", "flow.dispersion=LangevinRAS",
+            "numerics.precursor_dt=0.005", "scales.default.output_dt=0.05", "scales.default.checkpoint_dt=0.1"]
+    rc, log, _ = _ssv(out, 0.1, *args, settle=0.05)
+    assert rc == 0, log[-4000:]
+    s1 = read_csv(os.path.join(out, "series.csv"))
+    assert np.allclose(s1["t"], [0.05, 0.1]), s1["t"]
+    logs = glob.glob(os.path.join(out, "case", "log*"))
+    assert any("turbulent dispersion: LangevinRAS" in open(f, errors="replace").read() for f in logs), logs
+    restart = [d for d in os.listdir(os.path.join(out, "case")) if d.replace(".", "", 1).isdigit() and float(d) > 0]
+    k = read_internal_field(os.path.join(out, "case", max(restart, key=float), "k"))
+    assert np.ndim(k) == 1 and np.std(k) > 0.1 * np.mean(k), "no solved k field to resume from"
+    rc, log, _ = _ssv(out, 0.2, *args, resume=True, settle=0.05)
+    assert rc == 0, log[-4000:]
+    s = read_csv(os.path.join(out, "series.csv"))
+    assert np.allclose(s["t"], [0.05, 0.1, 0.15, 0.2]), s["t"]
+    for key in ("injected_mass_kg", "present_mass_kg", "dp_Pa"):
+        assert np.allclose(s[key][:2], s1[key], rtol=1e-12), key
+    bal = s["injected_mass_kg"] - s["present_mass_kg"] - s["removed_mass_kg"] - s["lost_mass_kg"] - s["archived_mass_kg"]
+    assert np.abs(bal).max() <= 1e-12 * s["injected_mass_kg"][-1], bal
+    # the resumed flow continues the saved one: its first dp is near the last saved (a flow restarted
+    # from rest would start far from it)
+    assert abs(s["dp_Pa"][2] - s["dp_Pa"][1]) < 0.2 * abs(s["dp_Pa"][1]), s["dp_Pa"]
 
 
 @pytest.mark.parametrize("args, words", [

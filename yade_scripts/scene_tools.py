@@ -76,7 +76,7 @@ def add_spheres(centres, radius, material):
 
 
 def dem_engines(coupling_engine=None, gravity=(0, 0, 0), range_factor=1.0, wall_range=0.0, extra=(), verlet_dist=-0.5,
-                contact_model="full"):
+                contact_model="full", first=()):
     """The DEM loop with our contact law. range_factor > 1 widens sphere-sphere detection so pairs
     within the particle-particle adhesive range interact before touching (1 + range_pp/d for
     equal spheres); wall_range grows only the facets' boxes, for the particle-wall range.
@@ -85,8 +85,10 @@ def dem_engines(coupling_engine=None, gravity=(0, 0, 0), range_factor=1.0, wall_
     contact_model: "full" (Law2_ScGeom_AdhesivePhys_ConstantAdhesion) or "capture" (no springs:
     Law2_ScGeom_AdhesivePhys_Capture, and CaptureEngine, labelled 'capture', last before the
     integrator, after the fluid's forces).
-    Order: contacts, wall adhesion (once per particle), coupling forces, extras, the relaxed drag
-    (when the coupling engine has relaxDrag), capture, integration."""
+    Order: `first` (engines that move bodies after the last integration, before the collider
+    and the fluid's exchange see them: a sector's seams), contacts, wall adhesion (once per
+    particle), coupling forces, extras, the relaxed drag (when the coupling engine has
+    relaxDrag), capture, integration."""
     from yade import (ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, Bo1_Facet_RangeAabb,
                       Bo1_FluidDomainBbox_Aabb, InteractionLoop, Ig2_Sphere_Sphere_ScGeom,
                       Ig2_Facet_Sphere_RangeScGeom, Ip2_AdhesiveFrictMat_AdhesiveFrictMat_AdhesivePhys,
@@ -97,7 +99,7 @@ def dem_engines(coupling_engine=None, gravity=(0, 0, 0), range_factor=1.0, wall_
         raise ValueError(f"dem_engines: contact_model must be one of {CONTACT_MODELS}, got {contact_model!r}")
     if range_factor < 1 or wall_range < 0:
         raise ValueError(f"dem_engines: range_factor must be >= 1 and wall_range >= 0, got {range_factor}, {wall_range}")
-    engines = [
+    engines = list(first) + [
         ForceResetter(),
         InsertionSortCollider([Bo1_Sphere_Aabb(aabbEnlargeFactor=range_factor), Bo1_Facet_RangeAabb(range=wall_range),
                                Bo1_FluidDomainBbox_Aabb()], verletDist=verlet_dist, label="collider"),

@@ -260,7 +260,9 @@ class Study:
                 raise StudyError(f"{self.kind}: [numerics] flight_safety = {flight:g} needs [forces] drag_coupling = "
                                  "\"relaxed\" (the held drag is explicit: its step must resolve the relaxation time)")
             tau = S["crystals"]["rho"] * d ** 2 / (18 * S["fluid"]["mu"])
-            self.dt_capture = min(flight * tau, CAPTURE_SWEPT * min(ranges) / (2 * 4 * geo.mean_velocity))
+            self.flight_speed = 4 * geo.mean_velocity
+            self._dt_flight = (flight * tau, CAPTURE_SWEPT * min(ranges) / 2)   # (relaxation, swept length)
+            self.dt_capture = min(self._dt_flight[0], self._dt_flight[1] / self.flight_speed)
             self.sub = max(1, math.ceil(self.fluid_dt / self.dt_capture))
         O.dt = self.fluid_dt / self.sub
         if self.contact_model == "capture":
@@ -315,6 +317,26 @@ class Study:
         yadefoam.set_control(self.case, endTime=1e9, writeInterval=self.n_of["checkpoint"], deltaT=self.fluid_dt)
         if NP > 1:
             yadefoam.decompose(self.case)
+
+    def _walk_flight_step(self):
+        """With a turbulent walk crystals move at the flow's speed plus its fluctuation: the flight
+        step's speed bound becomes max |U| + 6 sigma_max (sigma^2 = 2k/3) of the flow the run starts
+        from, if that exceeds 4 U_mean (a 6-sigma excursion: 1e-9 per sample and component)."""
+        from yade import O
+        from postproc.foam_fields import read_internal_field
+        if self.contact_model != "capture" or scene_file.dispersion(self.scene)["model"] == "none":
+            return
+        folder = os.path.join(self.case, yadefoam.latest_time(self.case))
+        U, k = (read_internal_field(os.path.join(folder, f)) for f in ("U", "k"))
+        u_max = float(np.max(np.linalg.norm(np.atleast_2d(U), axis=1)))
+        v = u_max + 6 * math.sqrt(2 * float(np.max(k)) / 3)
+        if v > self.flight_speed:
+            self.flight_speed = v
+            self.dt_capture = min(self._dt_flight[0], self._dt_flight[1] / v)
+            self.sub = max(1, math.ceil(self.fluid_dt / self.dt_capture))
+            O.dt = self.fluid_dt / self.sub
+            print(f"{self.kind}: turbulent walk: flight speed bound {v:.3g} m/s (max |U| {u_max:.3g} m/s + 6 sigma): "
+                  f"{self.sub} DEM steps per fluid step")
 
     def _resume_case(self, meta):
         """Back to the checkpoint's fluid state: later time folders go, the one at t must be whole."""
@@ -498,11 +520,13 @@ class Study:
                                  f"(no {', '.join(missing)}); start the run again without resume")
             t0 = meta["t"]
             self._resume_case(meta)
+            self._walk_flight_step()
         else:
             for f in [out.ckpt + ".json"] + [out.csv_path(n) for n in ("series", "regions", "engines")]:
                 if os.path.exists(f):
                     os.remove(f)
             self._new_case(geo)
+            self._walk_flight_step()
         # one parked sphere far away keeps FoamCoupling's id list non-empty before the first
         # injection (it overlaps no fluid box, so it is never sent)
         lo, hi = geo.bounds()
@@ -530,8 +554,10 @@ class Study:
                                    fluxInnerRadius=inj.flux_inner, arcStart=tuple(inj.arc_start), arcAngle=inj.arc_angle,
                                    coupling=fc, seed=P["seed"], label="injector")
         self.share = inj.share
-        # a sector's seams (the geometry's rotational periodicity), before the remover, to which the
-        # rest of the ring is outside
+        # a sector's seams (the geometry's rotational periodicity) first in the loop: a body the last
+        # step took across a seam is back in the sector before the collider, the fluid's exchange
+        # (else the solver does not find it and it gets no force for an interval) and the remover (to
+        # which the rest of the ring is outside) see it
         seams = [] if geo.seams is None else [SectorSeams(coupling=fc, label="seams", **geo.seams)]
         if seams and arr is not None:
             seams[0].nCrossed, seams[0].massCrossed = meta["seams"]["nCrossed"], meta["seams"]["massCrossed"]
@@ -540,7 +566,7 @@ class Study:
                                 domainMin=tuple(lo - margin), domainMax=tuple(hi + margin), ledger=self.ledger,
                                 coupling=fc, label="remover")
         O.engines = st.dem_engines(fc, gravity=self.gravity, range_factor=1 + k["range_pp"] / d, wall_range=k["range_pw"],
-                                   extra=[injector] + seams + [remover] + (
+                                   first=seams, extra=[injector, remover] + (
                                        [self.tracker, AdhesiveTimeStep(automatic=False, interval=10000)]
                                        if self.contact_model == "full" else []),
                                    verlet_dist=N["verlet_dist"] * d, contact_model=self.contact_model)
@@ -744,7 +770,7 @@ class Study:
                     agglomerates_in_flight=len(c.groups()), largest_in_flight=c.largestGroup,
                     max_speed_m_s=c.maxSpeedSeen, roll_time_s=c.rollTime,
                     roll_time_linearity=self.roll_measurement["linearity"], settled=c.nSettled, settle_truncated=c.nSettleTruncated,
-                    settle_travel_mean_m=c.settleTravel / max(c.nSettled, 1), dem_dt_limit_s=self.dt_capture, validity=self.validity,
+                    settle_travel_mean_m=c.settleTravel / max(c.nSettled, 1), dem_dt_limit_s=self.dt_capture, flight_speed_bound_m_s=self.flight_speed, validity=self.validity,
                     resumed_groups=[list(g) for g in self.resumed_groups])
 
     def _finish(self, geo, fc, t0, rate, info):
