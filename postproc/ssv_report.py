@@ -89,6 +89,18 @@ def wall_approach(folder, S):
                 within_2_ranges=int((gap < 2 * rng).sum()), capture_range_m=rng)
 
 
+def near_seams(pos, sector_deg, reach):
+    """How many deposit crystals sit within `reach` of a seam (theta = 0 or the sector angle, at
+    their radius): those whose rotated images could hold a crystal across the seam, which the
+    capture model does not build (SectorSeams folds crystals in flight only)."""
+    if not len(pos) or sector_deg >= 360:
+        return dict(count=0, of=int(len(pos)), reach_m=reach)
+    r = np.hypot(pos[:, 0], pos[:, 1])
+    th = np.arctan2(pos[:, 1], pos[:, 0])
+    gap = r * np.minimum(np.abs(th), np.abs(np.radians(sector_deg) - th))
+    return dict(count=int((gap < reach).sum()), of=int(len(pos)), reach_m=reach)
+
+
 def analyse(folder):
     run, series, regions = study_run.load_run(folder, "ssv_report", "make ssv")
     S, whole, W = run["scene_data"], 1.0 / run["share_of_scene"], run["parcel_weight"]
@@ -134,7 +146,8 @@ def analyse(folder):
                         capture_efficiency=seed["experiment_mass_2h"] / (S["crystals"]["solid_rate"] * T)))
     from geometry.valve import Valve, coarsened
     valve = Valve(coarsened(S["geometry"]["valve"], run["mesh_factor"]))
-    tris, _, _, on, area, _ = deposit_on_facets(folder, whole * W, S["crystals"]["rho"])
+    tris, _, _, on, area, dep_pos = deposit_on_facets(folder, whole * W, S["crystals"]["rho"])
+    res["deposit_near_seams"] = near_seams(dep_pos, run["sector_deg"], max(S["contact"]["range_pp"], S["crystals"]["d"]))
     mx = res["mass_at_extrapolate_kg"]
     res["actuation"] = actuation.assess(S, valve, tris, on, area, {
         f"{T:g} s, this run's fit": mx["value"] if mx and mx["value"] > 0 else None,
@@ -272,6 +285,8 @@ a 5 s run shows trim capture only, and no capture efficiency (nothing leaves yet
 - injected {1e6 * res['injected_mass_kg']:.4g} mg, left through the outlet {1e6 * res['removed_mass_kg']:.4g} mg;
   ledger (injected - present - removed - lost - archived) largest error {res['ledger_error_kg']:.2g} kg; seam crossings
   {res['seam_crossings']} (parcels)
+- deposit crystals within {1e6 * res['deposit_near_seams']['reach_m']:.3g} um of a seam: {res['deposit_near_seams']['count']} of
+  {res['deposit_near_seams']['of']} (their images across the seam, which could hold a crystal on the other side, are not built)
 - capture efficiency adhered / (adhered + exited): {eff_text}
 - linear fit on deposit time: {fit_text}
 

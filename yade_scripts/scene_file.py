@@ -37,6 +37,9 @@ READINGS = ("per_m3_solution", "per_m3_tube_day", "kg_per_s")
 FLOW_MODELS = ("laminar", "realizableKE")
 # the turbulent fluctuation crystals see in a RAS flow (coupling/scalePimpleFoam/dispersion/dispersionModel.H)
 DISPERSION_MODELS = ("none", "LangevinRAS")
+# the walk's fluctuation is clipped at this many sigma (7.5e-8 of the draws): the crystals' speed
+# then has a bound, max |U| + WALK_SIGMAS sigma_max, that the capture model's flight step uses
+WALK_SIGMAS = 6.0
 # "full": springs, hysteresis, friction and adhesion at every contact (the reference);
 # "capture": entering the adhesive range is capture, agglomerates in flight, no springs
 CONTACT_MODELS = ("full", "capture")
@@ -309,7 +312,8 @@ def dispersion(S):
     """The solver's dispersion entry of scene S (yadefoam.case_values)."""
     fl = S["flow"]
     model = fl.get("dispersion", "none")
-    return {"model": model} if model == "none" else {"model": model, "Sct": float(fl.get("turbulent_schmidt", 0.9))}
+    return {"model": model} if model == "none" else {"model": model, "Sct": float(fl.get("turbulent_schmidt", 0.9)),
+                                                       "maxSigmas": WALK_SIGMAS}
 
 
 def force_models(S):

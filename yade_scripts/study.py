@@ -319,9 +319,10 @@ class Study:
             yadefoam.decompose(self.case)
 
     def _walk_flight_step(self):
-        """With a turbulent walk crystals move at the flow's speed plus its fluctuation: the flight
-        step's speed bound becomes max |U| + 6 sigma_max (sigma^2 = 2k/3) of the flow the run starts
-        from, if that exceeds 4 U_mean (a 6-sigma excursion: 1e-9 per sample and component)."""
+        """With a turbulent walk crystals move at the flow's speed plus its fluctuation, which the
+        solver clips at WALK_SIGMAS sigma: the flight step's speed bound becomes 1.1 (max |U| +
+        WALK_SIGMAS sigma_max) (sigma^2 = 2k/3) of the flow the run starts from (10% for the flow's
+        own changes), if that exceeds 4 U_mean."""
         from yade import O
         from postproc.foam_fields import read_internal_field
         if self.contact_model != "capture" or scene_file.dispersion(self.scene)["model"] == "none":
@@ -329,13 +330,14 @@ class Study:
         folder = os.path.join(self.case, yadefoam.latest_time(self.case))
         U, k = (read_internal_field(os.path.join(folder, f)) for f in ("U", "k"))
         u_max = float(np.max(np.linalg.norm(np.atleast_2d(U), axis=1)))
-        v = u_max + 6 * math.sqrt(2 * float(np.max(k)) / 3)
+        v = 1.1 * (u_max + scene_file.WALK_SIGMAS * math.sqrt(2 * float(np.max(k)) / 3))
         if v > self.flight_speed:
             self.flight_speed = v
             self.dt_capture = min(self._dt_flight[0], self._dt_flight[1] / v)
             self.sub = max(1, math.ceil(self.fluid_dt / self.dt_capture))
             O.dt = self.fluid_dt / self.sub
-            print(f"{self.kind}: turbulent walk: flight speed bound {v:.3g} m/s (max |U| {u_max:.3g} m/s + 6 sigma): "
+            print(f"{self.kind}: turbulent walk: flight speed bound {v:.3g} m/s (1.1 (max |U| {u_max:.3g} m/s + "
+                  f"{scene_file.WALK_SIGMAS:g} sigma)): "
                   f"{self.sub} DEM steps per fluid step")
 
     def _resume_case(self, meta):

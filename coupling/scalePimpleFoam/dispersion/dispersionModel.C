@@ -29,12 +29,18 @@ LangevinRAS::LangevinRAS(const particleCloud& cloud, const dictionary& coeffs)
 :
     dispersionModel(cloud, coeffs),
     Sct_(coeffs.lookupOrDefault<scalar>("Sct", 0.9)),
+    maxSigmas_(coeffs.lookupOrDefault<scalar>("maxSigmas", 6)),
     rnd_(coeffs.lookupOrDefault<label>("seed", 1) + 7919*Pstream::myProcNo())
 {
     if (!(Sct_ > 0))
     {
         FatalIOErrorInFunction(coeffs) << "dispersion LangevinRAS: Sct (turbulent Schmidt number) must be > 0, got "
             << Sct_ << exit(FatalIOError);
+    }
+    if (!(maxSigmas_ > 0))
+    {
+        FatalIOErrorInFunction(coeffs) << "dispersion LangevinRAS: maxSigmas must be > 0, got " << maxSigmas_
+            << exit(FatalIOError);
     }
     const fvMesh& mesh = cloud.mesh();
     if (!mesh.foundObject<volScalarField>("k") || !mesh.foundObject<volScalarField>("nut"))
@@ -92,7 +98,10 @@ vector LangevinRAS::fluctuation(label i, scalar dt)
     stepCoefficients(dt*sig2/D, e, s1, g, c, s2);
     const vector z1 = gauss(), z2 = gauss();
     w_[id] = e*w0 + s1*z1;
-    return sqrt(sig2)*(g*w0 + c*z1 + s2*z2);
+    vector m = g*w0 + c*z1 + s2*z2;
+    const scalar mm = mag(m);
+    if (mm > maxSigmas_) m *= maxSigmas_/mm;
+    return sqrt(sig2)*m;
 }
 
 } // End namespace Foam

@@ -17,7 +17,9 @@
     from the stationary distribution. No drift correction: where D varies the walk does not meet
     Thomson's (1987) well-mixed condition and tracers collect where D is small (at walls with
     wall functions), which can over-predict deposition (not measured yet). "seed": the random
-    generator's seed (each rank adds its number).
+    generator's seed (each rank adds its number). "maxSigmas" c (default 6): the fluctuation given
+    is clipped to c sigma in magnitude (the process itself is not), so a crystal's speed has a
+    bound the capture model's swept check can use; at 6 it clips 7.5e-8 of the draws.
 */
 #ifndef dispersionModel_H
 #define dispersionModel_H
@@ -64,6 +66,7 @@ public:
 class LangevinRAS : public dispersionModel
 {
     const scalar Sct_;
+    const scalar maxSigmas_;
     Random rnd_;
     const volScalarField* k_ = nullptr;
     const volScalarField* nut_ = nullptr;
