@@ -4,6 +4,7 @@ YADE's FoamCoupling engine (which spawns it with MPI_Comm_spawn).
 
 Used inside YADE (bin/yade); the case functions also work from plain python3.
 """
+import math
 import os
 import re
 import shutil
@@ -75,7 +76,8 @@ def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0
                 U_ref=None, turbulence_intensity=None, turbulence_length=None, force_models=None,
                 void_fraction=None, alpha_min=0.3, tol=1e-8, write_interval=10 ** 9, trace_particles=0,
                 displacement=True, wall_U="noSlip", two_way=True, velocity_interpolation="cell", deposit=None,
-                flow_hold=0.0, flow_hold_settle=1e-4, drag_relaxation=False, u_solver="smooth", dispersion=None):
+                flow_hold=0.0, flow_hold_settle=1e-4, drag_relaxation=False, u_solver="smooth", dispersion=None,
+                sector_images=None):
     """The one builder of the values of the conduit template (foam_cases/conduit), for scenes,
     tests and benches alike.
     initial_U: a vector or (cells,3) array at the cell centres; inlet_U: a vector, or a callable
@@ -95,7 +97,9 @@ def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0
     u_solver: a key of U_SOLVERS (the geometry's `u_solver`, where it has one). dispersion: the
     turbulent fluctuation the particles see, {'model': 'none'} (the default) or {'model':
     'LangevinRAS', 'Sct': 0.9, 'seed': 1} (a RAS flow only;
-    scalePimpleFoam/dispersion/dispersionModel.H)."""
+    scalePimpleFoam/dispersion/dispersionModel.H). sector_images: a sector mesh's seams (a geometry's
+    `seams`: axisPoint, axis, angle [rad]): a particle found in no cell is coupled at its image
+    rotated by +-angle (an agglomerate member beyond a seam)."""
     if u_solver not in U_SOLVERS:
         raise ValueError(f"u_solver must be one of {', '.join(U_SOLVERS)}, got {u_solver!r}")
     deposit = dict(deposit or {"model": "particles"})
@@ -126,6 +130,9 @@ def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0
         VELOCITY_INTERPOLATION=velocity_interpolation, DEPOSIT=deposit,
         FLOW_HOLD=dict(dpChange=float(flow_hold), settle=float(flow_hold_settle)),
         DRAG_RELAXATION="true" if drag_relaxation else "false", DISPERSION=dispersion,
+        SECTOR_IMAGES="" if not sector_images else "sectorImages " + _foam_value(dict(
+            origin=tuple(float(x) for x in sector_images["axisPoint"]), axis=tuple(float(x) for x in sector_images["axis"]),
+            angle=math.degrees(sector_images["angle"]))) + ";",
         VOID_FRACTION=dict(void_fraction or {"model": "diffusionKernel", "widthFactor": 1.0}),
         FORCE_MODELS=force_models_block(force_models or {}),
         SIMULATION_TYPE="laminar" if flow == "laminar" else "RAS",

@@ -190,6 +190,49 @@ def test_a_crystal_and_an_agglomerate_cross_the_sector_seams_as_rotated_images(t
     assert R["n_crossed"] == R["lone_turns"] + R["group_turns"]
 
 
+def _seam_case(out, images):
+    import json
+    from conftest import run_yade
+    rc, log, _ = run_yade(os.path.join(REPO, "tests", "seam_cases.py"), [f"out={out}", f"images={images}"], 600)
+    assert rc == 0, log[-4000:]
+    return json.load(open(os.path.join(out, "result.json")))
+
+
+def test_a_crystal_beyond_a_seam_is_coupled_at_its_image(tmp_path):
+    """An agglomerate's member can sit just beyond a seam while the agglomerate's centre is inside
+    (SectorSeams folds it as a whole): the solver couples it at its image rotated by the sector
+    angle. A held crystal B at theta = -0.2 deg (outside the mesh) moving through fluid at rest and a
+    crystal A at B's image moving at B's velocity rotated: B is found every exchange (at its image),
+    its drag is A's turned back, F_A = R F_B to round-off, and opposes B's own velocity (a force left
+    in the image's frame would be 45 deg off). Without sectorImages B is lost and gets no force (checked in
+    the same test)."""
+    res = _seam_case(str(tmp_path / "img"), 1)
+    R = np.array(res["rotation"])
+    F_A, F_B, v_B = (np.array(res[k]) for k in ("F_A", "F_B", "v_B"))
+    assert res["n_lost"] == [0] * len(res["n_lost"]) and set(res["n_imaged"]) == {1}, res
+    assert np.linalg.norm(F_B) > 0
+    assert np.allclose(F_A, R @ F_B, rtol=1e-9, atol=1e-12 * np.linalg.norm(F_B)), (F_A, R @ F_B)
+    # against B's own velocity within 0.05 rad (the fluid the crystals drag along turns it by 0.006 rad;
+    # a force left in the image's frame is 45 deg off)
+    assert np.linalg.norm(np.cross(F_B, v_B)) < 0.05 * np.linalg.norm(F_B) * np.linalg.norm(v_B) and F_B @ v_B < 0
+    # the void-fraction kernel crosses the seams (OpenFOAM makes alpha_p's patches on the cyclic pair
+    # cyclic): both crystals sit 0.35 mm inside the 45 deg seam of 9-18 mm cells, so a good part of
+    # their volume lands in the cells beyond it, at theta < 22.5 deg, and none is lost
+    from geometry.polymesh import cell_centres_and_volumes, read_polymesh
+    from postproc.foam_fields import read_internal_field
+    case = tmp_path / "img" / "case"
+    last = max((d for d in os.listdir(case) if d.replace(".", "", 1).isdigit() and float(d) > 0), key=float)
+    ap = read_internal_field(str(case / last / "alphap"))
+    c, vol = cell_centres_and_volumes(*read_polymesh(str(case / "constant" / "polyMesh"))[:4])
+    V = ap * vol
+    Vp = 2 * math.pi / 6 * 1e-9
+    assert abs(V.sum() - Vp) < 1e-6 * Vp, (V.sum(), Vp)
+    beyond = V[np.degrees(np.arctan2(c[:, 1], c[:, 0])) < 22.5].sum() / Vp
+    assert beyond > 0.1, beyond
+    old = _seam_case(str(tmp_path / "old"), 0)
+    assert set(old["n_lost"]) == {1} and np.linalg.norm(old["F_B"]) == 0, old
+
+
 def test_the_fluid_force_held_between_exchanges_turns_with_a_crossing_crystal(tmp_path):
     """FoamCoupling holds a crystal's fluid force (and the relaxed drag its fluid velocity) from one
     exchange to the next; a crystal that crosses a seam in between is rotated by the sector angle,

@@ -734,11 +734,15 @@ void CaptureEngine::action()
 		scene->forces.addTorque(ids[k], dT[k]);
 	}
 	// the swept test: no crystal may cross a capture surface within one step
-	Real vmax = 0;
+	Real        vmax = 0;
+	Body::id_t  fastest = -1;
 	for (Body::id_t id : presentBodyIds(scene)) {
 		const shared_ptr<Body>& b = (*scene->bodies)[id];
 		if (!isSphere(b.get()) || !b->isDynamic()) continue;
-		vmax = math::max(vmax, b->state->vel.norm());
+		if (b->state->vel.norm() > vmax) {
+			vmax    = b->state->vel.norm();
+			fastest = id;
+		}
 		if (b->id < (Body::id_t)group.size() && group[b->id] < 0) {
 			largestGroupMass = math::max(largestGroupMass, b->state->mass);
 			vsm              = math::max(vsm, b->state->vel.norm() * std::sqrt(b->state->mass));
@@ -751,7 +755,9 @@ void CaptureEngine::action()
 	largestMassSeen = math::max(largestMassSeen, largestGroupMass);
 	if (2 * vmax * scene->dt > sweptFraction * minRange)
 		throw std::runtime_error(
-		        "CaptureEngine: a crystal in flight moves at " + fmt(vmax) + " m/s: with O.dt = " + fmt(scene->dt)
+		        "CaptureEngine: a crystal in flight (body " + std::to_string(fastest) + " at " + fmt(Body::byId(fastest, scene)->state->pos[0]) + " "
+		        + fmt(Body::byId(fastest, scene)->state->pos[1]) + " " + fmt(Body::byId(fastest, scene)->state->pos[2]) + ", "
+		        + std::to_string(groupOf(fastest).size()) + " in its agglomerate) moves at " + fmt(vmax) + " m/s: with O.dt = " + fmt(scene->dt)
 		        + " s a pair could cross its capture surface (adhesive range " + fmt(minRange) + " m) within one step; O.dt must be below "
 		        + fmt(sweptFraction * minRange / (2 * vmax)) + " s (CaptureEngine.sweptFraction = " + fmt(sweptFraction) + ")");
 }

@@ -297,7 +297,7 @@ class Study:
                 model="wallLayer", porosity=S["deposit"]["porosity"]),
             flow_hold=N["flow_hold"], flow_hold_settle=N["flow_hold_settle"],
             drag_relaxation=S["forces"]["drag_coupling"] == "relaxed", u_solver=getattr(geo, "u_solver", "smooth"),
-            dispersion=disp)
+            dispersion=disp, sector_images=getattr(geo, "seams", None))
 
     def _new_case(self, geo):
         """The fluid case: the precursor (particle-free flow from the initial velocity, so the

@@ -59,6 +59,26 @@ particleCloud::particleCloud
             << exit(FatalIOError);
     }
 
+    if (dict_.found("sectorImages"))
+    {
+        const dictionary& si = dict_.subDict("sectorImages");
+        imgOrigin_ = si.get<point>("origin");
+        vector a = si.get<vector>("axis");
+        const scalar th = si.get<scalar>("angle")*constant::mathematical::pi/180;
+        if (!(mag(a) > 0 && th > 0 && th < constant::mathematical::twoPi))
+        {
+            FatalIOErrorInFunction(si) << "sectorImages: axis must be non-zero and angle in (0, 360) degrees"
+                << exit(FatalIOError);
+        }
+        a /= mag(a);
+        const tensor K(0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0);   // cross-product matrix
+        for (label s = 0; s < 2; ++s)
+        {
+            const scalar t = s == 0 ? th : -th;   // Rodrigues' rotation about a
+            imgR_[s] = I + sin(t)*K + (1 - cos(t))*(K & K);
+        }
+        images_ = true;
+    }
     voidFraction_ = voidFractionModel::New(*this, dict_.subDict("voidFraction"));
     dispersion_ = dispersionModel::New(*this, dict_.subOrEmptyDict("dispersion"));
     if (dispersion_.valid()) Info<< "turbulent dispersion: " << dispersion_->type() << endl;
@@ -217,6 +237,18 @@ void particleCloud::readDeposit()
 }
 
 
+void particleCloud::toImage(label i, label s)
+{
+    const tensor& R = imgR_[s];
+    pos_[i] = imgOrigin_ + (R & (pos_[i] - imgOrigin_));
+    vel_[i] = R & vel_[i];
+    omega_[i] = R & omega_[i];
+    meanDrag_[i] = R & meanDrag_[i];
+    imaged_[i] = s;
+    ++nImaged_;
+}
+
+
 void particleCloud::setParticles(const List<scalar>& data, label stride)
 {
     readDeposit();
@@ -227,7 +259,8 @@ void particleCloud::setParticles(const List<scalar>& data, label stride)
     cell_.setSize(n + nd);
     meanDrag_.setSize(n + nd); meanSteps_.setSize(n + nd);
     meanDrag_ = Zero; meanSteps_ = 0;
-    nLost_ = 0;
+    imaged_.setSize(n + nd); imaged_ = -1;
+    nLost_ = 0; nImaged_ = 0;
     courant_ = 0;
     const scalar dt = mesh_.time().deltaTValue();
     for (label i = 0; i < n; ++i)
@@ -247,6 +280,11 @@ void particleCloud::setParticles(const List<scalar>& data, label stride)
         const label hint = id_[i] < prevCell_.size() ? prevCell_[id_[i]] : -1;
         cell_[i] = hint >= 0 ? findNear(pos_[i], hint) : -1;
         if (cell_[i] < 0) cell_[i] = mesh_.findCell(pos_[i]);
+        for (label s = 0; images_ && cell_[i] < 0 && s < 2; ++s)
+        {
+            const label c = mesh_.findCell(imgOrigin_ + (imgR_[s] & (pos_[i] - imgOrigin_)));
+            if (c >= 0) { toImage(i, s); cell_[i] = c; }
+        }
         if (cell_[i] < 0) ++nLost_;
         else courant_ = max(courant_, mag(vel_[i])*dt/cbrt(mesh_.V()[cell_[i]]));
     }
@@ -430,6 +468,14 @@ void particleCloud::computeForces()
             prevBeta_[id] = beta_[i];
             prevUf_[id] = Ufp_[i];
         }
+    }
+    // particles coupled at a seam image: what YADE gets back in the particle's own frame (the
+    // fluid's sources stay at the image, where the sector holds the particle)
+    for (label i = 0; nImaged_ && i < nExchanged_; ++i)
+    {
+        if (imaged_[i] < 0) continue;
+        const tensor Rt = imgR_[imaged_[i]].T();
+        F_[i] = Rt & F_[i]; T_[i] = Rt & T_[i]; Ufp_[i] = Rt & Ufp_[i];
     }
     Kimp_.correctBoundaryConditions();
     Sexp_.correctBoundaryConditions();

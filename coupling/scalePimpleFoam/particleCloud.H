@@ -98,6 +98,18 @@ class particleCloud
     void readDeposit();
     autoPtr<wallLayer> layer_;     // the deposit model wallLayer; empty for particles
 
+    // a sector mesh's rotational seams (couplingProperties sectorImages { origin; axis; angle; }):
+    // a particle found in no cell is tried at its images, rotated by +-angle (an agglomerate
+    // member beyond a seam while the agglomerate's centre is inside, which SectorSeams folds
+    // as a whole); it is then coupled at the image, in the image's frame, and its force, torque
+    // and fluid velocity are turned back before they are sent
+    bool images_ = false;
+    point imgOrigin_ = Zero;
+    tensor imgR_[2];           // rotation by +angle, -angle
+    labelList imaged_;         // per particle of this exchange: -1 none, else index into imgR_
+    label nImaged_ = 0;
+    void toImage(label i, label s);
+
     labelList prevCell_;    // by body id: cell at the previous exchange, -1 if none (search hint)
     labelList prevIds_;     // ids set in prevCell_ at the previous exchange
 
@@ -191,6 +203,8 @@ public:
     //  sent to YADE, which does not hold them). Collective.
     vector depositFileForce() const;
     label nLost() const { return nLost_; }
+    //- Particles of this exchange coupled at a seam image (this rank).
+    label nImaged() const { return nImaged_; }
     label nOverPacked() const { return nOverPacked_; }
     //- Action and reaction on this rank: sourceSum = -reactionSum to round-off.
     const vector& reactionSum() const { return reactionSum_; }

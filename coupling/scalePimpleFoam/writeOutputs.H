@@ -5,6 +5,7 @@ const scalar tFluid = clock.timeIncrement();
 const label nP = returnReduce(cloud.size() - cloud.nLost(), sumOp<label>());
 const label nLost = returnReduce(cloud.nLost(), sumOp<label>());
 const label nOver = returnReduce(cloud.nOverPacked(), sumOp<label>());
+const label nImaged = returnReduce(cloud.nImaged(), sumOp<label>());
 const vector Fp = returnReduce(cloud.reactionSum(), sumOp<vector>());
 const vector Sf = returnReduce(cloud.sourceSum(), sumOp<vector>());
 const vector Fdep = cloud.depositFileForce();
@@ -15,5 +16,5 @@ if (dpOut.valid())
     cplOut() << runTime.value() << "," << nP << "," << nLost << "," << nOver << ","
         << tWait << "," << tFluid << "," << tExchange << "," << tLocate << "," << tForces << "," << label(solveFlow) << "," << cloud.particleCourant() << ","
         << Fp.x() << "," << Fp.y() << "," << Fp.z() << "," << Sf.x() << "," << Sf.y() << "," << Sf.z() << ","
-        << Fdep.x() << "," << Fdep.y() << "," << Fdep.z() << endl;
+        << Fdep.x() << "," << Fdep.y() << "," << Fdep.z() << "," << nImaged << endl;
 }
