@@ -607,6 +607,27 @@ def ledger():
              regions=dict(zip(trk.regionNames, trk.regionMass)))
 
 
+def python_bodies_exit():
+    """Spheres made in Python (as a resumed run restores its crystals: utils.sphere, insertAtId)
+    fly through the outlet, where OutletRemover erases them in the DEM thread. Writes the ledger."""
+    from yade import utils
+    mat = material()
+    r = P["r"]
+    led = yade.MassLedger()
+    ids = [O.bodies.insertAtId(utils.sphere((0.0, 3 * r * k, 0.0), r, material=mat), 10 + k) for k in range(5)]
+    for i in ids:
+        O.bodies[i].state.vel = (1.0, 0.0, 0.0)
+    led.restore(dict(injectedCount=len(ids), injectedMass=sum(O.bodies[i].state.mass for i in ids), removedCount=0,
+                     removedMass=0.0, lostReasons=[], lostCounts=[], lostMasses=[]), ids)
+    rem = yade.OutletRemover(point=(5 * r, 0, 0), normal=(1, 0, 0), outletRadius=100 * r, ledger=led,
+                             domainMin=(-100 * r, -100 * r, -100 * r), domainMax=(100 * r, 100 * r, 100 * r))
+    O.engines = st.dem_engines(extra=[rem], verlet_dist=0.2 * r)
+    O.dt = 0.1 * r
+    st.run_steps(100)
+    R.update(removed=[led.removedCount, led.removedMass], present=[led.presentCount(), led.presentMass()],
+             n_bodies=len([b for b in O.bodies if b is not None]))
+
+
 def morph_rain():
     """Capture model with the morphological factor `morph`: n crystals rain one after another at
     speed v onto a flat facet at random places of a 6r x 6r patch (no gravity, no fluid, stacked
@@ -711,7 +732,7 @@ def sector_seams():
              mass=O.bodies[lone].state.mass, v0=list(v0), t=t, a=a)
 
 
-{"sector_seams": sector_seams, "seam_held_force": seam_held_force, "ledger": ledger, "morph_rain": morph_rain, "impact_pp": lambda: impact(False), "impact_pw": lambda: impact(True), "pull_off": pull_off,
+{"python_bodies_exit": python_bodies_exit, "sector_seams": sector_seams, "seam_held_force": seam_held_force, "ledger": ledger, "morph_rain": morph_rain, "impact_pp": lambda: impact(False), "impact_pw": lambda: impact(True), "pull_off": pull_off,
  "passing": passing, "incline": incline, "energy_box": energy_box, "robustness": robustness,
  "dt_check": dt_check, "critical_step": critical_step, "pull_off_pp": pull_off_pp, "passing_pp": passing_pp, "rolling": rolling, "shear_roll": shear_roll,
  "inject_profile": inject_profile, "capture_wall": capture_wall, "capture_pair": capture_pair,

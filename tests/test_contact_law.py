@@ -163,6 +163,15 @@ def test_time_step_above_critical_is_refused(tmp_path):
     assert "dtCrit" in r["message"] and "O.dt" in r["message"], r
 
 
+def test_crystals_made_in_python_leave_through_the_outlet(tmp_path):
+    """A resumed run's crystals are made in Python (utils.sphere): OutletRemover erases them in the
+    DEM thread, where freeing a Python-made body needs the GIL. Five fly out: all removed, the
+    ledger says so, and the process lives (without the GIL it aborted: 'the GIL is released',
+    found on resuming the valve's m3/h run, whose crystals reach the outlet within 2 s)."""
+    r = case("python_bodies_exit", tmp_path, r=1e-3)
+    assert r["removed"][0] == 5 and r["present"][0] == 0, r
+
+
 def test_mass_ledger_balances_exactly(tmp_path):
     """Injection, wall adhesion, outflow and escape through an open side: every injected
     sphere is present (suspended or adhered), removed at the outlet, or lost with a reason."""

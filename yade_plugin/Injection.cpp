@@ -3,6 +3,7 @@
 #include <core/Omega.hpp>
 #include <core/Scene.hpp>
 #include <core/Aabb.hpp>
+#include <lib/pyutil/gil.hpp>
 #include <pkg/common/Sphere.hpp>
 #include <pkg/openfoam/FoamCoupling.hpp>
 
@@ -256,6 +257,9 @@ void OutletRemover::action()
 			ledger->recordLost(why, m);
 		ledger->tracked[i] = 0;
 		if (fc) fc->eraseId(Body::id_t(i));
+		// a body made in Python (a resumed run's crystals: utils.sphere) is freed through Python,
+		// which needs the GIL; this runs in the DEM thread without it (SIGABRT, "the GIL is released")
+		gilLock lock;
 		bodies.erase(Body::id_t(i), false);
 	}
 }
