@@ -19,7 +19,7 @@ def shear_force(mass_kg, rho_p, porosity, band, tau):
 def risk(mass_kg, S):
     """The force range and the stuck-risk ratio range for a deposit mass in the gap band."""
     A, rho = S["actuation"], S["crystals"]["rho"]
-    phi = S["deposit"]["porosity"] if S["deposit"]["model"] == "wallLayer" else 0.48
+    phi = S["deposit"]["porosity"]   # the scene's deposit porosity (a required key of [deposit])
     F = shear_force(mass_kg, rho, phi, A["gap_band"], A["shear_strength"])
     lo_act, hi_act = A["actuator_force"]
     return dict(mass_kg=float(mass_kg), bulk_volume_m3=float(mass_kg / (rho * (1 - phi))), porosity=float(phi),
