@@ -41,6 +41,14 @@ VARIANTS = {
     "full law E/10, f_adh 1e2": ["contact.model=full", "soften=10", "crystals.f_adh=1e2"],
     "full law E/10, f_adh 1e1": ["contact.model=full", "soften=10", "crystals.f_adh=1e1"],
 }
+# the capture model with the full law's two edges (sticking = "edges": bounce above the sticking
+# edge, roll where the wall's shear beats mu_r a F_adh): f_adh across the rolling edge (about 430 at
+# mu_r 0.2 on the clean coil's 1.4e4 1/s; below about 150 the force margin refuses the model), the
+# deposit a wall layer held out of YADE (as particles at rest its crystals feel the drag of their
+# cells' mean velocity, 30x the one at a wall: the force margin then stops runs at f_adh 1e3)
+for f in ("2e2", "3e2", "5e2", "1e3", "1e4", "1e5"):
+    VARIANTS[f"edges, f_adh {f}"] = ["contact.sticking=edges", f"crystals.f_adh={f}", "deposit.model=wallLayer",
+                                     "deposit.surface=held"]
 work = tempfile.mkdtemp(prefix="dtb_sensitivity_")
 rec = Record(os.path.join("bench", "dtb_deposition_sensitivity.json"), "bench/dtb_deposition_sensitivity.py", P)
 runs = rec.runs

@@ -19,7 +19,7 @@ P = st.parse_args(dict(out="case.json", e=0.5, E=1e8, r=10e-6, rho=2795.0, v=0.1
                        tan_ratio=1.0, steps=0, n=0, dt_frac=1e-3, seed=1, vz=0.2, freeze=False,
                        rest_duration=1e-4, rest_fraction=0.05, vx=0.5, e_wall=0.0, mu_r=0.0, mu_f=1e-2, shear_ratio=1.0,
                        angle=0.0, model="full", ring=1.2, ox=0.5, roll_time=0.0, block=0.0, morph=1.0, flux_inner=0.0,
-                       arc=360.0), sys.argv[2:])
+                       arc=360.0, shear_down=0.0, bounce=0), sys.argv[2:])
 R = {}
 
 
@@ -262,6 +262,8 @@ def approach():
         O.bodies[i].state.vel = (P["v"] * math.sin(th), 0, -P["v"] * math.cos(th))
     model = P["model"]
     O.engines = st.dem_engines(range_factor=1 + rpp / (2 * r), wall_range=rpw, contact_model=model, verlet_dist=0.2 * r)
+    if model == "capture":
+        capture_engine().bounce = bool(P["bounce"])
     m = O.bodies[ids[0]].state.mass
     tc = contact_time(m, P["E"] * r, P["e"])
     vn = max(P["v"] * math.cos(th), 1e-3)
@@ -457,6 +459,49 @@ def shear_roll():
     R.update(travel=b.pos[0] - x0, r=r, vx=b.vel[0], spin=b.angVel[1], G=Gs, G_crit=G_crit, tau=tau, hold=hold,
              omega_expected=max(0.0, (10 * Gs - P["mu_r"] * F_adh / (math.pi * mu * r * r)) / 14),
              omega_free=10 * Gs / 14)
+
+
+def capture_shear():
+    """Capture model with the rolling state: a flat wall z = 0 of two parts, upstream x < 0 with the
+    shear rate G = shear_ratio G_c along +x, downstream x > 0 with shear_down G_c (shear_down < 0: no
+    downstream part, the wall ends at x = 0); G_c = mu_r F_adh / (10 pi mu r^2), the full law's
+    rolling limit in dem_cases.shear_roll. A crystal falls (vz) onto the upstream part 20 r before
+    x = 0; block > 0: a deposit crystal (fixed) sits on the wall `block` radii downstream of the
+    landing. Returns where it ends, its rolling speed while it rolled, and the engine's counters."""
+    mat = material()
+    r, rng, mu = P["r"], P["range_pw"], P["mu_f"]
+    L = 40 * r
+    def part(x0, x1):
+        return [O.bodies.append(utils.facet(v, material=mat, fixed=True)) for v in (
+            [(x0, -L, 0), (x1, -L, 0), (x1, L, 0)], [(x0, -L, 0), (x1, L, 0), (x0, L, 0)])]
+    up = part(-L, 0)
+    down = part(0, L) if P["shear_down"] >= 0 else []
+    x0 = -20 * r
+    s = O.bodies.append(utils.sphere((x0, 0, r + 2 * rng), r, material=mat))
+    O.bodies[s].state.vel = (0, 0, -P["vz"])
+    blocker = O.bodies.append(utils.sphere((x0 + P["block"] * r, 0, r), r, material=mat, fixed=True)) if P["block"] > 0 else None
+    O.engines = st.dem_engines(range_factor=1 + P["range_pp"] / (2 * r), wall_range=rng, contact_model="capture",
+                               verlet_dist=0.2 * r)
+    cap = capture_engine()
+    cap.fluidViscosity = mu
+    G_c = cap.criticalShear(s, up[0])
+    cap.setWallShear(up + down, [yade.Vector3(P["shear_ratio"] * G_c, 0, 0)] * len(up)
+                     + [yade.Vector3(P["shear_down"] * G_c, 0, 0)] * len(down))
+    v_roll = 10 / 14 * r * max(P["shear_ratio"] - 1, 0) * G_c
+    O.dt = 0.01 * rng / max(P["vz"], v_roll)
+    speeds = []
+    n = int((2 * rng / P["vz"] + (20 * r + 2 * r) / max(v_roll, 1e-30)) / O.dt) if v_roll > 0 else int(4 * rng / P["vz"] / O.dt)
+    for k in range(min(n, 200000)):
+        O.step()
+        if s in cap.rollingIds():
+            speeds.append(O.bodies[s].state.vel[0])
+    b = O.bodies[s]
+    R.update(x=b.state.pos[0], x0=x0, z=b.state.pos[2] - r, dynamic=b.dynamic, G_c=G_c, v_roll=v_roll, dt=O.dt,
+             roll_speed=sum(speeds) / len(speeds) if speeds else 0.0, roll_steps=len(speeds),
+             spin=b.state.angVel[1], starts=cap.nRollStarts, stops=cap.nRollStops, released=cap.nRollReleased,
+             rolling=cap.nRolling, captured=cap.nCaptured, blocked=str(b.state.blockedDOFs),
+             blocker_gap=(b.state.pos - O.bodies[blocker].state.pos).norm() - 2 * r if blocker is not None else None,
+             F_adh=P["f_adh"] * G * b.state.mass)
 
 
 def inject_profile():
@@ -735,6 +780,6 @@ def sector_seams():
 {"python_bodies_exit": python_bodies_exit, "sector_seams": sector_seams, "seam_held_force": seam_held_force, "ledger": ledger, "morph_rain": morph_rain, "impact_pp": lambda: impact(False), "impact_pw": lambda: impact(True), "pull_off": pull_off,
  "passing": passing, "incline": incline, "energy_box": energy_box, "robustness": robustness,
  "dt_check": dt_check, "critical_step": critical_step, "pull_off_pp": pull_off_pp, "passing_pp": passing_pp, "rolling": rolling, "shear_roll": shear_roll,
- "inject_profile": inject_profile, "capture_wall": capture_wall, "capture_pair": capture_pair,
+ "inject_profile": inject_profile, "capture_shear": capture_shear, "capture_wall": capture_wall, "capture_pair": capture_pair,
  "capture_dt": capture_dt, "approach": approach, "settle": settle, "bury": bury}[case]()
 st.write_json(P["out"], R)

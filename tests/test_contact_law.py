@@ -6,6 +6,7 @@ up to the range delta_adh (Marshall & Li 2014); Coulomb's law for a block on an 
 (sliding iff tan(angle) > mu_s, then a = g cos(angle) (tan(angle) - mu_d)).
 """
 import json
+import math
 import os
 import sys
 
@@ -137,6 +138,42 @@ def test_adhered_sphere_in_wall_shear_flow_rolls_only_above_the_rolling_limit(ra
         assert abs(r["vx"] - r["spin"] * r["r"]) < 0.01 * r["vx"], "slips instead of rolling"
     else:
         assert abs(r["travel"]) < 1e-3 * r["r"], r
+
+
+ROLL = dict(r=12.5e-6, E=1e7, e=0.3, f_adh=1e3, range_pw=5e-6, mu_r=0.1, mu_s=0.7, mu_d=0.7)
+
+
+@pytest.mark.parametrize("ratio", [0.5, 2.0])
+def test_capture_model_rolls_on_a_wall_where_the_full_law_rolls(ratio, tmp_path):
+    """The capture model's rolling state (CaptureEngine.fluidViscosity, setWallShear) against the
+    full law in the same shear flow (dem_cases.shear_roll): its critical shear is the full law's
+    rolling limit mu_r F_adh / (10 pi mu r^2) (F_adh = f_adh g m, computed here); below it the
+    crystal is captured where it lands; at twice it rolls at the full law's measured steady speed
+    within 3% (the full law's own agreement with the steady rate, its test above), and is captured
+    where the wall's shear falls below the limit (downstream part at half of it), within two steps'
+    travel of that part's edge."""
+    r = case("capture_shear", tmp_path, vz=0.01, shear_ratio=ratio, shear_down=0.5, **ROLL)
+    m = 2795.0 * 4 / 3 * math.pi * ROLL["r"] ** 3
+    G_c = ROLL["mu_r"] * ROLL["f_adh"] * 9.81 * m / (10 * math.pi * 1e-2 * ROLL["r"] ** 2)   # the seed's g (eq. 11)
+    assert abs(r["G_c"] - G_c) < 1e-6 * G_c, r
+    assert not r["dynamic"] and r["captured"] == 1 and abs(r["z"]) < 1e-9 * ROLL["r"], r
+    if ratio < 1:
+        assert r["starts"] == 0 and abs(r["x"] - r["x0"]) < 1e-9 * ROLL["r"], r
+        return
+    full = case("shear_roll", tmp_path, shear_ratio=ratio, **ROLL)
+    assert abs(r["roll_speed"] - full["vx"]) < 0.03 * full["vx"], (r, full)
+    assert r["starts"] == 1 and r["stops"] == 1 and r["rolling"] == 0, r
+    assert 0 <= r["x"] <= 2 * r["roll_speed"] * r["dt"], r
+
+
+def test_capture_model_roll_stops_at_a_deposit_crystal(tmp_path):
+    """A crystal rolling on a wall (twice the critical shear everywhere) meets a deposit crystal
+    sitting 6 radii downstream of its landing: captured touching it (gap below 1e-9 r), 2 radii
+    short of its centre, as the full law's rolling crystal stops against a sphere of its size
+    (the flow's push then points at the obstacle's centre)."""
+    r = case("capture_shear", tmp_path, vz=0.01, shear_ratio=2.0, shear_down=2.0, block=6.0, **ROLL)
+    assert not r["dynamic"] and r["stops"] == 1 and abs(r["blocker_gap"]) < 1e-9 * ROLL["r"], r
+    assert abs(r["x"] - (r["x0"] + 4 * ROLL["r"])) < 1e-6 * ROLL["r"], r
 
 
 @pytest.mark.parametrize("mu", [0.0, 0.3])
@@ -367,6 +404,30 @@ def test_full_law_sticks_below_the_energy_edge_and_bounces_out_above(ratio, stic
     res = case("approach", tmp_path, n=1, v=ratio * edge, r=r, rho=rho, E=E, e=e, f_adh=f_adh, range_pp=17.3e-6,
                range_pw=rpw, dt_frac=0.02)
     assert (res["adhered"] == 1) == sticks, res
+
+
+@pytest.mark.parametrize("ratio,sticks", [(0.8, True), (1.6, False)])
+def test_capture_model_bounces_where_the_full_law_bounces(ratio, sticks, tmp_path):
+    """CaptureEngine.bounce against the full law's runs of the test above (same crystal, wall and
+    speeds): it sticks at 0.8 of the energy edge and bounces out at 1.6, where it leaves along the
+    normal at the full law's exit speed sqrt(e^2 (v0^2 + v_esc^2) - v_esc^2), less the one step of
+    wall adhesion (NearestWallAdhesion) it feels at the range's edge on its way out (to 1e-6); the
+    full law's own exit speed is within 10% of it (adhesion acting during its contact, which the
+    edge's derivation leaves out, moves its edge by up to 1.4x, bench/capture_vs_full.json).
+    Without bounce the capture model sticks at both."""
+    r, rho, E, e, f_adh, rpw = 12.5e-6, 2795.0, 1e8, 0.3, 1e5, 86.8e-6
+    v_esc2 = 2 * f_adh * 9.81 * rpw
+    v0 = ratio * math.sqrt(v_esc2) * math.sqrt(1 - e * e) / e
+    kw = dict(n=1, v=v0, r=r, rho=rho, E=E, e=e, f_adh=f_adh, range_pp=17.3e-6, range_pw=rpw)
+    cap = case("approach", tmp_path, model="capture", bounce=1, **kw)
+    assert (cap["adhered"] == 1) == sticks, cap
+    assert case("approach", tmp_path, model="capture", bounce=0, **kw)["adhered"] == 1
+    if not sticks:
+        out = math.sqrt(e * e * (v0 * v0 + v_esc2) - v_esc2)
+        one_step = f_adh * 9.81 * 0.1 * 17.3e-6 / v0   # a dt (dem_cases.approach: 0.1 range_pp / v)
+        assert abs(cap["vz"][0] - (out - one_step)) < 1e-6 * out, (cap, out)
+        full = case("approach", tmp_path, model="full", dt_frac=0.02, **kw)
+        assert full["adhered"] == 0 and abs(full["vz"][0] - out) < 0.1 * out, (full, out)
 
 
 def test_buried_deposit_crystals_are_those_a_new_crystal_cannot_reach(tmp_path):

@@ -49,6 +49,39 @@ def test_clean_pipe_pressure_drop_is_hagen_poiseuille(tmp_path):
     assert abs(dp[-1] - dp_hp) < 0.02 * dp_hp, f"dp = {dp[-1]:.4g} Pa, Hagen-Poiseuille {dp_hp:.4g} Pa"
 
 
+def test_wall_shear_rate_of_the_developed_pipe_flow_is_poiseuilles(tmp_path):
+    """coupling/wall_shear.py (what the capture model's rolling criterion reads) on the developed
+    laminar pipe flow: the wall shear rate 4 U / R (U = Q / (pi R^2), Q the flow the mesh carries),
+    along the axis. Its first-cell estimate is low by y / (2 R) for the parabola (y the wall cell
+    centre's distance): each face within that plus 2% (the solved flow's own error, as the dp
+    test above). Every wall element (triangles of the same wall) takes its nearest face's value."""
+    from coupling import wall_shear
+    rho, mu, U, D, L = 934.8, 2.13e-4, 0.3, 0.5e-3, 6e-3
+    tube = Tube(Straight(L), D / 2, n_core=8, n_ring=6, cell_length=0.1e-3)
+    case = yadefoam.prepare_case("conduit", str(tmp_path / "ws"), tube, yadefoam.case_values(
+        rho=rho, mu=mu, initial_U=tube.poiseuille(tube.cell_centres(), U), inlet_U=lambda t: t.inlet_profile(U),
+        end_time=4e-3, fluid_dt=1e-4, write_interval=40, tol=1e-10, force_models={"MorsiAlexanderDrag": {}}))
+    run_fluid_alone(case)
+    x, g = wall_shear.face_shear(case, yadefoam.latest_time(case), mu / rho)
+    R = D / 2
+    Q = float((tube.inlet_profile(U)[:, 0] * tube.inlet_face_areas).sum())
+    G_wall = 4 * Q / (np.pi * R ** 2) / R
+    pts, faces, owner, neighbour, patches = wall_shear.read_polymesh(os.path.join(case, "constant", "polyMesh"))  # noqa: F841
+    centres, _ = wall_shear.cell_centres_and_volumes(pts, faces, owner, neighbour)
+    mesh = os.path.join(case, "constant", "polyMesh")
+    owners = np.concatenate([owner[patches[p][0]:patches[p][0] + patches[p][1]] for p in wall_shear.wall_patches(mesh)])
+    y = R - np.hypot(centres[owners, 1], centres[owners, 2])   # the wall cells' centres (the tube's axis is x)
+    developed = (x[:, 0] > 2e-3) & (x[:, 0] < L - 0.5e-3)   # entrance and outlet cells aside
+    Gn = np.linalg.norm(g, axis=1)
+    assert np.all(np.abs(g[developed, 0]) > 0.999 * Gn[developed]), "not along the axis"
+    err = np.abs(Gn[developed] / G_wall - 1)
+    bias = y[developed] / (2 * R)
+    print("wall shear: error", err.max(), "first-cell bias", bias.max())
+    assert np.all(err < bias + 0.02), (err.max(), bias.max(), G_wall)
+    tris = np.array([[p, p + (0, 1e-6, 0), p + (0, 0, 1e-6)] for p in x[developed][:5]])
+    assert np.allclose(wall_shear.element_shear(case, yadefoam.latest_time(case), mu / rho, tris), g[developed][:5])
+
+
 def test_spinning_particle_decays_as_stokes_rotational_drag(tmp_path):
     """Quiescent fluid, torque T = -pi mu d^3 omega: omega = omega0 exp(-t/tau),
     tau = I/(pi mu d^3) = rho_p d^2 / (60 mu)."""

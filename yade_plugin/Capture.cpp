@@ -421,6 +421,11 @@ Vector3r CaptureEngine::roll(Body::id_t id, const Vector3r& towards) const
 void CaptureEngine::capture(Body::id_t id, const Vector3r& normal, const Vector3r& dx, const Vector3r& rollDx, Body::id_t partner)
 {
 	const std::vector<Body::id_t> ids = groupOf(id);
+	for (Body::id_t i : ids)
+		if (rollers.count(i)) {
+			nRollStops += 1;
+			stopRolling(i);
+		}
 	// the energy margin's speed: the approach along the capture's normal at the range's edge, of
 	// the mass the one contact will hold
 	Real M = 0;
@@ -606,6 +611,8 @@ void CaptureEngine::setAnchors(const boost::python::dict& anchors)
 void CaptureEngine::join(Body::id_t a, Body::id_t b, const Vector3r& nab, Real gap)
 {
 	const std::vector<Body::id_t> A = groupOf(a), B = groupOf(b);
+	for (Body::id_t i : A) stopRolling(i);   // a roller met by a crystal in flight flies on with it
+	for (Body::id_t i : B) stopRolling(i);
 	Real                          ma = 0, mb = 0;
 	Vector3r                      pa = Vector3r::Zero(), pb = Vector3r::Zero();
 	for (Body::id_t i : A) {
@@ -689,15 +696,24 @@ void CaptureEngine::action()
 			continue;
 		const Vector3r&   n  = geo->normal;                                         // from 1 to 2
 		const Real        close = math::max(gap, Real(0));
+		if (f1 && f2 && group[id1] >= 0 && group[id1] == group[id2]) continue;
+		if (bounce && (f1 || f2) && !rollers.count(f1 ? id1 : id2)) { // a roller's wall pair is its path, not an arrival
+			const Real e = p->kUnload > 0 ? std::sqrt(p->kn / p->kUnload) : Real(1);
+			if (f1 ? escapes(id1, f2 ? id2 : -1, n, p->adhForce, p->adhRange, e) : escapes(id2, -1, -n, p->adhForce, p->adhRange, e))
+				continue;
+		}
 		if (f1 && f2) {
-			if (group[id1] >= 0 && group[id1] == group[id2]) continue;
 			join(id1, id2, n, close);
-		} else if (f1) // towards a wall (pulled in along it) or a deposit crystal (straight onto it)
-			capture(id1, n, s2 ? Vector3r(n * close) : pullIn(id1, n, close, p->adhForce), s2 ? Vector3r::Zero() : roll(id1, n), id2);
-		else if (f2)
-			capture(id2, -n, s1 ? Vector3r(-n * close) : pullIn(id2, -n, close, p->adhForce), s1 ? Vector3r::Zero() : roll(id2, -n), id1);
+		} else if (f1) { // towards a deposit crystal (straight onto it) or a wall (pulled in along it; or a roll)
+			if (s2) capture(id1, n, n * close, Vector3r::Zero(), id2);
+			else meetWall(id1, n, close, p->adhForce, id2);
+		} else if (f2) {
+			if (s1) capture(id2, -n, -n * close, Vector3r::Zero(), id1);
+			else meetWall(id2, -n, close, p->adhForce, id1);
+		}
 	}
 	if (!held.empty()) captureOnHeld();
+	moveRollers();
 	for (const auto& pr : toErase) {
 		const shared_ptr<Interaction> I = scene->interactions->find(pr.first, pr.second);
 		if (I) scene->interactions->erase(pr.first, pr.second, I->linIx);
@@ -760,6 +776,167 @@ void CaptureEngine::action()
 		        + std::to_string(groupOf(fastest).size()) + " in its agglomerate) moves at " + fmt(vmax) + " m/s: with O.dt = " + fmt(scene->dt)
 		        + " s a pair could cross its capture surface (adhesive range " + fmt(minRange) + " m) within one step; O.dt must be below "
 		        + fmt(sweptFraction * minRange / (2 * vmax)) + " s (CaptureEngine.sweptFraction = " + fmt(sweptFraction) + ")");
+}
+
+Vector3r CaptureEngine::shearOn(Body::id_t wall, const Vector3r& n) const
+{
+	if (wall < 0 || wall >= (Body::id_t)wallShear.size()) return Vector3r::Zero();
+	const Vector3r& G = wallShear[wall];
+	return G - G.dot(n) * n;
+}
+
+Real CaptureEngine::criticalShear(Body::id_t crystal, Body::id_t wall) const
+{
+	// the flow's moment about the contact point, momentFactor pi mu a^3 G, against the rolling
+	// limit mu_r a F_adh
+	const Body* b  = Body::byId(crystal, scene).get();
+	const Body* w  = Body::byId(wall, scene).get();
+	const auto* m  = b ? adhMat(b) : nullptr;
+	const auto* om = w ? adhMat(w) : nullptr;
+	if (!isSphere(b) || !m || !om || !(fluidViscosity > 0)) return std::numeric_limits<Real>::infinity();
+	if (!(momentFactor > 0)) throw std::invalid_argument("CaptureEngine.momentFactor must be > 0, got " + fmt(momentFactor));
+	const Real a = static_cast<const Sphere*>(b->shape.get())->radius;
+	return math::min(m->rollingFriction, om->rollingFriction) * (m->fAdh < om->fAdh ? m : om)->adhesion(b->state->mass)
+	        / (momentFactor * M_PI * fluidViscosity * a * a);
+}
+
+void CaptureEngine::setWallShear(const boost::python::list& ids, const boost::python::list& shear)
+{
+	const int n = boost::python::len(ids);
+	if (boost::python::len(shear) != n) throw std::invalid_argument("CaptureEngine.setWallShear: ids and shear must have the same length");
+	for (int k = 0; k < n; ++k) {
+		const Body::id_t i = boost::python::extract<Body::id_t>(ids[k]);
+		const Body*      b = i >= 0 && i < (Body::id_t)scene->bodies->size() ? (*scene->bodies)[i].get() : nullptr;
+		if (!b || !b->shape || b->shape->getClassIndex() != Facet::getClassIndexStatic())
+			throw std::invalid_argument("CaptureEngine.setWallShear: body " + std::to_string(i) + " is not a wall element (Facet)");
+		const Vector3r G = boost::python::extract<Vector3r>(shear[k]);
+		if (!G.allFinite()) throw std::invalid_argument("CaptureEngine.setWallShear: the shear of wall element " + std::to_string(i) + " is not finite");
+		if ((Body::id_t)wallShear.size() <= i) wallShear.resize(i + 1, Vector3r::Zero());
+		wallShear[i] = G;
+	}
+}
+
+boost::python::list CaptureEngine::rollingIds() const
+{
+	boost::python::list out;
+	for (const auto& kv : rollers)
+		out.append(kv.first);
+	return out;
+}
+
+bool CaptureEngine::escapes(Body::id_t a, Body::id_t b, const Vector3r& n, Real adhForce, Real range, Real e)
+{
+	// true: a (and b, in flight; b < 0: a fixed partner) do not stick: moving apart within range
+	// (after a bounce), or arriving faster than the sticking edge (then bounced here)
+	const std::vector<Body::id_t> A = groupOf(a), B = b >= 0 ? groupOf(b) : std::vector<Body::id_t>();
+	Real                          ma = 0, mb = 0;
+	for (Body::id_t i : A)
+		ma += Body::byId(i, scene)->state->mass;
+	for (Body::id_t i : B)
+		mb += Body::byId(i, scene)->state->mass;
+	const Vector3r va = Body::byId(a, scene)->state->vel, vb = b >= 0 ? Body::byId(b, scene)->state->vel : Vector3r::Zero();
+	const Real     vn = (va - vb).dot(n); // approach speed along the normal a -> b
+	if (vn <= 0) return true;
+	const Real M = b >= 0 ? ma * mb / (ma + mb) : ma;
+	if (!(e > 0 && e < 1) || !(adhForce > 0) || !(range > 0)) return false; // no finite edge: sticks
+	// pulled in over delta (v1^2 = vn^2 + k, k = 2 F_adh delta / M), rebound at e v1, slowed again
+	// over delta on the way out: it escapes iff e^2 (vn^2 + k) > k, at sqrt(e^2 (vn^2 + k) - k)
+	const Real k = 2 * adhForce * range / M;
+	if (e * e * (vn * vn + k) <= k) return false;
+	const Real dv = vn + std::sqrt(e * e * (vn * vn + k) - k); // the normal relative velocity reversed, momentum kept
+	for (Body::id_t i : A)
+		Body::byId(i, scene)->state->vel -= (b >= 0 ? mb / (ma + mb) : Real(1)) * dv * n;
+	for (Body::id_t i : B)
+		Body::byId(i, scene)->state->vel += ma / (ma + mb) * dv * n;
+	nBounces += 1;
+	return true;
+}
+
+void CaptureEngine::stopRolling(Body::id_t id)
+{
+	const auto it = rollers.find(id);
+	if (it == rollers.end()) return;
+	rollers.erase(it);
+	Body::byId(id, scene)->state->blockedDOFs = State::DOF_NONE;
+}
+
+void CaptureEngine::meetWall(Body::id_t id, const Vector3r& n, Real gap, Real adhForce, Body::id_t wall)
+{
+	// a lone crystal within range of a wall element: captured, or (rolling on) a roll
+	if (rollingOn() && groupOf(id).size() == 1) {
+		const auto it = rollers.find(id);
+		if (it != rollers.end()) { // rolling: the nearest wall element within range leads it
+			if (it->second.wall < 0 || gap < it->second.gap) {
+				it->second.wall = wall;
+				it->second.n    = n;
+				it->second.gap  = gap;
+			}
+			return;
+		}
+		if (shearOn(wall, n).norm() > criticalShear(id, wall)) {
+			const shared_ptr<Body>&        b = Body::byId(id, scene);
+			const std::vector<Body::id_t>  one(1, id);
+			std::map<Body::id_t, Vector3r> inside;
+			inside[id]        = b->state->pos;
+			const Vector3r dx = pullIn(id, n, gap, adhForce);
+			translate(one, sweep(one, dx, inside) * dx);
+			if (sweptOntoDeposit) { // its landing met a deposit crystal: held there
+				capture(id, n, Vector3r::Zero(), Vector3r::Zero(), wall);
+				return;
+			}
+			Roll R;
+			R.who    = b;
+			R.inside = inside[id];
+			R.wall   = wall;
+			R.n      = n;
+			R.gap    = 0;
+			rollers[id]            = R;
+			// moved by moveRollers, not by its forces (translations blocked; all of them blocked would
+			// make it non-dynamic: a deposit crystal to every engine)
+			b->state->blockedDOFs = State::DOF_XYZ;
+			nRollStarts += 1;
+			return;
+		}
+	}
+	capture(id, n, pullIn(id, n, gap, adhForce), roll(id, n), wall);
+}
+
+void CaptureEngine::moveRollers()
+{
+	std::vector<std::pair<Body::id_t, Roll>> stop;
+	for (auto it = rollers.begin(); it != rollers.end();) {
+		const Body::id_t       id = it->first;
+		const shared_ptr<Body> b  = it->second.who.lock();
+		if (!b || id >= (Body::id_t)scene->bodies->size() || (*scene->bodies)[id] != b || !b->isDynamic()) {
+			it = rollers.erase(it); // gone (the outlet)
+			continue;
+		}
+		Roll& R = it->second;
+		if (R.wall < 0) { // no wall element within range: off an edge, it flies on
+			b->state->blockedDOFs = State::DOF_NONE;
+			nRollReleased += 1;
+			it = rollers.erase(it);
+			continue;
+		}
+		b->state->pos += R.n * R.gap; // back onto the wall: a straight roll drifts off a curved one
+		const Vector3r G  = shearOn(R.wall, R.n);
+		const Real     g  = G.norm(), Gc = criticalShear(id, R.wall);
+		if (!(g > Gc)) {
+			stop.emplace_back(id, R);
+			++it;
+			continue;
+		}
+		const Real     a = static_cast<const Sphere*>(b->shape.get())->radius;
+		const Vector3r v = (Real(10) / 14) * a * (g - Gc) / g * G;
+		b->state->vel    = v;
+		b->state->angVel = v.cross(R.n) / a;
+		rollTravel += v.norm() * scene->dt;
+		R.wall = -1; // the next step's interaction loop finds it again
+		++it;
+	}
+	for (const auto& s : stop) // onto a wall element where the flow cannot roll it: captured there
+		capture(s.first, s.second.n, Vector3r::Zero(), Vector3r::Zero(), s.second.wall);
+	nRolling = int(rollers.size());
 }
 
 Vector3r CaptureEngine::depPos(Body::id_t j) const { return j < 0 ? held[heldIndex(j)].pos : Body::byId(j, scene)->state->pos; }
@@ -854,6 +1031,14 @@ void CaptureEngine::captureOnHeld()
 		}
 		if (best < 0) continue;
 		const Vector3r n = (held[best].pos - x).normalized();
+		if (bounce) {
+			const auto* hm = dynamic_cast<const AdhesiveFrictMat*>(held[best].material.get());
+			if (hm) {
+				const Real F = (mat->fAdh < hm->fAdh ? mat : hm)->adhesion(math::min(b->state->mass, held[best].mass));
+				if (escapes(Body::id_t(id), -1, n, F, math::min(mat->adhRangePP, hm->adhRangePP), math::min(mat->restitution, hm->restitution)))
+					continue;
+			}
+		}
 		capture(Body::id_t(id), n, n * math::max(gapBest, Real(0)), Vector3r::Zero(), heldCode(best));
 	}
 }

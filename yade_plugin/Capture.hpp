@@ -78,7 +78,27 @@ public:
 		"\"held\"). A crystal in flight within the particle range of a held sphere is captured on the nearest one "
 		"(straight onto it, as on a deposit body), and landing, settling and the copies see held spheres as deposit "
 		"crystals; each crystal in flight tests the held spheres within twice its capture reach of where its list was "
-		"made, remade once it has moved by that reach or the held set changed.",
+		"made, remade once it has moved by that reach or the held set changed.\n\n"
+		"Rolling on walls (fluidViscosity > 0 and the walls' shear rates set by setWallShear): a lone crystal landing "
+		"on a wall element whose shear rate G exceeds the critical one G_c = mu_r F_adh / (momentFactor pi mu a^2) (the "
+		"flow's moment about the contact point, momentFactor pi mu a^3 G, beats the rolling limit mu_r a F_adh) is not "
+		"captured: it lands (pull-in) and rolls along the wall, without slip, in the direction of the wall's shear at "
+		"v = (10/14) G a (1 - G_c/G) (the steady rolling of the full law in a shear flow with free-space Stokes drag and "
+		"rotational drag: tests/test_contact_law.py), kinematically (its translations blocked, forces "
+		"ignored; the fluid still feels its drag), kept at contact with the nearest wall element within range. It is "
+		"captured where it meets a deposit crystal (touching it) or reaches a wall element with G <= G_c, joins a "
+		"crystal in flight that meets it (then flies on in the agglomerate), and flies on when no wall element is "
+		"within range (an edge). Sliding is left out: its edge mu_s F_adh / (6 pi mu a^2) lies above G_c whenever "
+		"mu_r < 1.67 mu_s. The rolling state is not part of a checkpoint: a roller resumes in flight at the wall and "
+		"lands again at the next step.\n\n"
+		"Bouncing (bounce): a body that enters a capture or join range faster, along the pair's normal, than the sticking "
+		"edge v* = sqrt(2 F_adh delta / M) sqrt(1 - e^2) / e (adhesion pulls it in over delta, the impact keeps e of the "
+		"speed, adhesion must stop it within delta; M the body's mass, the reduced mass for two bodies in flight; e the "
+		"pair's restitution) is not captured: it leaves along the normal at the full law's exit speed "
+		"sqrt(e^2 (v_n^2 + k) - k), k = 2 F_adh delta / M (pulled in over delta, rebound at e, slowed over delta on the "
+		"way out), momentum kept, and flies on (the full law's edge: one crystal sticks up to 1.0 v* and bounces at 1.4 v*, "
+		"bench/capture_vs_full.json part sticking). With bounce, a body within range moving away from its partner "
+		"(after a bounce) is not captured by it.",
 		((bool, pullInTravel, true, , "Land a body captured by a wall where the full law's adhesion would bring it: moved along the wall by its tangential velocity times the pull-in time t = (sqrt(v_n^2 + 2 a gap) - v_n)/a, a = F_adh/M (false: straight onto the wall). Onto a deposit crystal it always lands straight: a translation along a sphere's tangent would leave it hanging off the sphere."))
 		((Real, rollTime, 0, , "After landing on a wall, a lone crystal rolls along it by v_t rollTime (v_t its velocity along the wall at capture), up to the first deposit crystal in its way: the full law's roll after the impact, linear in v_t (yade_scripts/capture_roll.py measures rollTime with the full law; 0: no roll) [s]."))
 		((bool, settle, true, , "Let a lone captured crystal roll to rest under the adhesive pulls (false: it stays where it was captured)."))
@@ -116,7 +136,16 @@ public:
 		((long, nClones, 0, , "Copies placed by the morphological factor; set on resume."))
 		((Real, cloneDebt, 0, , "Copies owed: (M - 1) per crystal captured while morphFactor = M, minus those placed; a copy without room at its capture is placed at a later one; set on resume."))
 		((long, nClonesNoStart, 0, , "Placements deferred for want of a free start within maxCloneTries tries; set on resume."))
-		((long, nClonesNoLanding, 0, , "Placements deferred with a free start but nothing to land on; set on resume.")),
+		((long, nClonesNoLanding, 0, , "Placements deferred with a free start but nothing to land on; set on resume."))
+		((bool, bounce, false, , "Bodies arriving faster than the sticking edge bounce instead of sticking (see the class doc)."))
+		((long, nBounces, 0, , "Bounces so far; set on resume."))
+		((Real, fluidViscosity, 0, , "Dynamic viscosity mu of the fluid for the rolling criterion on walls [Pa s] (0: no rolling, every landing on a wall is a capture)."))
+		((Real, momentFactor, 10, , "The flow's moment about the contact point of a sphere at rest on a wall, over pi mu a^3 G: 10 with free-space Stokes drag at the centre and rotational drag (the coupled solver's forces), 13.98 with Goldman, Cox & Brenner's wall corrections."))
+		((long, nRollStarts, 0, , "Landings on a wall that started a roll instead of a capture; set on resume."))
+		((long, nRollStops, 0, , "Rolls that ended in a capture (a deposit crystal met, or a wall element with G <= G_c); set on resume."))
+		((long, nRollReleased, 0, , "Rolls that ended with no wall element within range (the crystal flies on); set on resume."))
+		((Real, rollTravel, 0, , "Summed travel of the rolling crystals [m]; set on resume."))
+		((int, nRolling, 0, Attr::readonly, "Crystals rolling on walls at the last step.")),
 		/*init*/,
 		/*ctor*/,
 		.def("groups", &CaptureEngine::groupsPy, "Agglomerates in flight: a list of member-id lists (two or more members each), for a checkpoint.")
@@ -128,6 +157,9 @@ public:
 		.def("hold", &CaptureEngine::hold, (boost::python::arg("ids")), "Deposit crystals (captured, non-dynamic spheres) that are about to leave YADE's body list (the caller erases them): the engine keeps each as a held sphere (centre, radius, mass, material, the wall of its chain) that crystals in flight are captured on, land on and settle against as on a deposit body, so the deposit's surface costs YADE's collider and integrator nothing. Returns nothing.")
 		.def("setHeld", &CaptureEngine::setHeld, (boost::python::arg("pos"), boost::python::arg("radius"), boost::python::arg("mass"), boost::python::arg("anchor"), boost::python::arg("material")), "Replaces the held spheres (a checkpoint's: lists of centres, radii, masses and anchor walls, one material for all).")
 		.def("nHeld", &CaptureEngine::nHeld, "Held spheres now.")
+		.def("setWallShear", &CaptureEngine::setWallShear, (boost::python::arg("ids"), boost::python::arg("shear")), "Shear rate vectors of the wall elements (list of facet ids, list of Vector3: the wall shear stress over mu, along the wall, in the direction of the near-wall flow) [1/s]; a wall element not set has none (a landing there is a capture).")
+		.def("rollingIds", &CaptureEngine::rollingIds, "Ids of the crystals rolling on walls now.")
+		.def("criticalShear", &CaptureEngine::criticalShear, (boost::python::arg("crystal"), boost::python::arg("wall")), "G_c of a crystal on a wall element (body ids) [1/s].")
 		.def("rngState", &CaptureEngine::rngState, "State of the copies' random generator (text), for a checkpoint.")
 		.def("restoreRng", &CaptureEngine::restoreRng, (boost::python::arg("state")), "Restores rngState().")
 	);
@@ -212,6 +244,25 @@ public:
 	void                                 addClones(Body::id_t id, const Vector3r& normal, const Vector3r& inside, Body::id_t wall);
 	bool                                 freeAt(const Vector3r& x, Real r, const Vector3r& inside);
 	const std::vector<Body::id_t>&       facets();
+	// rolling on walls: each roller's nearest wall pair within range, found by the interaction loop
+	struct Roll {
+		boost::weak_ptr<Body> who;
+		Vector3r              inside;       // a point it had in the fluid (wallPlanes' side)
+		Body::id_t            wall = -1;    // the nearest wall element within range at this step (-1: none)
+		Vector3r              n;            // towards it
+		Real                  gap = 0;
+	};
+	std::map<Body::id_t, Roll>           rollers;
+	std::vector<Vector3r>                wallShear; // by facet id
+	bool                                 rollingOn() const { return fluidViscosity > 0 && !wallShear.empty(); }
+	Vector3r                             shearOn(Body::id_t wall, const Vector3r& n) const; // along the wall
+	Real                                 criticalShear(Body::id_t crystal, Body::id_t wall) const;
+	void                                 setWallShear(const boost::python::list& ids, const boost::python::list& shear);
+	boost::python::list                  rollingIds() const;
+	void                                 meetWall(Body::id_t id, const Vector3r& n, Real gap, Real adhForce, Body::id_t wall);
+	void                                 stopRolling(Body::id_t id);
+	void                                 moveRollers();
+	bool                                 escapes(Body::id_t a, Body::id_t b, const Vector3r& n, Real adhForce, Real range, Real e);
 };
 REGISTER_SERIALIZABLE(CaptureEngine);
 

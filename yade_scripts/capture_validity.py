@@ -64,7 +64,9 @@ def a_priori(S, mean_velocity, diameter, n_agglomerate=1):
 
 def check(S, m, when):
     """Raises ValueError naming the failing margin when one is below THRESHOLD."""
-    bad = {n: m[n] for n in MARGINS if m[n] < THRESHOLD[n]}
+    # with sticking = "edges" the model bounces and rolls what these margins would refuse
+    modelled = ("energy", "moment") if scene_file.sticking(S) == "edges" else ()
+    bad = {n: m[n] for n in MARGINS if m[n] < THRESHOLD[n] and n not in modelled}
     if bad:
         n = min(bad, key=lambda k: bad[k] / THRESHOLD[k])
         hint = " (needs [contact] mu_r > 0)" if n == "moment" and S["contact"]["mu_r"] == 0 else ""

@@ -51,6 +51,11 @@ DEPOSIT_MODELS = ("particles", "wallLayer")
 # (out of YADE at the first output after their capture, held by CaptureEngine as spheres that
 # crystals in flight still meet: the deposit costs the collider and the integrator nothing)
 DEPOSIT_SURFACES = ("bodies", "held")
+# when the capture model's contact sticks: "always" (entering the range is capture) or "edges" (the
+# full law's two edges: a body arriving faster than the sticking edge bounces, and a lone crystal on
+# a bare wall whose shear beats its rolling limit mu_r a F_adh rolls on: CaptureEngine's bounce and
+# rolling state, the walls' shear from the flow the run starts from)
+STICKING = ("always", "edges")
 
 SHARED = {
     "fluid": {"rho": POSITIVE, "mu": POSITIVE, "flow_rate": NON_NEGATIVE, "flow_rate_unit": one_of(*FLOW_UNITS)},
@@ -60,7 +65,7 @@ SHARED = {
                  "solid_rate_reading": one_of(*READINGS)},
     "contact": {"E": POSITIVE, "e_pp": FRACTION, "e_pw": FRACTION, "mu_s": NON_NEGATIVE, "mu_d": NON_NEGATIVE,
                 "mu_r": NON_NEGATIVE, "range_pp": NON_NEGATIVE, "range_pw": NON_NEGATIVE,
-                "model": one_of(*CONTACT_MODELS)},
+                "model": one_of(*CONTACT_MODELS), "sticking": one_of(*STICKING)},
     "forces": {"drag": one_of("MorsiAlexanderDrag", "SchillerNaumannDrag"),
                "voidage": one_of("none", "DiFelice", "Gidaspow"),
                "wall_correction": one_of("none", "FaxenBrenner"), "wall_min_gap": POSITIVE,
@@ -84,7 +89,7 @@ SHARED = {
 # then this long at the run's step [s] (default 0)
 # flight_safety: the capture model's DEM step in relaxation times, with the relaxed drag (default: safety)
 TURBULENCE_KEYS = {"turbulence_intensity", "turbulence_length"}
-OPTIONAL = {"flow": TURBULENCE_KEYS | {"dispersion", "turbulent_schmidt"}, "contact": {"model"},
+OPTIONAL = {"flow": TURBULENCE_KEYS | {"dispersion", "turbulent_schmidt"}, "contact": {"model", "sticking"},
             "numerics": {"precursor_dt", "precursor_settle", "flight_safety"}}
 GEOMETRIES = {
     "coil": {"inner_diameter": POSITIVE, "coil_diameter": POSITIVE, "pitch": POSITIVE, "length": POSITIVE,
@@ -200,6 +205,9 @@ def validate(data, path="<scene>"):
     if data["deposit"]["surface"] == "held" and data["deposit"]["model"] != "wallLayer":
         raise SceneFileError(f"{path}: [deposit] surface = \"held\" needs [deposit] model = \"wallLayer\" (as particles the "
                              f"deposit crystals are coupled YADE bodies)")
+    if c.get("sticking", "always") != "always" and c.get("model", "full") != "capture":
+        raise SceneFileError(f"{path}: [contact] sticking = \"{c['sticking']}\" needs [contact] model = \"capture\" (the full law "
+                             f"rolls crystals by its own rolling resistance)")
     if data["deposit"]["model"] == "wallLayer" and c.get("model", "full") != "capture":
         raise SceneFileError(f"{path}: [deposit] model = \"wallLayer\" needs [contact] model = \"capture\" (with the full "
                              f"law deposit crystals can thaw and move: they stay YADE bodies)")
@@ -258,6 +266,11 @@ def gravity(S):
 def contact_model(S):
     """The scene's contact model ([contact] model, default "full")."""
     return S["contact"].get("model", "full")
+
+
+def sticking(S):
+    """The capture model's sticking on bare walls ([contact] sticking, default "always")."""
+    return S["contact"].get("sticking", "always")
 
 
 def crystal_mass(S):

@@ -26,7 +26,7 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from coupling import yadefoam  # noqa: E402
+from coupling import wall_shear, yadefoam  # noqa: E402
 from yade_scripts import capture_roll, capture_validity, limits, scene_file  # noqa: E402
 from yade_scripts.captured_deposit import CapturedDeposit  # noqa: E402
 from yade_scripts import scene_tools as st  # noqa: E402
@@ -235,7 +235,7 @@ class Study:
         entrance, self.entrance_m = geo.entrance_walls(self.numerics["entrance_length"] * d + self.scene["contact"]["range_pw"])
         for i in np.asarray(self.wall_ids)[entrance]:
             O.bodies[int(i)].mat = self.entrance_mat
-        t = np.asarray(tris, float)
+        self.wall_tris = t = np.asarray(tris, float)
         area = 0.5 * np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
         self.region_area = {r: float(area[[rn == r for rn in region_of]].sum()) for r in self.regions}   # m2
         # the wall facets with their regions, for a report's picture of where deposits sit
@@ -339,6 +339,33 @@ class Study:
             print(f"{self.kind}: turbulent walk: flight speed bound {v:.3g} m/s (1.1 (max |U| {u_max:.3g} m/s + "
                   f"{scene_file.WALK_SIGMAS:g} sigma)): "
                   f"{self.sub} DEM steps per fluid step")
+
+    def _set_wall_shear(self, cap, resume):
+        """[contact] sticking = "edges": the walls' shear rates (coupling/wall_shear.py) from the flow
+        the run starts from, written to wall_shear.npz (a resumed run reads them back: its case's
+        latest fields are no longer that flow), go to the capture model's rolling state."""
+        from yade import O, Vector3
+        f = self.scene["fluid"]
+        path = os.path.join(self.out_dir, "wall_shear.npz")
+        if resume and os.path.exists(path):
+            G = np.load(path)["shear"]
+        else:
+            G = wall_shear.element_shear(self.case, yadefoam.latest_time(self.case), f["mu"] / f["rho"], self.wall_tris)
+            np.savez_compressed(path, shear=G)
+        if len(G) != len(self.wall_ids):
+            raise StudyError(f"{self.kind}: {path} holds {len(G)} wall shear rates for {len(self.wall_ids)} wall elements")
+        cap.fluidViscosity = f["mu"]
+        cap.setWallShear(list(self.wall_ids), [Vector3(*g) for g in G])
+        adhesive = [k for k, i in enumerate(self.wall_ids) if O.bodies[i].material.id == self.wall_mat.id]
+        Gc = cap.criticalShear(self.park, self.wall_ids[adhesive[0]]) if adhesive else float("inf")
+        t = self.wall_tris[adhesive]
+        area = 0.5 * np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
+        g = np.linalg.norm(G[adhesive], axis=1)
+        self.sticking = dict(model="edges", critical_shear_1_s=Gc, moment_factor=cap.momentFactor,
+                             wall_shear_1_s={"min": float(g.min()), "median": float(np.median(g)), "max": float(g.max())},
+                             rolling_wall_area_fraction=float(area[g > Gc].sum() / area.sum()))
+        print(f"{self.kind}: sticking = edges: critical shear {Gc:.4g} 1/s, wall shear {np.median(g):.4g} 1/s (median), "
+              f"{100 * self.sticking['rolling_wall_area_fraction']:.1f}% of the adhesive wall rolls crystals on")
 
     def _resume_case(self, meta):
         """Back to the checkpoint's fluid state: later time folders go, the one at t must be whole."""
@@ -583,6 +610,10 @@ class Study:
             # (the factor itself is set by the run loop: 1 during the spin-up)
             cap.ledger, cap.coupling, cap.seed = self.ledger, fc, P["seed"]
             next(e for e in O.engines if e.label == "collider").avoidSelfInteractionMask = DEPOSIT_SELF_MASK
+            self.sticking = None
+            if scene_file.sticking(S) == "edges":
+                cap.bounce = True
+                self._set_wall_shear(cap, P["resume"])
             self.tracker.attach(fc)
             self.tracker.case_dir = self.case
         if arr is not None:
@@ -758,7 +789,8 @@ class Study:
                     nSettleTruncated=c.nSettleTruncated, settleTravel=c.settleTravel,
                     sizes={str(k): v for k, v in c.capturedSizes().items()}, nClones=c.nClones,
                     cloneDebt=c.cloneDebt, nClonesNoStart=c.nClonesNoStart, nClonesNoLanding=c.nClonesNoLanding,
-                    rng=c.rngState())
+                    nBounces=c.nBounces, nRollStarts=c.nRollStarts, nRollStops=c.nRollStops, nRollReleased=c.nRollReleased,
+                    rollTravel=c.rollTravel, rng=c.rngState())
 
     def _capture_summary(self):
         """The capture model's counters (empty for the full law)."""
@@ -772,7 +804,9 @@ class Study:
                     agglomerates_in_flight=len(c.groups()), largest_in_flight=c.largestGroup,
                     max_speed_m_s=c.maxSpeedSeen, roll_time_s=c.rollTime,
                     roll_time_linearity=self.roll_measurement["linearity"], settled=c.nSettled, settle_truncated=c.nSettleTruncated,
-                    settle_travel_mean_m=c.settleTravel / max(c.nSettled, 1), dem_dt_limit_s=self.dt_capture, flight_speed_bound_m_s=self.flight_speed, validity=self.validity,
+                    settle_travel_mean_m=c.settleTravel / max(c.nSettled, 1), sticking=self.sticking or {"model": "always"},
+                    bounces=c.nBounces, roll_starts=c.nRollStarts, roll_stops=c.nRollStops, roll_released=c.nRollReleased, rolling_now=c.nRolling,
+                    roll_travel_mean_m=c.rollTravel / max(c.nRollStarts, 1), dem_dt_limit_s=self.dt_capture, flight_speed_bound_m_s=self.flight_speed, validity=self.validity,
                     resumed_groups=[list(g) for g in self.resumed_groups])
 
     def _finish(self, geo, fc, t0, rate, info):
