@@ -82,7 +82,8 @@ def run(name, seed):
     adh = float(s["adhered_mass_kg"][-1])
     return dict(wall_s=float(info["wall_seconds_this_run"]), stopped=stopped, injected_ug=1e9 * inj, adhered_fraction=adh / inj,
                 left_fraction=float(s["removed_mass_kg"][-1]) / inj,
-                in_flight_fraction=float((s["present_mass_kg"][-1] - adh) / inj),
+                # the ledger's rest (a held deposit is no longer among YADE's present bodies)
+                in_flight_fraction=float(1 - adh / inj - float(s["removed_mass_kg"][-1]) / inj),
                 first_segment_share=float(per_seg[0] / max(per_seg.sum(), 1e-300)),
                 segments_ug=[float(1e9 * x) for x in per_seg], late_rate_ug_s=[float(1e9 * x) for x in rate],
                 capture_per_m=lam,

@@ -504,6 +504,27 @@ def capture_shear():
              F_adh=P["f_adh"] * G * b.state.mass)
 
 
+def capture_glance():
+    """Capture model with bounce and the fluid's viscosity mu_f: a crystal passes a deposit crystal
+    (fixed, same radius) at speed v with impact parameter `gap` x (2 r + range_pp) (no walls, no
+    gravity, no fluid forces). Returns whether it was captured and the engine's counters."""
+    mat = material()
+    r, rpp = P["r"], P["range_pp"]
+    D = 2 * r + rpp
+    dep = O.bodies.append(utils.sphere((0, 0, 0), r, material=mat, fixed=True))
+    s = O.bodies.append(utils.sphere((-3 * D, P["gap"] * D, 0), r, material=mat))
+    O.bodies[s].state.vel = (P["v"], 0, 0)
+    O.engines = st.dem_engines(range_factor=1 + rpp / (2 * r), wall_range=P["range_pw"], contact_model="capture",
+                               verlet_dist=0.2 * r)
+    cap = capture_engine()
+    cap.fluidViscosity, cap.bounce = P["mu_f"], True
+    O.dt = 0.01 * rpp / P["v"]
+    O.run(int(6 * D / P["v"] / O.dt), True)
+    b = O.bodies[s]
+    R.update(dynamic=b.dynamic, captured=cap.nCaptured, roll_offs=cap.nRollOffs, bounces=cap.nBounces,
+             gap=(b.state.pos - O.bodies[dep].state.pos).norm() - 2 * r, x=b.state.pos[0], mass=b.state.mass)
+
+
 def inject_profile():
     """The injector alone (no walls, no gravity) fills a disc of radius 0.95 R in front of a tube of
     radius R with the Poiseuille flux profile: returns the crystals' radial positions and axial
@@ -780,6 +801,6 @@ def sector_seams():
 {"python_bodies_exit": python_bodies_exit, "sector_seams": sector_seams, "seam_held_force": seam_held_force, "ledger": ledger, "morph_rain": morph_rain, "impact_pp": lambda: impact(False), "impact_pw": lambda: impact(True), "pull_off": pull_off,
  "passing": passing, "incline": incline, "energy_box": energy_box, "robustness": robustness,
  "dt_check": dt_check, "critical_step": critical_step, "pull_off_pp": pull_off_pp, "passing_pp": passing_pp, "rolling": rolling, "shear_roll": shear_roll,
- "inject_profile": inject_profile, "capture_shear": capture_shear, "capture_wall": capture_wall, "capture_pair": capture_pair,
+ "inject_profile": inject_profile, "capture_shear": capture_shear, "capture_glance": capture_glance, "capture_wall": capture_wall, "capture_pair": capture_pair,
  "capture_dt": capture_dt, "approach": approach, "settle": settle, "bury": bury}[case]()
 st.write_json(P["out"], R)

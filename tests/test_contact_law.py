@@ -430,6 +430,26 @@ def test_capture_model_bounces_where_the_full_law_bounces(ratio, sticks, tmp_pat
         assert full["adhered"] == 0 and abs(full["vz"][0] - out) < 0.1 * out, (full, out)
 
 
+@pytest.mark.parametrize("ratio,stays", [(0.5, True), (2.0, False)])
+def test_capture_model_crystal_passing_a_deposit_crystal_stays_below_the_rolling_limit(ratio, stays, tmp_path):
+    """A crystal following the flow past a deposit crystal (DTB case I fluid, f_adh 1e3, mu_r 0.2),
+    entering the particle range at sin(theta) = 1/2 off its centre line: the drag of its tangential
+    velocity about the contact point, 6 pi mu r^2 v sin(theta), against the pair's rolling limit
+    mu_r (r/2) F_adh. At half the critical speed it is captured touching the deposit crystal; at
+    twice it goes on past (still in flight, beyond the range; its normal approach there, v cos(theta),
+    is below the sticking edge at e = 0.3: no bounce). Without the criterion (mu = 0) it is captured at both.
+    r, f_adh, mu_r, mu, rpp = 12.5e-6, 1e3, 0.2, 2.13e-4, 17.3e-6
+    m = 2795.0 * 4 / 3 * math.pi * r ** 3
+    v_c = mu_r * (r / 2) * f_adh * 9.81 * m / (6 * math.pi * mu * r * r * 0.5)
+    res = case("capture_glance", tmp_path, r=r, f_adh=f_adh, mu_r=mu_r, mu_f=mu, range_pp=rpp, range_pw=5e-6, gap=0.5, e=0.3,
+               v=ratio * v_c)
+    assert res["bounces"] == 0, res
+    if stays:
+        assert res["captured"] == 1 and not res["dynamic"] and abs(res["gap"]) < 1e-9 * r and res["roll_offs"] == 0, res
+    else:
+        assert res["captured"] == 0 and res["dynamic"] and res["roll_offs"] == 1 and res["gap"] > rpp, res
+
+
 def test_buried_deposit_crystals_are_those_a_new_crystal_cannot_reach(tmp_path):
     """A 4 x 4 x 4 face-centred cubic block of deposit crystals on a wall, with the wall layer:
     CapturedDeposit takes out of YADE exactly the crystals whose 12 lattice neighbours are all

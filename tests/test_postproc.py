@@ -109,6 +109,12 @@ def test_scene_entries_overridden_from_the_command_line_are_validated():
         scene_file.load(path, {"deposit.surface": "\"held\""})
     S = scene_file.load(path, {"deposit.surface": "\"held\"", "deposit.model": "\"wallLayer\"", "contact.model": "\"capture\""})
     assert S["deposit"]["surface"] == "held"
+    # when a capture sticks: a named value, the capture model's only (the full law has its own edges)
+    with pytest.raises(scene_file.SceneFileError, match=r"\[contact\] sticking must be one of"):
+        scene_file.load(path, {"contact.sticking": "moment", "contact.model": "\"capture\""})
+    with pytest.raises(scene_file.SceneFileError, match=r"sticking = \"edges\" needs \[contact\] model = \"capture\""):
+        scene_file.load(path, {"contact.sticking": "edges", "contact.model": "\"full\""})
+    assert scene_file.sticking(scene_file.load(path, {"contact.sticking": "edges", "contact.model": "\"capture\""})) == "edges"
 
 
 def test_missing_scene_file_is_named(tmp_path):

@@ -701,6 +701,8 @@ void CaptureEngine::action()
 			const Real e = p->kUnload > 0 ? std::sqrt(p->kn / p->kUnload) : Real(1);
 			if (f1 ? escapes(id1, f2 ? id2 : -1, n, p->adhForce, p->adhRange, e) : escapes(id2, -1, -n, p->adhForce, p->adhRange, e))
 				continue;
+			if (!(f1 && f2) && s1 && s2 && rollsOff(f1 ? id1 : id2, f1 ? n : Vector3r(-n), p->adhForce, p->rollRadius, p->muR))
+				continue;
 		}
 		if (f1 && f2) {
 			join(id1, id2, n, close);
@@ -849,6 +851,21 @@ bool CaptureEngine::escapes(Body::id_t a, Body::id_t b, const Vector3r& n, Real 
 	for (Body::id_t i : B)
 		Body::byId(i, scene)->state->vel += ma / (ma + mb) * dv * n;
 	nBounces += 1;
+	return true;
+}
+
+bool CaptureEngine::rollsOff(Body::id_t a, const Vector3r& n, Real adhForce, Real rollR, Real muR)
+{
+	// a lone crystal at a deposit crystal: the drag of the flow it follows, about the contact point,
+	// against the pair's rolling limit; above it, it goes on past (normal velocity removed)
+	if (!(fluidViscosity > 0) || groupOf(a).size() > 1) return false;
+	const shared_ptr<Body>& b = Body::byId(a, scene);
+	const Real              r = static_cast<const Sphere*>(b->shape.get())->radius;
+	Vector3r&               v = b->state->vel;
+	const Vector3r          vt = v - v.dot(n) * n;
+	if (6 * M_PI * fluidViscosity * r * r * vt.norm() <= muR * rollR * adhForce) return false;
+	v = vt;
+	nRollOffs += 1;
 	return true;
 }
 
@@ -1036,6 +1053,8 @@ void CaptureEngine::captureOnHeld()
 			if (hm) {
 				const Real F = (mat->fAdh < hm->fAdh ? mat : hm)->adhesion(math::min(b->state->mass, held[best].mass));
 				if (escapes(Body::id_t(id), -1, n, F, math::min(mat->adhRangePP, hm->adhRangePP), math::min(mat->restitution, hm->restitution)))
+					continue;
+				if (rollsOff(Body::id_t(id), n, F, r * held[best].radius / (r + held[best].radius), math::min(mat->rollingFriction, hm->rollingFriction)))
 					continue;
 			}
 		}

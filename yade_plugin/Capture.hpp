@@ -98,7 +98,11 @@ public:
 		"sqrt(e^2 (v_n^2 + k) - k), k = 2 F_adh delta / M (pulled in over delta, rebound at e, slowed over delta on the "
 		"way out), momentum kept, and flies on (the full law's edge: one crystal sticks up to 1.0 v* and bounces at 1.4 v*, "
 		"bench/capture_vs_full.json part sticking). With bounce, a body within range moving away from its partner "
-		"(after a bounce) is not captured by it.",
+		"(after a bounce) is not captured by it. With bounce and fluidViscosity > 0, a lone crystal arriving at a "
+		"deposit crystal does not stay where the drag of its tangential velocity (the flow's, which it follows), "
+		"6 pi mu a^2 |v_t| about the contact point, beats the pair's rolling limit mu_r R* F_adh (R* = r_i r_j / (r_i + "
+		"r_j)): it goes on past it (its normal velocity removed), as the full law's crystal rolls over a deposit "
+		"crystal that sticks out into the flow (the rotational drag of the local vorticity is left out there).",
 		((bool, pullInTravel, true, , "Land a body captured by a wall where the full law's adhesion would bring it: moved along the wall by its tangential velocity times the pull-in time t = (sqrt(v_n^2 + 2 a gap) - v_n)/a, a = F_adh/M (false: straight onto the wall). Onto a deposit crystal it always lands straight: a translation along a sphere's tangent would leave it hanging off the sphere."))
 		((Real, rollTime, 0, , "After landing on a wall, a lone crystal rolls along it by v_t rollTime (v_t its velocity along the wall at capture), up to the first deposit crystal in its way: the full law's roll after the impact, linear in v_t (yade_scripts/capture_roll.py measures rollTime with the full law; 0: no roll) [s]."))
 		((bool, settle, true, , "Let a lone captured crystal roll to rest under the adhesive pulls (false: it stays where it was captured)."))
@@ -139,6 +143,7 @@ public:
 		((long, nClonesNoLanding, 0, , "Placements deferred with a free start but nothing to land on; set on resume."))
 		((bool, bounce, false, , "Bodies arriving faster than the sticking edge bounce instead of sticking (see the class doc)."))
 		((long, nBounces, 0, , "Bounces so far; set on resume."))
+		((long, nRollOffs, 0, , "Arrivals at a deposit crystal that went on past it (the flow's moment above the rolling limit); set on resume."))
 		((Real, fluidViscosity, 0, , "Dynamic viscosity mu of the fluid for the rolling criterion on walls [Pa s] (0: no rolling, every landing on a wall is a capture)."))
 		((Real, momentFactor, 10, , "The flow's moment about the contact point of a sphere at rest on a wall, over pi mu a^3 G: 10 with free-space Stokes drag at the centre and rotational drag (the coupled solver's forces), 13.98 with Goldman, Cox & Brenner's wall corrections."))
 		((long, nRollStarts, 0, , "Landings on a wall that started a roll instead of a capture; set on resume."))
@@ -263,6 +268,7 @@ public:
 	void                                 stopRolling(Body::id_t id);
 	void                                 moveRollers();
 	bool                                 escapes(Body::id_t a, Body::id_t b, const Vector3r& n, Real adhForce, Real range, Real e);
+	bool                                 rollsOff(Body::id_t a, const Vector3r& n, Real adhForce, Real rollR, Real muR);
 };
 REGISTER_SERIALIZABLE(CaptureEngine);
 
