@@ -49,6 +49,10 @@ VARIANTS = {
 for f in ("2e2", "3e2", "5e2", "1e3", "1e4", "1e5"):
     VARIANTS[f"edges, f_adh {f}"] = ["contact.sticking=edges", f"crystals.f_adh={f}", "deposit.model=wallLayer",
                                      "deposit.surface=held"]
+# the same with the wall range at 5 um: table 2's 86.8 um is 35% of the capillary's radius, so 40% of
+# the injected flux starts within it and lands in the first 0.5 mm whatever f_adh
+for f in ("3e2", "1e3", "1e4", "1e5"):
+    VARIANTS[f"edges, range_pw 5 um, f_adh {f}"] = VARIANTS[f"edges, f_adh {f}"] + ["contact.range_pw=5e-6"]
 work = tempfile.mkdtemp(prefix="dtb_sensitivity_")
 rec = Record(os.path.join("bench", "dtb_deposition_sensitivity.json"), "bench/dtb_deposition_sensitivity.py", P)
 runs = rec.runs
