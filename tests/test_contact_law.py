@@ -437,7 +437,8 @@ def test_capture_model_crystal_passing_a_deposit_crystal_stays_below_the_rolling
     velocity about the contact point, 6 pi mu r^2 v sin(theta), against the pair's rolling limit
     mu_r (r/2) F_adh. At half the critical speed it is captured touching the deposit crystal; at
     twice it goes on past (still in flight, beyond the range; its normal approach there, v cos(theta),
-    is below the sticking edge at e = 0.3: no bounce). Without the criterion (mu = 0) it is captured at both.
+    is below the sticking edge at e = 0.3: no bounce). Without the criterion (mu = 0) it is captured
+    at both (checked)."""
     r, f_adh, mu_r, mu, rpp = 12.5e-6, 1e3, 0.2, 2.13e-4, 17.3e-6
     m = 2795.0 * 4 / 3 * math.pi * r ** 3
     v_c = mu_r * (r / 2) * f_adh * 9.81 * m / (6 * math.pi * mu * r * r * 0.5)

@@ -106,5 +106,6 @@ def table():
              "bench/morph_factor.json"),
             ("contact softening", "crystal-wall overlap <= [numerics] overlap_limit d", "scene files, yade_scripts/limits.py"),
             ("DEM step", "safety <= 1 x the critical step", "yade_scripts/scene_file.py (FRACTION), study.py (override)"),
-            ("capture model", "energy and moment margins", "yade_scripts/capture_validity.py"),
+            ("capture model", "energy, force and moment margins (energy and moment modelled, not refused, with [contact] "
+             "sticking = \"edges\": tests/test_contact_law.py against the full law)", "yade_scripts/capture_validity.py"),
             ("capture swept step", "sweptFraction x smallest range per step", "yade_plugin/Capture.hpp")]
