@@ -141,6 +141,43 @@ def test_dtb_refuses_the_capture_model_where_it_is_not_valid(tmp_path):
     assert rc != 0 and "moment margin" in log and "mu_r" in log, log[-2000:]
 
 
+def test_dtb_with_the_edges_model_rolls_crystals_on_the_walls_shear_and_resumes(tmp_path):
+    """[contact] sticking = "edges" in the study (f_adh 200, mu_r 0.2, where the clean coil's wall
+    shear of about 4 U / R = 1.4e4 1/s beats the rolling limit on most of the wall): the study gives
+    every wall element its shear (wall_shear.npz, one vector per facet of walls.npz), the critical
+    shear in run.json is mu_r F_adh / (10 pi mu a^2) from the scene's numbers (to 1e-9), crystals
+    roll and bounce, and a resume (1 -> 2 ms) reads the same shear back (its case's latest fields
+    are no longer the clean flow), its counters continuing and the ledger balanced."""
+    import json
+    out = str(tmp_path / "edges")
+    args = [f"scene={SCENE}", "scale=default", f"out={out}", "contact.model=capture", "contact.mu_r=0.2", "injection=1",
+            "contact.sticking=edges", "crystals.f_adh=200", "deposit.model=wallLayer", "deposit.surface=held"]
+    rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"), args + ["t_end=1e-3"], 600)
+    assert rc == 0, log[-4000:]
+    r1 = json.load(open(os.path.join(out, "run.json")))
+    S, c1 = r1["scene_data"], r1["capture"]
+    a = S["crystals"]["d"] / 2
+    F = S["crystals"]["f_adh"] * 9.81 * S["crystals"]["rho"] * 4 / 3 * math.pi * a ** 3
+    G_c = 0.2 * F / (10 * math.pi * S["fluid"]["mu"] * a * a)
+    assert abs(c1["sticking"]["critical_shear_1_s"] / G_c - 1) < 1e-9, (c1["sticking"], G_c)
+    G = np.load(os.path.join(out, "wall_shear.npz"))["shear"]
+    assert G.shape == (len(np.load(os.path.join(out, "walls.npz"))["triangles"]), 3)
+    U = r1["mean_velocity"]
+    R = S["geometry"]["coil"]["inner_diameter"] / 2
+    assert 0.5 < np.median(np.linalg.norm(G, axis=1)) / (4 * U / R) < 2, np.median(np.linalg.norm(G, axis=1))
+    assert c1["sticking"]["rolling_wall_area_fraction"] > 0.5 and c1["roll_starts"] > 0, c1
+    rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"), args + ["t_end=2e-3", "resume=1"], 600)
+    assert rc == 0, log[-4000:]
+    c2 = json.load(open(os.path.join(out, "run.json")))["capture"]
+    assert np.array_equal(np.load(os.path.join(out, "wall_shear.npz"))["shear"], G)
+    assert c2["sticking"] == c1["sticking"], (c2["sticking"], c1["sticking"])
+    assert c2["roll_starts"] >= c1["roll_starts"] and c2["bounces"] >= c1["bounces"] and c2["captured"] > c1["captured"], (c1, c2)
+    s = read_csv(os.path.join(out, "series.csv"))
+    bal = (s["injected_mass_kg"] + s["added_mass_kg"] - s["present_mass_kg"] - s["removed_mass_kg"] - s["lost_mass_kg"]
+           - s["archived_mass_kg"])
+    assert np.abs(bal).max() < 1e-12 * s["injected_mass_kg"][-1], bal
+
+
 @pytest.mark.parametrize("surface", ["bodies", "held"])
 def test_dtb_with_the_deposit_as_a_wall_layer_balances_and_resumes(surface, tmp_path):
     """[deposit] model = "wallLayer" (capture model), with the surface crystals as bodies or held
