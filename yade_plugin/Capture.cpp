@@ -771,13 +771,21 @@ void CaptureEngine::action()
 	speedSqrtMassSeen = math::max(speedSqrtMassSeen, vsm);
 	maxSpeedSeen    = math::max(maxSpeedSeen, vmax);
 	largestMassSeen = math::max(largestMassSeen, largestGroupMass);
-	if (2 * vmax * scene->dt > sweptFraction * minRange)
+	if (2 * vmax * scene->dt > sweptFraction * minRange) {
+		// what drives it, for a diagnosis: its velocity, this step's force, and (relaxed drag) the fluid
+		// velocity and drag coefficient of the last exchange it relaxes towards
+		const State* s   = Body::byId(fastest, scene)->state.get();
+		auto         vec = [](const Vector3r& v) { return "(" + fmt(v[0]) + " " + fmt(v[1]) + " " + fmt(v[2]) + ")"; };
+		std::string  why = "; its velocity " + vec(s->vel) + " m/s, force " + vec(scene->forces.getForce(fastest)) + " N, mass " + fmt(s->mass) + " kg";
+		const auto*  fc  = coupling ? dynamic_cast<const FoamCoupling*>(coupling.get()) : nullptr;
+		if (fc && (size_t)fastest < fc->relaxUf.size())
+			why += ", fluid velocity of the last exchange " + vec(fc->relaxUf[fastest]) + " m/s, drag coefficient " + fmt(fc->relaxBeta[fastest]) + " kg/s";
 		throw std::runtime_error(
-		        "CaptureEngine: a crystal in flight (body " + std::to_string(fastest) + " at " + fmt(Body::byId(fastest, scene)->state->pos[0]) + " "
-		        + fmt(Body::byId(fastest, scene)->state->pos[1]) + " " + fmt(Body::byId(fastest, scene)->state->pos[2]) + ", "
+		        "CaptureEngine: a crystal in flight (body " + std::to_string(fastest) + " at " + vec(s->pos) + ", "
 		        + std::to_string(groupOf(fastest).size()) + " in its agglomerate) moves at " + fmt(vmax) + " m/s: with O.dt = " + fmt(scene->dt)
 		        + " s a pair could cross its capture surface (adhesive range " + fmt(minRange) + " m) within one step; O.dt must be below "
-		        + fmt(sweptFraction * minRange / (2 * vmax)) + " s (CaptureEngine.sweptFraction = " + fmt(sweptFraction) + ")");
+		        + fmt(sweptFraction * minRange / (2 * vmax)) + " s (CaptureEngine.sweptFraction = " + fmt(sweptFraction) + ")" + why);
+	}
 }
 
 Vector3r CaptureEngine::shearOn(Body::id_t wall, const Vector3r& n) const
