@@ -525,6 +525,24 @@ def capture_glance():
              gap=(b.state.pos - O.bodies[dep].state.pos).norm() - 2 * r, x=b.state.pos[0], mass=b.state.mass)
 
 
+def capture_leave():
+    """Capture model with bounce: a crystal at `gap` from a deposit crystal (fixed, same radius;
+    within the particle range) moving away from it at v (no gravity, no fluid; particle pairs feel
+    no adhesive force in the capture model, walls do: NearestWallAdhesion). Returns whether it was
+    captured."""
+    mat = material()
+    r, rng = P["r"], P["range_pp"]
+    O.bodies.append(utils.sphere((0, 0, 0), r, material=mat, fixed=True))
+    s = O.bodies.append(utils.sphere((0, 0, 2 * r + P["gap"]), r, material=mat))
+    O.bodies[s].state.vel = (0, 0, P["v"])
+    O.engines = st.dem_engines(range_factor=1 + rng / (2 * r), wall_range=P["range_pw"], contact_model="capture",
+                               verlet_dist=0.2 * r)
+    capture_engine().bounce = True
+    O.dt = 0.01 * rng / P["v"]
+    O.run(int(2 * rng / P["v"] / O.dt), True)
+    R.update(dynamic=O.bodies[s].dynamic, captured=capture_engine().nCaptured, z=O.bodies[s].state.pos[2] - 2 * r)
+
+
 def inject_profile():
     """The injector alone (no walls, no gravity) fills a disc of radius 0.95 R in front of a tube of
     radius R with the Poiseuille flux profile: returns the crystals' radial positions and axial
@@ -801,6 +819,6 @@ def sector_seams():
 {"python_bodies_exit": python_bodies_exit, "sector_seams": sector_seams, "seam_held_force": seam_held_force, "ledger": ledger, "morph_rain": morph_rain, "impact_pp": lambda: impact(False), "impact_pw": lambda: impact(True), "pull_off": pull_off,
  "passing": passing, "incline": incline, "energy_box": energy_box, "robustness": robustness,
  "dt_check": dt_check, "critical_step": critical_step, "pull_off_pp": pull_off_pp, "passing_pp": passing_pp, "rolling": rolling, "shear_roll": shear_roll,
- "inject_profile": inject_profile, "capture_shear": capture_shear, "capture_glance": capture_glance, "capture_wall": capture_wall, "capture_pair": capture_pair,
+ "inject_profile": inject_profile, "capture_shear": capture_shear, "capture_glance": capture_glance, "capture_leave": capture_leave, "capture_wall": capture_wall, "capture_pair": capture_pair,
  "capture_dt": capture_dt, "approach": approach, "settle": settle, "bury": bury}[case]()
 st.write_json(P["out"], R)

@@ -430,6 +430,19 @@ def test_capture_model_bounces_where_the_full_law_bounces(ratio, sticks, tmp_pat
         assert full["adhered"] == 0 and abs(full["vz"][0] - out) < 0.1 * out, (full, out)
 
 
+@pytest.mark.parametrize("ratio,captured", [(0.8, True), (1.25, False)])
+def test_capture_model_crystal_leaving_a_deposit_crystal_escapes_only_faster_than_adhesion_can_stop(ratio, captured, tmp_path):
+    """With bounce, a crystal halfway into a deposit crystal's range moving away from it at w:
+    adhesion (F_adh over the remaining half range; the capture model applies no particle-pair
+    force, so the engine decides) stops it unless w^2 > 2 (F_adh/m) delta/2; at 0.8 of that speed it
+    is captured, at 1.25 it escapes (a bounced crystal leaves from the range's edge). A rule letting
+    every receding crystal go fails the first (checked with the earlier build)."""
+    rng, f_adh = 20e-6, 1e3
+    w = ratio * math.sqrt(2 * f_adh * 9.81 * rng / 2)
+    r = case("capture_leave", tmp_path, f_adh=f_adh, range_pp=rng, gap=rng / 2, v=w)
+    assert (r["captured"] == 1) == captured and r["dynamic"] is not captured, r
+
+
 @pytest.mark.parametrize("ratio,stays", [(0.5, True), (2.0, False)])
 def test_capture_model_crystal_passing_a_deposit_crystal_stays_below_the_rolling_limit(ratio, stays, tmp_path):
     """A crystal following the flow past a deposit crystal (DTB case I fluid, f_adh 1e3, mu_r 0.2),

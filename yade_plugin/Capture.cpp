@@ -699,7 +699,7 @@ void CaptureEngine::action()
 		if (f1 && f2 && group[id1] >= 0 && group[id1] == group[id2]) continue;
 		if (bounce && (f1 || f2) && !rollers.count(f1 ? id1 : id2)) { // a roller's wall pair is its path, not an arrival
 			const Real e = p->kUnload > 0 ? std::sqrt(p->kn / p->kUnload) : Real(1);
-			if (f1 ? escapes(id1, f2 ? id2 : -1, n, p->adhForce, p->adhRange, e) : escapes(id2, -1, -n, p->adhForce, p->adhRange, e))
+			if (f1 ? escapes(id1, f2 ? id2 : -1, n, p->adhForce, p->adhRange, e, close) : escapes(id2, -1, -n, p->adhForce, p->adhRange, e, close))
 				continue;
 			if (!(f1 && f2) && s1 && s2 && rollsOff(f1 ? id1 : id2, f1 ? n : Vector3r(-n), p->adhForce, p->rollRadius, p->muR))
 				continue;
@@ -834,10 +834,11 @@ boost::python::list CaptureEngine::rollingIds() const
 	return out;
 }
 
-bool CaptureEngine::escapes(Body::id_t a, Body::id_t b, const Vector3r& n, Real adhForce, Real range, Real e)
+bool CaptureEngine::escapes(Body::id_t a, Body::id_t b, const Vector3r& n, Real adhForce, Real range, Real e, Real gap)
 {
 	// true: a (and b, in flight; b < 0: a fixed partner) do not stick: moving apart within range
-	// (after a bounce), or arriving faster than the sticking edge (then bounced here)
+	// faster than adhesion can stop over the rest of the range, or arriving faster than the
+	// sticking edge (then bounced here)
 	const std::vector<Body::id_t> A = groupOf(a), B = b >= 0 ? groupOf(b) : std::vector<Body::id_t>();
 	Real                          ma = 0, mb = 0;
 	for (Body::id_t i : A)
@@ -846,8 +847,8 @@ bool CaptureEngine::escapes(Body::id_t a, Body::id_t b, const Vector3r& n, Real 
 		mb += Body::byId(i, scene)->state->mass;
 	const Vector3r va = Body::byId(a, scene)->state->vel, vb = b >= 0 ? Body::byId(b, scene)->state->vel : Vector3r::Zero();
 	const Real     vn = (va - vb).dot(n); // approach speed along the normal a -> b
-	if (vn <= 0) return true;
-	const Real M = b >= 0 ? ma * mb / (ma + mb) : ma;
+	const Real     M  = b >= 0 ? ma * mb / (ma + mb) : ma;
+	if (vn <= 0) return !(adhForce > 0 && range > 0) || vn * vn > 2 * adhForce / M * math::max(range - gap, Real(0));
 	if (!(e > 0 && e < 1) || !(adhForce > 0) || !(range > 0)) return false; // no finite edge: sticks
 	// pulled in over delta (v1^2 = vn^2 + k, k = 2 F_adh delta / M), rebound at e v1, slowed again
 	// over delta on the way out: it escapes iff e^2 (vn^2 + k) > k, at sqrt(e^2 (vn^2 + k) - k)
@@ -872,8 +873,10 @@ bool CaptureEngine::rollsOff(Body::id_t a, const Vector3r& n, Real adhForce, Rea
 	Vector3r&               v = b->state->vel;
 	const Vector3r          vt = v - v.dot(n) * n;
 	if (6 * M_PI * fluidViscosity * r * r * vt.norm() <= muR * rollR * adhForce) return false;
-	v = vt;
-	nRollOffs += 1;
+	if (v.dot(n) > 0) { // an arrival (the steps after it, while it passes within range, are not counted)
+		v = vt;
+		nRollOffs += 1;
+	}
 	return true;
 }
 
@@ -1060,7 +1063,8 @@ void CaptureEngine::captureOnHeld()
 			const auto* hm = dynamic_cast<const AdhesiveFrictMat*>(held[best].material.get());
 			if (hm) {
 				const Real F = (mat->fAdh < hm->fAdh ? mat : hm)->adhesion(math::min(b->state->mass, held[best].mass));
-				if (escapes(Body::id_t(id), -1, n, F, math::min(mat->adhRangePP, hm->adhRangePP), math::min(mat->restitution, hm->restitution)))
+				if (escapes(Body::id_t(id), -1, n, F, math::min(mat->adhRangePP, hm->adhRangePP), math::min(mat->restitution, hm->restitution),
+				            math::max(gapBest, Real(0))))
 					continue;
 				if (rollsOff(Body::id_t(id), n, F, r * held[best].radius / (r + held[best].radius), math::min(mat->rollingFriction, hm->rollingFriction)))
 					continue;

@@ -97,8 +97,9 @@ public:
 		"pair's restitution) is not captured: it leaves along the normal at the full law's exit speed "
 		"sqrt(e^2 (v_n^2 + k) - k), k = 2 F_adh delta / M (pulled in over delta, rebound at e, slowed over delta on the "
 		"way out), momentum kept, and flies on (the full law's edge: one crystal sticks up to 1.0 v* and bounces at 1.4 v*, "
-		"bench/capture_vs_full.json part sticking). With bounce, a body within range moving away from its partner "
-		"(after a bounce) is not captured by it. With bounce and fluidViscosity > 0, a lone crystal arriving at a "
+		"bench/capture_vs_full.json part sticking). With bounce, a body within range at gap g moving away from its "
+		"partner at w escapes it (is not captured) iff w^2 > k (delta - g) / delta, adhesion then cannot pull it back "
+		"(a bounced body leaves from the range's edge); otherwise it is captured. With bounce and fluidViscosity > 0, a lone crystal arriving at a "
 		"deposit crystal does not stay where the drag of its tangential velocity (the flow's, which it follows), "
 		"6 pi mu a^2 |v_t| about the contact point, beats the pair's rolling limit mu_r R* F_adh (R* = r_i r_j / (r_i + "
 		"r_j)): it goes on past it (its normal velocity removed), as the full law's crystal rolls over a deposit "
@@ -267,7 +268,7 @@ public:
 	void                                 meetWall(Body::id_t id, const Vector3r& n, Real gap, Real adhForce, Body::id_t wall);
 	void                                 stopRolling(Body::id_t id);
 	void                                 moveRollers();
-	bool                                 escapes(Body::id_t a, Body::id_t b, const Vector3r& n, Real adhForce, Real range, Real e);
+	bool                                 escapes(Body::id_t a, Body::id_t b, const Vector3r& n, Real adhForce, Real range, Real e, Real gap);
 	bool                                 rollsOff(Body::id_t a, const Vector3r& n, Real adhForce, Real rollR, Real muR);
 };
 REGISTER_SERIALIZABLE(CaptureEngine);
