@@ -19,7 +19,7 @@ P = st.parse_args(dict(out="case.json", e=0.5, E=1e8, r=10e-6, rho=2795.0, v=0.1
                        tan_ratio=1.0, steps=0, n=0, dt_frac=1e-3, seed=1, vz=0.2, freeze=False,
                        rest_duration=1e-4, rest_fraction=0.05, vx=0.5, e_wall=0.0, mu_r=0.0, mu_f=1e-2, shear_ratio=1.0,
                        angle=0.0, model="full", ring=1.2, ox=0.5, roll_time=0.0, block=0.0, morph=1.0, flux_inner=0.0,
-                       arc=360.0, shear_down=0.0, bounce=0), sys.argv[2:])
+                       arc=360.0, shear_down=0.0, bounce=0, entrance_x=0.0, entrance_len=0.0), sys.argv[2:])
 R = {}
 
 
@@ -172,6 +172,9 @@ def capture_wall():
     O.engines = st.dem_engines(range_factor=1 + P["range_pp"] / (2 * r), wall_range=rng, contact_model="capture",
                                verlet_dist=0.2 * r)
     capture_engine().rollTime = P["roll_time"]
+    if P["entrance_len"] > 0:   # an entrance slab [entrance_x, entrance_x + entrance_len) along x
+        cap = capture_engine()
+        cap.entrancePoint, cap.entranceNormal, cap.entranceLength = (P["entrance_x"], 0, 0), (1, 0, 0), P["entrance_len"]
     O.dt = P["dt_frac"] * rng / max(P["vx"], P["vz"])
     O.run(int((L / 4) / P["vx"] / O.dt), True)
     b = O.bodies[s]

@@ -297,6 +297,18 @@ def test_capture_where_the_path_enters_the_wall_range(vz, tmp_path):
     assert abs(r["approach"] - vz * math.sqrt(r["mass"])) < 1e-9 * vz * math.sqrt(r["mass"]), r
 
 
+def test_capture_entrance_is_a_slab_downstream_of_the_injection_plane(tmp_path):
+    """CaptureEngine.entranceLength excludes the slab [0, length) downstream of the entrance plane
+    (the DTB's entrance tests cover a crystal inside it); a crystal upstream of the plane is
+    captured as anywhere (the valve injects mid-domain, above its ports: the half-space test this
+    replaces left every crystal below the injection plane uncapturable while the wall's adhesion
+    still pulled it, to 2.2 m/s at the ports, where the swept check stopped the run; the earlier
+    build fails this test)."""
+    rng, L = 20e-6, 400 * 10e-6
+    r = case("capture_wall", tmp_path, f_adh=1e3, range_pw=rng, vx=0.1, vz=0.2, dt_frac=0.05, entrance_x=L, entrance_len=2 * L)
+    assert r["n_captured"] == 1 and r["dynamic"] is False, r
+
+
 @pytest.mark.parametrize("ratio,captured", [(0.9, True), (1.1, False)])
 def test_capture_only_within_the_wall_range(ratio, captured, tmp_path):
     """Flying parallel to the wall at a gap of 0.9 / 1.1 wall ranges: captured / never."""

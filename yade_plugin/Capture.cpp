@@ -690,9 +690,7 @@ void CaptureEngine::action()
 		const bool        s1 = isSphere(b1), s2 = isSphere(b2);
 		const bool        f1 = s1 && b1->isDynamic(), f2 = s2 && b2->isDynamic(); // in flight
 		// a crystal in flight within the entrance is neither captured nor joined yet
-		if (entranceLength > 0
-		    && ((f1 && (b1->state->pos - entrancePoint).dot(entranceNormal) < entranceLength)
-		        || (f2 && (b2->state->pos - entrancePoint).dot(entranceNormal) < entranceLength)))
+		if ((f1 && inEntrance(b1->state->pos)) || (f2 && inEntrance(b2->state->pos)))
 			continue;
 		const Vector3r&   n  = geo->normal;                                         // from 1 to 2
 		const Real        close = math::max(gap, Real(0));
@@ -1032,7 +1030,7 @@ void CaptureEngine::captureOnHeld()
 		const shared_ptr<Body>& b = (*scene->bodies)[id];
 		if (!isSphere(b.get()) || !b->isDynamic()) continue;   // (one captured earlier in this loop is no longer dynamic)
 		const Vector3r x = b->state->pos;
-		if (entranceLength > 0 && (x - entrancePoint).dot(entranceNormal) < entranceLength) continue;
+		if (inEntrance(x)) continue;
 		const auto* mat = adhMat(b.get());
 		if (!mat) continue;
 		const Real r     = static_cast<const Sphere*>(b->shape.get())->radius;

@@ -115,7 +115,7 @@ public:
 		((int, depositMask, 0, , "groupMask given to a crystal when it is captured (0: unchanged). With the walls' mask equal to it and sharing a bit with the collider's avoidSelfInteractionMask, deposit-deposit and deposit-wall pairs are never made: a captured crystal's own such pairs are erased at capture, so the deposit costs the collider nothing (SPEC.md section 4)."))
 		((Vector3r, entrancePoint, Vector3r::Zero(), , "A point of the inlet plane [m] (with entranceNormal and entranceLength)."))
 		((Vector3r, entranceNormal, Vector3r::UnitX(), , "Unit normal of the inlet plane, into the domain."))
-		((Real, entranceLength, 0, , "Crystals in flight whose centre is within this distance downstream of the inlet plane are neither captured nor joined: crystals appear there (the injection slab), already within the adhesive ranges of the wall and of the crystals injected next to them; captured at birth they build a pile in the slab that stops the injection (seen, bench/deposit_cost.py). 0: none [m]."))
+		((Real, entranceLength, 0, , "Crystals in flight whose centre is within this distance downstream of the inlet plane (a slab: not upstream of it, where a scene like the valve, injecting mid-domain, has walls to capture on) are neither captured nor joined: crystals appear there (the injection slab), already within the adhesive ranges of the wall and of the crystals injected next to them; captured at birth they build a pile in the slab that stops the injection (seen, bench/deposit_cost.py). 0: none [m]."))
 		((Real, sweptFraction, 0.5, , "Largest fraction of the smallest adhesive range a crystal may move in one step, at twice the fastest crystal's speed (a pair approaching head-on)."))
 		((Real, minRange, 0, Attr::readonly, "Smallest adhesive range of the crystals' materials [m] (set on the first step)."))
 		((Real, maxSpeed, 0, Attr::readonly, "Fastest crystal in flight at the last step [m/s]."))
@@ -270,6 +270,11 @@ public:
 	void                                 moveRollers();
 	bool                                 escapes(Body::id_t a, Body::id_t b, const Vector3r& n, Real adhForce, Real range, Real e, Real gap);
 	bool                                 rollsOff(Body::id_t a, const Vector3r& n, Real adhForce, Real rollR, Real muR);
+	bool                                 inEntrance(const Vector3r& x) const
+	{
+		const Real s = (x - entrancePoint).dot(entranceNormal);
+		return entranceLength > 0 && s >= 0 && s < entranceLength;
+	}
 };
 REGISTER_SERIALIZABLE(CaptureEngine);
 
