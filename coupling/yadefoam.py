@@ -16,7 +16,7 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CASES = os.path.join(REPO, "foam_cases")
 sys.path.insert(0, REPO)
-from yade_scripts.scene_file import DISPERSION_MODELS, FLOW_MODELS  # noqa: E402  (defined once)
+from yade_scripts.scene_file import DISPERSION_DRIFTS, DISPERSION_MODELS, FLOW_MODELS  # noqa: E402  (defined once)
 
 
 # the U (and k, epsilon) linear solver: "smooth" for the conduits (PBiCGStab breaks down on an
@@ -96,7 +96,7 @@ def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0
     and fluid velocity and the fluid feels its mean (start_fluid and dem_engines follow the case).
     u_solver: a key of U_SOLVERS (the geometry's `u_solver`, where it has one). dispersion: the
     turbulent fluctuation the particles see, {'model': 'none'} (the default) or {'model':
-    'LangevinRAS', 'Sct': 0.9, 'seed': 1} (a RAS flow only;
+    'LangevinRAS', 'Sct': 0.9, 'seed': 1, 'drift': 'wellMixed' | 'none'} (a RAS flow only;
     scalePimpleFoam/dispersion/dispersionModel.H). sector_images: a sector mesh's seams (a geometry's
     `seams`: axisPoint, axis, angle [rad]): a particle found in no cell is coupled at its image
     rotated by +-angle (an agglomerate member beyond a seam)."""
@@ -120,6 +120,8 @@ def case_values(*, rho, mu, fluid_dt, end_time, initial_U, inlet_U, gravity=(0.0
         raise ValueError(f"dispersion model {dispersion['model']} needs a RAS flow (k and nu_t), not flow laminar")
     if not dispersion.get("Sct", 1.0) > 0:
         raise ValueError(f"dispersion Sct (turbulent Schmidt number) must be > 0, got {dispersion['Sct']!r}")
+    if dispersion.get("drift", "wellMixed") not in DISPERSION_DRIFTS:
+        raise ValueError(f"dispersion drift must be one of {', '.join(DISPERSION_DRIFTS)}, got {dispersion['drift']!r}")
     values = dict(
         RHO_F=float(rho), NU_F=float(mu) / float(rho), FLUID_DT=float(fluid_dt), END_TIME=float(end_time),
         WRITE_INTERVAL=int(write_interval), GRAVITY="(%r %r %r)" % tuple(float(g) for g in gravity),

@@ -51,6 +51,11 @@ P = st.parse_args(dict(
     # in a fluid at rest whose turbulence is frozen at k, epsilon (fvOptions constraints, RAS flow);
     # the walk (none | LangevinRAS) with this Schmidt number
     n_side=4, k=1e-4, epsilon=1e-3, dispersion="none", sct=0.9,
+    # dispersion, inhomogeneous: k = k (1 + k_wave sin(2 pi x / k_period)) with epsilon uniform,
+    # frozen by switching the turbulence model off (nu_t from k and epsilon once, at the start);
+    # n_long x n_side^2 tracers spread evenly over x in [0.1, 0.9] lx (y, z: the middle half);
+    # drift: the walk's drift (wellMixed | none)
+    k_wave=0.0, k_period=0.02, n_long=16, drift="wellMixed", walk_seed=1,
 ), sys.argv[2:])
 out = os.path.abspath(P["out"])
 case = os.path.join(out, "case")
@@ -77,13 +82,29 @@ if case_name == "dispersion":
     # inlet values that give k and epsilon (yadefoam.inlet_turbulence with U_ref = 1 m/s)
     turb = dict(flow="realizableKE", U_ref=1.0, turbulence_intensity=float(np.sqrt(P["k"] / 1.5)),
                 turbulence_length=0.09 ** 0.75 * P["k"] ** 1.5 / P["epsilon"],
-                dispersion={"model": P["dispersion"], "Sct": P["sct"]})
+                dispersion={"model": P["dispersion"], "Sct": P["sct"], "drift": P["drift"],
+                            "seed": int(P["walk_seed"])})
 yadefoam.prepare_case("conduit", case, box, yadefoam.case_values(**turb,
     rho=P["rho_f"], mu=P["mu_f"], initial_U=flow(box.cell_centres()), inlet_U=lambda m: flow(m.inlet_face_centres),
     wall_U=P["wall"], gravity=g, end_time=1e9, fluid_dt=P["fluid_dt"], tol=P["tol"], alpha_min=0.2,
     trace_particles=1, void_fraction=vf, force_models=models, two_way=bool(P["two_way"]),
     velocity_interpolation=P["interpolation"], drag_relaxation=P["drag_coupling"] == "relaxed"), n_procs=P["n_procs"])
-if case_name == "dispersion":
+if case_name == "dispersion" and P["k_wave"]:
+    if not 0 < P["k_wave"] < 1 or P["n_procs"] != 1:
+        raise SystemExit("k_wave must be in (0, 1), with n_procs=1")
+    kx = P["k"] * (1 + P["k_wave"] * np.sin(2 * np.pi * box.cell_centres()[:, 0] / P["k_period"]))
+    for name, vals in (("k", kx), ("epsilon", np.full(len(kx), P["epsilon"]))):
+        path = os.path.join(case, "0", name)
+        text = open(path).read()
+        field = "nonuniform List<scalar> %d\n(\n%s\n)" % (len(vals), "\n".join(repr(float(v)) for v in vals))
+        text, n = re.subn(r"internalField\s+uniform\s+[^;]+;", lambda _: f"internalField {field};", text, count=1)
+        assert n == 1, f"no uniform internalField in 0/{name}"
+        open(path, "w").write(text)
+    path = os.path.join(case, "constant", "turbulenceProperties")
+    text, n = re.subn(r"turbulence\s+on;", "turbulence off;", open(path).read())
+    assert n == 1, "no 'turbulence on' in turbulenceProperties"
+    open(path, "w").write(text)
+elif case_name == "dispersion":
     # frozen turbulence: OpenFOAM's fixed-value constraints hold k and epsilon in every cell
     with open(os.path.join(case, "system", "fvOptions"), "w") as fh:
         fh.write("FoamFile { version 2.0; format ascii; class dictionary; object fvOptions; }\n"
@@ -135,6 +156,10 @@ elif case_name == "probe":
     if len(ys) != n_probe:
         raise SystemExit(f"probe: {len(ys)} heights for {n_probe} diameters")
     centres = [((i + 0.5) * h[0], ys[i], (P["nz"] // 2 + 0.5) * h[2]) for i in range(n_probe)]
+elif case_name == "dispersion" and P["k_wave"]:
+    n, nl = int(P["n_side"]), int(P["n_long"])
+    axes = [(np.arange(nl) + 0.5) / nl * 0.8 + 0.1] + [(np.arange(n) + 0.5) / n * 0.5 + 0.25] * 2
+    centres = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3) * L
 elif case_name == "dispersion":
     n = int(P["n_side"])
     grid = np.stack(np.meshgrid(*[np.arange(n)] * 3, indexing="ij"), -1).reshape(-1, 3)

@@ -619,3 +619,68 @@ def test_dispersion_is_taylors_at_any_fluid_step(tmp_path, steps_per_T):
     assert abs(err) < 0.05, f"after {t[-1] / T:.1f} T_L: msd {got[-1]:.4g} m2, Taylor {ref[-1]:.4g} m2 ({100 * err:+.1f}%)"
     # isotropic: each component on its own (standard error 2.2%, 4 of them)
     assert np.all(np.abs(msd[-1] / ref[-1] - 1) < 0.09), msd[-1] / ref[-1]
+
+
+def _inhomogeneous_walk(tmp_path, drift, steps_per_T, t_end, seed=1):
+    """Tracers spread evenly along a box of fluid at rest whose frozen k varies along x as
+    k0 (1 + 0.6 sin(2 pi x / 20 mm)), epsilon uniform (so sigma varies 2x, T_L 4x, D 16x);
+    returns (result, lambda)."""
+    k0, eps, sct, lam = 1.35e-3, 5.625e-3, 0.9, 0.02
+    T0 = 0.25 * 1.5 / sct * k0 / eps   # T_L = D/sigma^2 = C_mu k^2/(Sc_t eps) / (2k/3), C_mu = 0.25 at rest
+    dt = T0 / steps_per_T
+    args = [f"k={k0!r}", f"epsilon={eps!r}", f"sct={sct!r}", "k_wave=0.6", f"k_period={lam!r}", f"drift={drift}",
+            "dispersion=LangevinRAS", "d_p=5e-5", "rho_p=1000.0", "gravity=0.0", "forces=MorsiAlexanderDrag",
+            "drag_coupling=relaxed", "two_way=0", "U_in=0.0", "lx=0.1", "ly=0.08", "lz=0.08",
+            "nx=250", "ny=4", "nz=4", "n_long=64", "n_side=16", f"fluid_dt={dt!r}",
+            f"dem_sub={max(1, int(round(dt / 5e-5)))}", f"fluid_steps={int(round(t_end / dt))}", f"walk_seed={seed}"]
+    name = f"{drift}{seed}"
+    res = run_fluid_case("dispersion", str(tmp_path / name), args, timeout=900)
+    case = tmp_path / name / "case"
+    last = max((d for d in os.listdir(case) if d.replace(".", "").replace("e-", "").isdigit() and float(d) > 0), key=float)
+    x = np.array(res["cell_centres"])[:, 0]
+    k_ref = k0 * (1 + 0.6 * np.sin(2 * np.pi * x / lam))
+    assert np.allclose(foam_fields.read_internal_field(str(case / last / "k")), k_ref, rtol=1e-6), "k is not frozen"
+    nut = foam_fields.read_internal_field(str(case / last / "nut"))
+    assert np.allclose(nut, 0.25 * k_ref ** 2 / eps, rtol=1e-3), "nu_t is not C_mu k^2/epsilon (C_mu = 0.25 at rest)"
+    return res, lam
+
+
+@pytest.mark.parametrize("steps_per_T", [10.0])
+def test_dispersion_keeps_uniform_tracers_uniform_where_turbulence_varies(tmp_path, steps_per_T):
+    """Thomson's (1987) well-mixed condition: tracers spread evenly stay even whatever k and
+    nu_t do. Frozen k varying 4x along x (sigma 2x, T_L 4x, D 16x): after 4 mean T_L (the
+    tracers cross the bands: rms displacement checked > a quarter period) the count in the
+    low-k half of the middle two periods over the count in the high-k half (from the same start
+    counts) stays 1 within 3 Poisson standard errors with the wellMixed drift; the uncorrected
+    walk, in the same run, collects tracers in the low-k half (more than 5 standard errors:
+    the test can see the effect it guards against). The fluid step is T_L/10 (a = dt/T_L
+    0.07-0.26 along x; steps of 1.5% of the period): the valve's walk runs at a << 1. wellMixed
+    pools 2 seeds (16384 tracers each; measured 0.951 and 1.001, SE 0.022 each; the uncorrected
+    walk 1.51). At a of 0.65-2.6 (steps of 12% of the period, outside the gradients' first
+    order) the drift over-corrects: 0.84 (README)."""
+    L = np.array([0.1, 0.08, 0.08])
+
+    def counts(p, keep, lam):
+        x = p[keep, 0]
+        mid = (x >= 0.03) & (x < 0.07)
+        low = np.sin(2 * np.pi * x / lam) < 0
+        return np.array([np.sum(mid & low), np.sum(mid & ~low)])
+    ratio = {}
+    for drift, seeds in (("wellMixed", (1, 2)), ("none", (1,))):
+        start, end = np.zeros(2), np.zeros(2)
+        for seed in seeds:
+            res, lam = _inhomogeneous_walk(tmp_path, drift, steps_per_T, 0.4, seed)
+            p0, p1 = np.array(res["centres"]), np.array(res["pos_all"])
+            inside = np.all((p1 > 0) & (p1 < L), axis=1)   # a tracer that left the mesh lost its fluid
+            rms = np.sqrt(np.mean((p1[inside, 0] - p0[inside, 0]) ** 2))
+            assert rms > lam / 4, f"{drift}: tracers moved {1e3 * rms:.2f} mm rms: they did not cross the bands"
+            start += counts(p0, np.ones(len(p0), bool), lam)
+            end += counts(p1, inside, lam)
+        lo1, hi1 = end
+        r = (lo1 / hi1) / (start[0] / start[1])
+        se = np.sqrt(1 / lo1 + 1 / hi1)
+        ratio[drift] = (r, se, lo1, hi1)
+    r, se, lo, hi = ratio["wellMixed"]
+    assert abs(r - 1) < 3 * se, f"wellMixed: low/high count ratio {r:.3f} (SE {se:.3f}; {lo} vs {hi})"
+    r, se, lo, hi = ratio["none"]
+    assert r - 1 > 5 * se, f"drift none: ratio {r:.3f} (SE {se:.3f}): the uncorrected walk should collect in low k"

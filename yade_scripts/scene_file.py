@@ -37,6 +37,9 @@ READINGS = ("per_m3_solution", "per_m3_tube_day", "kg_per_s")
 FLOW_MODELS = ("laminar", "realizableKE")
 # the turbulent fluctuation crystals see in a RAS flow (coupling/scalePimpleFoam/dispersion/dispersionModel.H)
 DISPERSION_MODELS = ("none", "LangevinRAS")
+# the walk's drift (dispersionModel.H): wellMixed meets Thomson's well-mixed condition where k and
+# nu_t vary; none is the uncorrected walk (collects crystals where they are small: at walls)
+DISPERSION_DRIFTS = ("wellMixed", "none")
 # the walk's fluctuation is clipped at this many sigma (7.5e-8 of the draws): the crystals' speed
 # then has a bound, max |U| + WALK_SIGMAS sigma_max, that the capture model's flight step uses
 WALK_SIGMAS = 6.0
@@ -60,7 +63,8 @@ STICKING = ("always", "edges")
 SHARED = {
     "fluid": {"rho": POSITIVE, "mu": POSITIVE, "flow_rate": NON_NEGATIVE, "flow_rate_unit": one_of(*FLOW_UNITS)},
     "flow": {"model": one_of(*FLOW_MODELS), "turbulence_intensity": POSITIVE, "turbulence_length": POSITIVE,
-             "dispersion": one_of(*DISPERSION_MODELS), "turbulent_schmidt": POSITIVE},
+             "dispersion": one_of(*DISPERSION_MODELS), "turbulent_schmidt": POSITIVE,
+             "dispersion_drift": one_of(*DISPERSION_DRIFTS)},
     "crystals": {"rho": POSITIVE, "d": POSITIVE, "f_adh": NON_NEGATIVE, "solid_rate": NON_NEGATIVE,
                  "solid_rate_reading": one_of(*READINGS)},
     "contact": {"E": POSITIVE, "e_pp": FRACTION, "e_pw": FRACTION, "mu_s": NON_NEGATIVE, "mu_d": NON_NEGATIVE,
@@ -89,7 +93,7 @@ SHARED = {
 # then this long at the run's step [s] (default 0)
 # flight_safety: the capture model's DEM step in relaxation times, with the relaxed drag (default: safety)
 TURBULENCE_KEYS = {"turbulence_intensity", "turbulence_length"}
-OPTIONAL = {"flow": TURBULENCE_KEYS | {"dispersion", "turbulent_schmidt"}, "contact": {"model", "sticking"},
+OPTIONAL = {"flow": TURBULENCE_KEYS | {"dispersion", "turbulent_schmidt", "dispersion_drift"}, "contact": {"model", "sticking"},
             "numerics": {"precursor_dt", "precursor_settle", "flight_safety"}}
 GEOMETRIES = {
     "coil": {"inner_diameter": POSITIVE, "coil_diameter": POSITIVE, "pitch": POSITIVE, "length": POSITIVE,
@@ -326,7 +330,8 @@ def dispersion(S):
     fl = S["flow"]
     model = fl.get("dispersion", "none")
     return {"model": model} if model == "none" else {"model": model, "Sct": float(fl.get("turbulent_schmidt", 0.9)),
-                                                       "maxSigmas": WALK_SIGMAS}
+                                                       "maxSigmas": WALK_SIGMAS,
+                                                       "drift": fl.get("dispersion_drift", "wellMixed")}
 
 
 def force_models(S):

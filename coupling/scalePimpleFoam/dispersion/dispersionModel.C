@@ -30,7 +30,12 @@ LangevinRAS::LangevinRAS(const particleCloud& cloud, const dictionary& coeffs)
     dispersionModel(cloud, coeffs),
     Sct_(coeffs.lookupOrDefault<scalar>("Sct", 0.9)),
     maxSigmas_(coeffs.lookupOrDefault<scalar>("maxSigmas", 6)),
-    rnd_(coeffs.lookupOrDefault<label>("seed", 1) + 7919*Pstream::myProcNo())
+    rnd_(coeffs.lookupOrDefault<label>("seed", 1) + 7919*Pstream::myProcNo()),
+    drift_(driftSwitch(coeffs)),
+    gradSigma_(IOobject("dispersionGradSigma", cloud.mesh().time().timeName(), cloud.mesh()), cloud.mesh(),
+               dimensionedVector(dimless/dimTime, Zero)),
+    gradD_(IOobject("dispersionGradD", cloud.mesh().time().timeName(), cloud.mesh()), cloud.mesh(),
+           dimensionedVector(dimVelocity, Zero))
 {
     if (!(Sct_ > 0))
     {
@@ -53,9 +58,25 @@ LangevinRAS::LangevinRAS(const particleCloud& cloud, const dictionary& coeffs)
 }
 
 
+bool LangevinRAS::driftSwitch(const dictionary& coeffs)
+{
+    const word d(coeffs.lookupOrDefault<word>("drift", "wellMixed"));
+    if (d != "wellMixed" && d != "none")
+    {
+        FatalIOErrorInFunction(coeffs) << "dispersion LangevinRAS: unknown drift " << d
+            << "; valid: wellMixed none" << exit(FatalIOError);
+    }
+    return d == "wellMixed";
+}
+
+
 void LangevinRAS::correct()
 {
     ++exchange_;
+    if (!drift_) return;
+    // collective (processor patches): every rank calls correct() each exchange
+    gradSigma_ = fvc::grad(sqrt(2.0/3*max(*k_, dimensionedScalar("zero", k_->dimensions(), 0.0))));
+    gradD_ = fvc::grad(max(*nut_, dimensionedScalar("zero", nut_->dimensions(), 0.0))/Sct_);
 }
 
 
@@ -94,14 +115,19 @@ vector LangevinRAS::fluctuation(label i, scalar dt)
         w_[id] = w0;
         return Zero;
     }
+    const scalar sigma = sqrt(sig2), TL = D/sig2;
+    // the state relaxes to b (zero without drift): the exact OU step about b
+    const vector b = TL*gradSigma_[cell];
     scalar e, s1, g, c, s2;
-    stepCoefficients(dt*sig2/D, e, s1, g, c, s2);
+    stepCoefficients(dt/TL, e, s1, g, c, s2);
     const vector z1 = gauss(), z2 = gauss();
-    w_[id] = e*w0 + s1*z1;
-    vector m = g*w0 + c*z1 + s2*z2;
-    const scalar mm = mag(m);
-    if (mm > maxSigmas_) m *= maxSigmas_/mm;
-    return sqrt(sig2)*m;
+    w_[id] = b + e*(w0 - b) + s1*z1;
+    const vector m = b + g*(w0 - b) + c*z1 + s2*z2;
+    vector u = sigma*m + (1 - g)*(gradD_[cell] - sigma*b);
+    // the bound the capture model's swept check relies on: |u'| <= maxSigmas sigma
+    const scalar mu = mag(u);
+    if (mu > maxSigmas_*sigma) u *= maxSigmas_*sigma/mu;
+    return u;
 }
 
 } // End namespace Foam

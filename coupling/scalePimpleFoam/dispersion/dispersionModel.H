@@ -14,9 +14,15 @@
     the step is against T_L (holding the value at the step's start would give D times
     (a/2)(1+e)/(1-e), a = dt/T_L, e = exp(-a): +31% at a = 2). The state is kept per body id in units of sigma,
     so it follows the particle through cells of different k; a particle new to this rank starts
-    from the stationary distribution. No drift correction: where D varies the walk does not meet
-    Thomson's (1987) well-mixed condition and tracers collect where D is small (at walls with
-    wall functions), which can over-predict deposition (not measured yet). "seed": the random
+    from the stationary distribution. "drift" wellMixed (default) | none: where k and D vary a walk
+    without drift collects tracers where they are small (at walls with wall functions: it
+    over-predicts deposition), against Thomson's (1987) well-mixed condition. wellMixed gives
+    the state w the drift grad(sigma) of the normalised Langevin equation (Wilson, Legg &
+    Thomson 1983; exact well-mixed for steps << T_L: w relaxes to b = T_L grad(sigma)) and the
+    particle the rest of the random displacement model's drift grad(D), weighted by 1 - g(a)
+    (g = (1 - e^-a)/a, the part of a step's correlation the held sigma loses): exact for
+    steps >> T_L, and for constant T_L at any step. Gradients: fvc::grad of the cell fields
+    each exchange (tests/test_fluid.py checks uniform tracers stay uniform). "seed": the random
     generator's seed (each rank adds its number). "maxSigmas" c (default 6): the fluctuation given
     is clipped to c sigma in magnitude (the process itself is not), so a crystal's speed has a
     bound the capture model's swept check can use; at 6 it clips 7.5e-8 of the draws.
@@ -70,11 +76,14 @@ class LangevinRAS : public dispersionModel
     Random rnd_;
     const volScalarField* k_ = nullptr;
     const volScalarField* nut_ = nullptr;
+    const bool drift_;
+    volVectorField gradSigma_, gradD_;   // this exchange's (zero with drift none)
     // by body id: the process's value in units of sigma, and the exchange that set it
     List<vector> w_;
     labelList seen_;
     label exchange_ = 0;
 
+    static bool driftSwitch(const dictionary& coeffs);
     vector gauss() { return vector(rnd_.GaussNormal<scalar>(), rnd_.GaussNormal<scalar>(), rnd_.GaussNormal<scalar>()); }
 
 public:
