@@ -328,7 +328,18 @@ class Study:
         if self.contact_model != "capture" or scene_file.dispersion(self.scene)["model"] == "none":
             return
         folder = os.path.join(self.case, yadefoam.latest_time(self.case))
-        U, k = (read_internal_field(os.path.join(folder, f)) for f in ("U", "k"))
+        U, k, nut = (read_internal_field(os.path.join(folder, f)) for f in ("U", "k", "nut"))
+        disp = scene_file.dispersion(self.scene)
+        if disp.get("drift") == "wellMixed":
+            a = self.fluid_dt * np.max(2 * np.asarray(k, float) / 3 / np.maximum(np.asarray(nut, float) / disp["Sct"], 1e-300))
+            if a > limits.WALK_STEP_OVER_TL_MAX:
+                e = (f"fluid_dt = {self.fluid_dt:g} s is {a:.3g} Lagrangian times of the turbulent walk where T_L is "
+                     f"smallest (limit {limits.WALK_STEP_OVER_TL_MAX:g}: beyond it the well-mixed drift is not validated; "
+                     f"yade_scripts/limits.py)")
+                if not self.allow_beyond:
+                    raise StudyError(f"{self.kind}: {e} (beyond_limits=1 runs it anyway)")
+                print(f"{self.kind}: WARNING: beyond a measured limit: {e}", file=sys.stderr)
+                self.beyond_limits = e
         u_max = float(np.max(np.linalg.norm(np.atleast_2d(U), axis=1)))
         v = 1.1 * (u_max + scene_file.WALK_SIGMAS * math.sqrt(2 * float(np.max(k)) / 3))
         if v > self.flight_speed:
@@ -510,6 +521,7 @@ class Study:
         self.out = out = StudyOutputs(self.out_dir, P["resume"])
         self.n_of = {key: max(1, int(round(R[key + "_dt"] / dt))) for key in ("output", "vtk", "checkpoint")}
         self.beyond_limits = None
+        self.allow_beyond = bool(P["beyond_limits"])
         try:   # every measured limit (yade_scripts/limits.py), before anything is built
             limits.check(self.kind, S, R, N, geo.mean_velocity, (geo.volume / geo.n_cells) ** (1.0 / 3.0))
         except limits.LimitError as e:
