@@ -621,18 +621,18 @@ def test_dispersion_is_taylors_at_any_fluid_step(tmp_path, steps_per_T):
     assert np.all(np.abs(msd[-1] / ref[-1] - 1) < 0.09), msd[-1] / ref[-1]
 
 
-def _inhomogeneous_walk(tmp_path, drift, steps_per_T, t_end, seed=1):
+def _inhomogeneous_walk(tmp_path, drift, eps, steps_per_T, n_T, dem_dt, seed=1):
     """Tracers spread evenly along a box of fluid at rest whose frozen k varies along x as
-    k0 (1 + 0.6 sin(2 pi x / 20 mm)), epsilon uniform (so sigma varies 2x, T_L 4x, D 16x);
-    returns (result, lambda)."""
-    k0, eps, sct, lam = 1.35e-3, 5.625e-3, 0.9, 0.02
+    k0 (1 + 0.6 sin(2 pi x / 20 mm)), epsilon uniform (so sigma varies 2x, T_L 4x, D 16x), for
+    n_T mean Lagrangian times T0; returns (result, lambda)."""
+    k0, sct, lam = 1.35e-3, 0.9, 0.02
     T0 = 0.25 * 1.5 / sct * k0 / eps   # T_L = D/sigma^2 = C_mu k^2/(Sc_t eps) / (2k/3), C_mu = 0.25 at rest
-    dt = T0 / steps_per_T
+    dt, t_end = T0 / steps_per_T, n_T * T0
     args = [f"k={k0!r}", f"epsilon={eps!r}", f"sct={sct!r}", "k_wave=0.6", f"k_period={lam!r}", f"drift={drift}",
             "dispersion=LangevinRAS", "d_p=5e-5", "rho_p=1000.0", "gravity=0.0", "forces=MorsiAlexanderDrag",
             "drag_coupling=relaxed", "two_way=0", "U_in=0.0", "lx=0.1", "ly=0.08", "lz=0.08",
             "nx=250", "ny=4", "nz=4", "n_long=64", "n_side=16", f"fluid_dt={dt!r}",
-            f"dem_sub={max(1, int(round(dt / 5e-5)))}", f"fluid_steps={int(round(t_end / dt))}", f"walk_seed={seed}"]
+            f"dem_sub={max(1, int(round(dt / dem_dt)))}", f"fluid_steps={int(round(t_end / dt))}", f"walk_seed={seed}"]
     name = f"{drift}{seed}"
     res = run_fluid_case("dispersion", str(tmp_path / name), args, timeout=900)
     case = tmp_path / name / "case"
@@ -645,19 +645,24 @@ def _inhomogeneous_walk(tmp_path, drift, steps_per_T, t_end, seed=1):
     return res, lam
 
 
-@pytest.mark.parametrize("steps_per_T", [10.0])
-def test_dispersion_keeps_uniform_tracers_uniform_where_turbulence_varies(tmp_path, steps_per_T):
+# (epsilon, fluid steps per mean T_L, run length in T_L, DEM step): a = dt/T_L 0.07-0.26 with the
+# walk's rms step per fluid step 0.10 of k's length lambda/(2 pi) (tracers 1/700 of T_L: DEM step
+# tau_p/3), and a = 0.65-2.6 with steps of 0.22 (T_L 4x shorter; DEM step 3 tau_p, the relaxed
+# drag is implicit). Steps of 0.84 (a 0.65-2.6 at the first epsilon) over-correct: 0.84 (README).
+WELL_MIXED_CASES = {"a 0.1": (5.625e-3, 10.0, 4.0, 5e-5), "a 1": (0.0211, 1.0, 40.0, 4e-4)}
+
+
+@pytest.mark.parametrize("case", list(WELL_MIXED_CASES))
+def test_dispersion_keeps_uniform_tracers_uniform_where_turbulence_varies(tmp_path, case):
     """Thomson's (1987) well-mixed condition: tracers spread evenly stay even whatever k and
-    nu_t do. Frozen k varying 4x along x (sigma 2x, T_L 4x, D 16x): after 4 mean T_L (the
+    nu_t do. Frozen k varying 4x along x (sigma 2x, T_L 4x, D 16x): after 4-40 mean T_L (the
     tracers cross the bands: rms displacement checked > a quarter period) the count in the
     low-k half of the middle two periods over the count in the high-k half (from the same start
     counts) stays 1 within 3 Poisson standard errors with the wellMixed drift; the uncorrected
     walk, in the same run, collects tracers in the low-k half (more than 5 standard errors:
-    the test can see the effect it guards against). The fluid step is T_L/10 (a = dt/T_L
-    0.07-0.26 along x; steps of 1.5% of the period): the valve's walk runs at a << 1. wellMixed
-    pools 2 seeds (16384 tracers each; measured 0.951 and 1.001, SE 0.022 each; the uncorrected
-    walk 1.51). At a of 0.65-2.6 (steps of 12% of the period, outside the gradients' first
-    order) the drift over-corrects: 0.84 (README)."""
+    the test can see the effect it guards against). wellMixed pools 2 seeds (16384 tracers each;
+    measured at a 0.1: 0.951 and 1.001, SE 0.022 each, the uncorrected walk 1.51; at a 1: 0.973 and
+    0.978, uncorrected 2.1). The valve's walk runs at a < 0.2 with steps of 0.02 cell."""
     L = np.array([0.1, 0.08, 0.08])
 
     def counts(p, keep, lam):
@@ -669,7 +674,7 @@ def test_dispersion_keeps_uniform_tracers_uniform_where_turbulence_varies(tmp_pa
     for drift, seeds in (("wellMixed", (1, 2)), ("none", (1,))):
         start, end = np.zeros(2), np.zeros(2)
         for seed in seeds:
-            res, lam = _inhomogeneous_walk(tmp_path, drift, steps_per_T, 0.4, seed)
+            res, lam = _inhomogeneous_walk(tmp_path, drift, *WELL_MIXED_CASES[case], seed=seed)
             p0, p1 = np.array(res["centres"]), np.array(res["pos_all"])
             inside = np.all((p1 > 0) & (p1 < L), axis=1)   # a tracer that left the mesh lost its fluid
             rms = np.sqrt(np.mean((p1[inside, 0] - p0[inside, 0]) ** 2))

@@ -32,11 +32,13 @@ FLIGHT_SAFETY_MAX = {"ssv": 3.0}
 # the morphological factor, per scene kind: the largest M measured within the error budget on the
 # scene's deposit set-up (bench/morph_factor.json); a kind not measured takes none (M = 1 only)
 MORPH_MAX = {}
-# the turbulent walk's well-mixed drift: the fluid step over the Lagrangian time T_L = nu_t/(Sc_t 2k/3)
-# in the cell where it is smallest. Uniform tracers stayed uniform (within 3 SE, 2 seeds) at a =
-# 0.07-0.26 (tests/test_fluid.py); at 0.65-2.6 the drift over-corrects (low-k/high-k count ratio
-# 0.84-0.86, measured with a short and a long Lagrangian length). The valve at m3/h: a <= 0.19.
-WALK_STEP_OVER_TL_MAX = 0.26
+# the turbulent walk's well-mixed drift is exact to first order in the gradients at any fluid step
+# over T_L; what breaks it is a walk step comparable with the length over which k varies. Limit: the
+# rms step over one fluid step, sigma dt sqrt(V(a)) (V the OU interval mean's variance, a = dt/T_L),
+# over the cell size (the shortest variation a mesh resolves), the largest cell by cell. Uniform
+# tracers stayed uniform at 0.10 and 0.22 of k's length lambda/(2 pi) (a 0.07-0.26 and 0.65-2.6;
+# tests/test_fluid.py); at 0.84 the drift over-corrects (low-k/high-k count 0.84). Valve: 0.02.
+WALK_STEP_OVER_CELL_MAX = 0.22
 
 COMBINATIONS = ("capture model + wall layer + entrance (bench/deposit_cost.json, bench/morph_factor.json)",
                 "capture model + held flow 0.005-0.04 (bench/flow_hold.json)",
@@ -107,7 +109,7 @@ def table():
             ("[numerics] flow_hold", f"{FLOW_HOLD_MAX:g}", "bench/flow_hold.json"),
             ("[numerics] flight_safety (capture model, relaxed drag)",
              ", ".join(f"{k}: {v:g}" for k, v in FLIGHT_SAFETY_MAX.items()) + "; others: = safety", "bench/valve_exchange.json"),
-            ("turbulent walk: fluid step / T_L (well-mixed drift)", f"{WALK_STEP_OVER_TL_MAX:g} in every cell",
+            ("turbulent walk: rms step per fluid step / cell size (well-mixed drift)", f"{WALK_STEP_OVER_CELL_MAX:g} in every cell",
              "tests/test_fluid.py (well-mixed tracers), README"),
             ("morphological factor", ", ".join(f"{k}: {v:g}" for k, v in MORPH_MAX.items()) or "1 (none validated)",
              "bench/morph_factor.json"),

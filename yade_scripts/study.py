@@ -331,11 +331,15 @@ class Study:
         U, k, nut = (read_internal_field(os.path.join(folder, f)) for f in ("U", "k", "nut"))
         disp = scene_file.dispersion(self.scene)
         if disp.get("drift") == "wellMixed":
-            a = self.fluid_dt * np.max(2 * np.asarray(k, float) / 3 / np.maximum(np.asarray(nut, float) / disp["Sct"], 1e-300))
-            if a > limits.WALK_STEP_OVER_TL_MAX:
-                e = (f"fluid_dt = {self.fluid_dt:g} s is {a:.3g} Lagrangian times of the turbulent walk where T_L is "
-                     f"smallest (limit {limits.WALK_STEP_OVER_TL_MAX:g}: beyond it the well-mixed drift is not validated; "
-                     f"yade_scripts/limits.py)")
+            from geometry.polymesh import cell_centres_and_volumes, read_polymesh
+            vol = cell_centres_and_volumes(*read_polymesh(os.path.join(self.case, "constant", "polyMesh"))[:4])[1]
+            sig2 = 2 * np.maximum(np.asarray(k, float), 0) / 3
+            a = self.fluid_dt * sig2 / np.maximum(np.asarray(nut, float) / disp["Sct"], 1e-300)
+            V = np.where(a > 1e-6, 2 * (a - 1 + np.exp(-a)) / np.maximum(a, 1e-6) ** 2, 1.0)
+            ratio = float(np.max(np.sqrt(sig2 * V) * self.fluid_dt / np.cbrt(vol)))
+            if ratio > limits.WALK_STEP_OVER_CELL_MAX:
+                e = (f"fluid_dt = {self.fluid_dt:g} s: the turbulent walk's rms step is {ratio:.3g} of a cell (limit "
+                     f"{limits.WALK_STEP_OVER_CELL_MAX:g}: beyond it the well-mixed drift is not validated; yade_scripts/limits.py)")
                 if not self.allow_beyond:
                     raise StudyError(f"{self.kind}: {e} (beyond_limits=1 runs it anyway)")
                 print(f"{self.kind}: WARNING: beyond a measured limit: {e}", file=sys.stderr)

@@ -20,9 +20,13 @@
     the state w the drift grad(sigma) of the normalised Langevin equation (Wilson, Legg &
     Thomson 1983; exact well-mixed for steps << T_L: w relaxes to b = T_L grad(sigma)) and the
     particle the rest of the random displacement model's drift grad(D), weighted by 1 - g(a)
-    (g = (1 - e^-a)/a, the part of a step's correlation the held sigma loses): exact for
-    steps >> T_L, and for constant T_L at any step. Gradients: fvc::grad of the cell fields
-    each exchange (tests/test_fluid.py checks uniform tracers stay uniform). "seed": the random
+    (g = (1 - e^-a)/a, the part of a step's correlation the held sigma loses). To first order
+    in the gradients a uniform suspension then has zero flux at any a = dt/T_L, for varying
+    sigma and varying T_L (the state's mean at x is b - dt (sigma' g + sigma a' g_a)/(1 - e);
+    the flux sigma g mu + (1-g) D' - (dt/2) (sigma^2 V(a))' cancels, V the interval mean's
+    variance): what breaks it is a step comparable with k's length of variation (limit in
+    yade_scripts/limits.py). Gradients: fvc::grad of the cell fields each exchange
+    (tests/test_fluid.py checks uniform tracers stay uniform). "seed": the random
     generator's seed (each rank adds its number). "maxSigmas" c (default 6): the fluctuation given
     is clipped to c sigma in magnitude (the process itself is not), so a crystal's speed has a
     bound the capture model's swept check can use; at 6 it clips 7.5e-8 of the draws.
