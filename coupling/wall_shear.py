@@ -1,5 +1,5 @@
 """The wall's shear rate from a fluid case, per YADE wall element: what the capture model's rolling
-criterion reads (CaptureEngine.setWallShear, `[contact] sticking = "moment"`).
+criterion reads (CaptureEngine.setWallShear, `[contact] sticking = "edges"`).
 
 Per wall face of the mesh (patches of type wall): the owner cell's velocity along the wall over the
 distance from the face centre to the cell centre, times (nu + nu_t at the wall) / nu where the case
