@@ -328,22 +328,7 @@ class Study:
         if self.contact_model != "capture" or scene_file.dispersion(self.scene)["model"] == "none":
             return
         folder = os.path.join(self.case, yadefoam.latest_time(self.case))
-        U, k, nut = (read_internal_field(os.path.join(folder, f)) for f in ("U", "k", "nut"))
-        disp = scene_file.dispersion(self.scene)
-        if disp.get("drift") == "wellMixed":
-            from geometry.polymesh import cell_centres_and_volumes, read_polymesh
-            vol = cell_centres_and_volumes(*read_polymesh(os.path.join(self.case, "constant", "polyMesh"))[:4])[1]
-            sig2 = 2 * np.maximum(np.asarray(k, float), 0) / 3
-            a = self.fluid_dt * sig2 / np.maximum(np.asarray(nut, float) / disp["Sct"], 1e-300)
-            V = np.where(a > 1e-6, 2 * (a - 1 + np.exp(-a)) / np.maximum(a, 1e-6) ** 2, 1.0)
-            ratio = float(np.max(np.sqrt(sig2 * V) * self.fluid_dt / np.cbrt(vol)))
-            if ratio > limits.WALK_STEP_OVER_CELL_MAX:
-                e = (f"fluid_dt = {self.fluid_dt:g} s: the turbulent walk's rms step is {ratio:.3g} of a cell (limit "
-                     f"{limits.WALK_STEP_OVER_CELL_MAX:g}: beyond it the well-mixed drift is not validated; yade_scripts/limits.py)")
-                if not self.allow_beyond:
-                    raise StudyError(f"{self.kind}: {e} (beyond_limits=1 runs it anyway)")
-                print(f"{self.kind}: WARNING: beyond a measured limit: {e}", file=sys.stderr)
-                self.beyond_limits = e
+        U, k = (read_internal_field(os.path.join(folder, f)) for f in ("U", "k"))
         u_max = float(np.max(np.linalg.norm(np.atleast_2d(U), axis=1)))
         v = 1.1 * (u_max + scene_file.WALK_SIGMAS * math.sqrt(2 * float(np.max(k)) / 3))
         if v > self.flight_speed:
@@ -354,6 +339,33 @@ class Study:
             print(f"{self.kind}: turbulent walk: flight speed bound {v:.3g} m/s (1.1 (max |U| {u_max:.3g} m/s + "
                   f"{scene_file.WALK_SIGMAS:g} sigma)): "
                   f"{self.sub} DEM steps per fluid step")
+
+    def _beyond_limit(self, e):
+        """A setting beyond a measured limit: refused, or run with a warning (beyond_limits=1, run.json)."""
+        if not self.allow_beyond:
+            raise StudyError(f"{self.kind}: {e} (beyond_limits=1 runs it anyway, for a bench that measures the limit)")
+        print(f"{self.kind}: WARNING: beyond a measured limit: {e}", file=sys.stderr)
+        self.beyond_limits = str(e)
+
+    def _check_walk_step(self):
+        """The well-mixed drift's limit (limits.WALK_STEP_OVER_CELL_MAX), from the flow the run starts
+        from: the walk's rms step per fluid step over the cell size, cell by cell."""
+        from postproc.foam_fields import read_internal_field
+        from geometry.polymesh import cell_centres_and_volumes, read_polymesh
+        disp = scene_file.dispersion(self.scene)
+        if disp["model"] == "none" or disp.get("drift") != "wellMixed":
+            return
+        folder = os.path.join(self.case, yadefoam.latest_time(self.case))
+        k, nut = (np.asarray(read_internal_field(os.path.join(folder, f)), float) for f in ("k", "nut"))
+        vol = cell_centres_and_volumes(*read_polymesh(os.path.join(self.case, "constant", "polyMesh"))[:4])[1]
+        sig2 = 2 * np.maximum(k, 0) / 3
+        a = self.fluid_dt * sig2 / np.maximum(nut / disp["Sct"], 1e-300)
+        V = np.where(a > 1e-6, 2 * (a - 1 + np.exp(-a)) / np.maximum(a, 1e-6) ** 2, 1.0)   # OU interval mean's variance
+        ratio = float(np.max(np.sqrt(sig2 * V) * self.fluid_dt / np.cbrt(vol)))
+        if ratio > limits.WALK_STEP_OVER_CELL_MAX:
+            self._beyond_limit(f"fluid_dt = {self.fluid_dt:g} s: the turbulent walk's rms step is {ratio:.3g} of a cell "
+                               f"(limit {limits.WALK_STEP_OVER_CELL_MAX:g}: beyond it the well-mixed drift is not "
+                               f"validated; yade_scripts/limits.py)")
 
     def _set_wall_shear(self, cap, resume):
         """[contact] sticking = "edges": the walls' shear rates (coupling/wall_shear.py) from the flow
@@ -529,10 +541,7 @@ class Study:
         try:   # every measured limit (yade_scripts/limits.py), before anything is built
             limits.check(self.kind, S, R, N, geo.mean_velocity, (geo.volume / geo.n_cells) ** (1.0 / 3.0))
         except limits.LimitError as e:
-            if not P["beyond_limits"]:
-                raise StudyError(f"{self.kind}: {e} (beyond_limits=1 runs it anyway, for a bench that measures the limit)")
-            print(f"{self.kind}: WARNING: beyond a measured limit: {e}", file=sys.stderr)
-            self.beyond_limits = str(e)
+            self._beyond_limit(e)
         self._materials()
         self._walls_and_step(geo)
         self.validity = {}
@@ -565,12 +574,14 @@ class Study:
                                  f"(no {', '.join(missing)}); start the run again without resume")
             t0 = meta["t"]
             self._resume_case(meta)
+            self._check_walk_step()
             self._walk_flight_step()
         else:
             for f in [out.ckpt + ".json"] + [out.csv_path(n) for n in ("series", "regions", "engines")]:
                 if os.path.exists(f):
                     os.remove(f)
             self._new_case(geo)
+            self._check_walk_step()
             self._walk_flight_step()
         # one parked sphere far away keeps FoamCoupling's id list non-empty before the first
         # injection (it overlaps no fluid box, so it is never sent)
