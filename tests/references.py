@@ -117,3 +117,71 @@ def sphere_on_wall_in_shear(mu, a, G):
     resting on a plane wall in the shear flow u = G y: F = 1.7005 x 6 pi mu a^2 G (the Stokes
     drag at its centre's velocity G a, times 1.7005), T = 0.944 x 4 pi mu a^3 G."""
     return 1.7005 * 6 * np.pi * mu * a * a * G, 0.944 * 4 * np.pi * mu * a ** 3 * G
+
+
+def cd_thick_orifice_idelchik(l_over_d):
+    """Idelchik, Handbook of Hydraulic Resistance (3rd ed., 1996), diagram 4-11: a thick-edged
+    orifice between two large volumes, quadratic regime (Re > 1e5): zeta = 0.5 + tau + 1 (+ the
+    bore's friction, added by the caller), tau = (2.4 - l) 10^-phi, phi = 0.25 + 0.535 l^8/(0.05 + l^7)
+    (the jet's contraction and re-expansion inside the orifice; l = length/diameter <= 2.4).
+    Returns Cd = 1/sqrt(zeta)."""
+    lb = min(l_over_d, 2.4)
+    tau = (2.4 - lb) * 10 ** -(0.25 + 0.535 * lb ** 8 / (0.05 + lb ** 7))
+    return 1 / np.sqrt(1.5 + tau)
+
+
+def cd_long_orifice_lichtarowicz(l_over_d, Re):
+    """Lichtarowicz, Duggins & Markland (1965), J. Mech. Eng. Sci. 7(2) 210-219: discharge
+    coefficient of a square-edged long orifice fed from a plenum, 1/Cd = 1/Cdu + 20 (1 + 2.25 l)/Re
+    - 0.0015 l/(1 + 7.5 log10(0.00015 Re)^2), Cdu = 0.827 - 0.0085 l (l = length/diameter; fitted
+    on l from 2 to 10, Re from 10 to 2e4)."""
+    cdu = 0.827 - 0.0085 * l_over_d
+    inv = 1 / cdu + 20 * (1 + 2.25 * l_over_d) / Re - 0.0015 * l_over_d / (1 + 7.5 * np.log10(0.00015 * Re) ** 2)
+    return 1 / inv
+
+
+def blasius_f(Re):
+    """Darcy friction factor of a smooth duct, Blasius (1913): 0.316 Re^-0.25 (turbulent,
+    Re 4e3-1e5); 64/Re below 2300."""
+    return 64 / Re if Re < 2300 else 0.316 * Re ** -0.25
+
+
+def valve_port_loss(G, Q, rho, mu, cd, regain):
+    """Static pressure drop [Pa] from entrance 1 (annulus, z = 0) to the duct's outlet of the valve
+    (SPEC.md 3b, geometry dict G as in ssv.toml) at flow rate Q [m3/s], as a network of textbook
+    losses: annulus friction to the rows (Blasius on the hydraulic diameter); the annulus's
+    dividing flow regaining `regain` (0..1) of the Bernoulli pressure rise as it slows past each row
+    (0: none, 1: all of it); each port row a plenum-fed orifice, dp = rho v^2 / (2 Cd^2) from the
+    annulus's static pressure to the bore's; the bore a collecting header whose radial jets bring no
+    axial momentum, so above a row its static pressure is p_sump - rho V^2 (momentum balance,
+    uniform profile: Bajura & Jones 1976); friction in the bore to the ledge and in the duct
+    (Blasius); the ledge a sudden expansion (Borda-Carnot: the pressure rises by rho V2 (V1 - V2)).
+    The split between the two rows is what makes both paths' drops equal. Returns the total and
+    its terms."""
+    from scipy.optimize import brentq
+    r_c, r_h = G["casing_id"] / 2, G["housing_od"] / 2
+    r_b, r_d = G["bore_diameter"] / 2, G["duct_id"] / 2
+    z1, z2 = sorted(G["row_z"])
+    n = G["ports_per_row"]
+    a_port = n * np.pi * G["port_diameter"] ** 2 / 4          # one row's ports
+    a_ann, a_bore, a_duct = np.pi * (r_c ** 2 - r_h ** 2), np.pi * r_b ** 2, np.pi * r_d ** 2
+    dh = 2 * (r_c - r_h)
+    va, vb, vd = Q / a_ann, Q / a_bore, Q / a_duct
+
+    def fric(v, length, d):
+        return blasius_f(rho * v * d / mu) * length / d * rho * v * v / 2
+
+    def mismatch(q):   # q: the fraction of Q through row 1; returns row 2's drop - row 1's
+        p_a1 = -fric(va, z1, dh) + regain * rho * (va ** 2 - ((1 - q) * va) ** 2) / 2
+        p_a2 = p_a1 - fric((1 - q) * va, z2 - z1, dh) + regain * rho * ((1 - q) * va) ** 2 / 2
+        p_s = p_a1 - rho * (q * Q / a_port) ** 2 / (2 * cd ** 2)          # the sump's, at row 1's exit
+        p_2 = p_s - rho * (q * vb) ** 2                                     # the bore at row 2
+        return (p_a2 - p_2) - rho * ((1 - q) * Q / a_port) ** 2 / (2 * cd ** 2), p_a1, p_s
+
+    q = brentq(lambda x: mismatch(x)[0], 1e-6, 1 - 1e-6)
+    _, p_a1, p_s = mismatch(q)
+    p_bore = p_s - rho * vb ** 2                                            # above row 2
+    p_ledge = p_bore - fric(vb, G["ledge_z"] - z2, 2 * r_b)
+    p_out = p_ledge + rho * vd * (vb - vd) - fric(vd, G["duct_top"] - G["ledge_z"], 2 * r_d)
+    return dict(total=-p_out, row1_fraction=q, annulus=-p_a1, port_row1=p_a1 - p_s, collector=rho * vb ** 2,
+                borda_rise=rho * vd * (vb - vd), port_head=rho * (Q / (2 * a_port)) ** 2 / 2)

@@ -157,6 +157,11 @@ def test_limits_refuse_what_was_not_measured_and_cite_their_source():
     dr = json.load(open(os.path.join(REPO, "bench", "drag_relaxation.json")))
     assert limits.HELD_INTERVAL_OVER_TAU == dr["largest_interval_held_over_tau"]
     assert limits.RELAXED_INTERVAL_OVER_TAU == dr["largest_interval_relaxed_over_tau"]
+    ve = json.load(open(os.path.join(REPO, "bench", "valve_exchange.json")))["runs"]
+    within = [v["fluid_dt_over_tau"] for v in ve.values() if v.get("completed") and v["within_criterion"]]
+    assert round(max(within), 1) == limits.RELAXED_INTERVAL_MAX["ssv"], within
+    assert not any(v["fluid_dt_over_tau"] <= limits.RELAXED_INTERVAL_MAX["ssv"] for v in ve.values()
+                   if v.get("completed") and not v["within_criterion"])
     assert dr["runs"]["held 2"]["diverged"] and not dr["runs"]["relaxed 10"]["diverged"]
     assert limits.RELAXED_PARTICLE_COURANT >= dr["runs"]["relaxed 30"]["particle_courant"] - 0.05
     fh = json.load(open(os.path.join(REPO, "bench", "flow_hold.json")))["held"]
@@ -170,7 +175,7 @@ def test_limits_refuse_what_was_not_measured_and_cite_their_source():
     R = dict(scene_file.scale(S, "default"))
     limits.check("dtb", S, R, S["numerics"], 0.85, 8e-5)   # make dtb's own settings pass
     R["fluid_dt"] = 1.5 * tau
-    with pytest.raises(limits.LimitError, match=r"fluid_dt = .* 1\.5 crystal relaxation times.*\"held\" is 1 .*drag_relaxation"):
+    with pytest.raises(limits.LimitError, match=r"fluid_dt = .* 1\.5 crystal relaxation times.*\"held\" for 'dtb' scenes is 1 .*drag_relaxation"):
         limits.check("dtb", S, R, S["numerics"], 0.85, 8e-5)
     S["forces"]["drag_coupling"] = "relaxed"
     limits.check("dtb", S, R, S["numerics"], 0.85, 2e-3)   # particle Courant 2 x 0.85 x 6.8e-4 / 2e-3 = 0.58

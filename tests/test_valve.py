@@ -430,6 +430,7 @@ def test_ssv_turbulent_run_with_its_walk_resumes_without_loss_or_repeat(tmp_path
     (["parcel_weight=0.5"], "parcel_weight = 0.5 is invalid"),
     (["geometry.valve.injection_z=[0.07,0.2]"], "injection_z"),
     (["numerics.flight_safety=10"], "flight_safety = 10 is beyond the largest measured"),
+    (["fluid_dt=2e-3"], "for 'ssv' scenes is 26.7 (bench/valve_exchange.json)"),
     (["flow.dispersion=LangevinRAS"], '[flow] dispersion = "LangevinRAS" needs a RAS flow model'),
     (["flow.dispersion_drift=upwind"], "dispersion_drift must be one of wellMixed, none, got 'upwind'"),
     (["numerics.ddt_correction=half"], "ddt_correction must be one of openfoam, full, got 'half'"),
@@ -488,3 +489,33 @@ def test_the_full_ddt_correction_keeps_the_steady_valve_flow_when_the_step_chang
         off[name] = np.abs(after[5:] - pre.mean()).max() / np.ptp(pre)
     assert off["full"] <= 2.0, off
     assert off["openfoam"] > 2.0, off
+
+
+def test_clean_valve_dp_at_the_m3h_reading_is_near_the_port_loss_network(tmp_path):
+    """Issue 16's loss-coefficient check, at the m3/h reading (ports Re 8600, where the named
+    sources hold): the sector's clean dp (12/6 mm tets, realizable k-epsilon, 2 s at 2.5e-3 s from
+    the annular profile, mean of the last quarter; 3 s at 5e-3 s gave 217 Pa; at 5e-3 s a flow
+    1.2 x larger diverges at 0.6 s: that step is near its Courant edge) within 25% of the network of
+    textbook losses (tests/references.valve_port_loss: the ports as plenum-fed short orifices, the
+    bore as a collecting header, Borda-Carnot at the ledge) at every corner of its own uncertainty:
+    the port's Cd from Idelchik's thick orifice (0.76, l/d 1.06; quadratic regime) and from
+    Lichtarowicz et al. (0.81, at the ports' Re; fitted on l/d 2-10), and the annulus regaining
+    none or all of its Bernoulli pressure as it slows past the rows (188-236 Pa). A sector carrying
+    the whole Q, or one port row shut, is far outside. The collector term (rho V_bore^2, 190 Pa) is
+    most of it: the ports' own loss is about 1.3 port heads."""
+    sys.path.insert(0, os.path.join(REPO, "tests"))
+    import references
+    q = 14.4 / 3600
+    v = Valve(coarsened(G, 2.0), flow_rate=q)
+    dp = yadefoam.clean_flow(str(tmp_path / "m3h"), v, SSV["fluid"]["rho"], SSV["fluid"]["mu"], 0.0025, 800, timeout=900,
+                             flow="realizableKE", U_ref=v.mean_velocity, turbulence_intensity=0.05,
+                             turbulence_length=0.004, ddt_corr=1.0)
+    assert len(dp) == 800 and np.isfinite(dp).all()
+    cfd = dp[600:].mean()
+    rho, mu = SSV["fluid"]["rho"], SSV["fluid"]["mu"]
+    l_over_d = (G["housing_od"] - G["bore_diameter"]) / 2 / G["port_diameter"]
+    re_port = rho * q / (2 * G["ports_per_row"] * math.pi * G["port_diameter"] ** 2 / 4) * G["port_diameter"] / mu
+    assert 8000 < re_port < 9000, re_port
+    cds = (references.cd_thick_orifice_idelchik(l_over_d), references.cd_long_orifice_lichtarowicz(l_over_d, re_port))
+    est = [references.valve_port_loss(G, q, rho, mu, cd, regain)["total"] for cd in cds for regain in (0.0, 1.0)]
+    assert all(abs(cfd / e - 1) < 0.25 for e in est), (cfd, est)
