@@ -58,7 +58,7 @@ def analyse(folder):
                                   - series["removed_mass_kg"][-1] - series["lost_mass_kg"][-1]
                                   - (series["archived_mass_kg"][-1] if "archived_mass_kg" in series else 0.0))),
         rungs=rungs_text_rows(run), accelerations=run["accelerations"], dem_dt=run["dem_dt"], dem_dt_crit=run["dem_dt_crit"],
-        dean_number=run["dean_number"], wall_seconds=float(series["wall_s"][-1]), clean_dp_correlation_Pa=clean_dp(S, run),
+        dean_number=run["dean_number"], wall_seconds=study_run.wall_seconds(series), clean_dp_correlation_Pa=clean_dp(S, run),
         injection_deferred=int(run.get("injection_deferred", 0)), entrance_length_m=float(run.get("entrance_length_m", 0.0)),
         entrance_wall_m=float(run.get("entrance_wall_m", 0.0)))
     mass_fit = np.polyfit(series["t"], series["adhered_mass_kg"], 1)

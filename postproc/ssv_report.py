@@ -11,6 +11,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from postproc import acceleration_error, actuation, study_run  # noqa: E402
+from yade_scripts import limits  # noqa: E402
 from postproc.foam_fields import read_csv, region_names  # noqa: E402
 from yade_scripts.scene_file import crystal_mass, flow_rate  # noqa: E402
 
@@ -126,12 +127,14 @@ def analyse(folder):
     # the clean loss in port velocity heads (whole valve's ports: the sector's velocity is the same)
     v_port = run["valve"]["mean_velocity_m_s"]["ports"]
     clean["K_ports"] = float(clean["dp_Pa"] / (0.5 * S["fluid"]["rho"] * v_port ** 2))
+    # the bore collects the ports' radial jets: its static pressure falls by rho V_bore^2 (momentum)
+    clean["K_collector"] = float(2 * (run["valve"]["mean_velocity_m_s"]["bore"] / v_port) ** 2)
     rise = series["dp_Pa"] - clean["dp_Pa"]
     T = seed["t_extrapolate"]
     fit_m, fit_dp = linear_fit(td, adh), linear_fit(td, rise)
     res = dict(
         title=S["title"], crystal_density=S["crystals"]["rho"], range_pw_m=S["contact"]["range_pw"], t_end=float(t[-1]), t_dep_end=float(td[-1]), parcel_weight=W, sector_deg=run["sector_deg"],
-        mesh_factor=run["mesh_factor"], cells=run["cells"], wall_seconds=run["wall_seconds_this_run"],
+        mesh_factor=run["mesh_factor"], cells=run["cells"], wall_seconds=study_run.wall_seconds(series), wall_seconds_last_segment=run["wall_seconds_this_run"],
         flow_model=S["flow"]["model"], dispersion=S["flow"].get("dispersion", "none"), flow_rate=S["fluid"]["flow_rate"], flow_rate_unit=S["fluid"]["flow_rate_unit"],
         valve=run["valve"], accelerations=run["accelerations"], capture=run.get("capture", {}),
         injected_mass_kg=float(inj[-1]), adhered_mass_kg=float(adh[-1]), removed_mass_kg=float(rem[-1]),
@@ -224,11 +227,20 @@ def valve_rungs(run, folder, parcels_adhered):
         # the next longer step the bench measured
         longer = sorted(((dt, v) for dt, _, v in _exchange_variants(ex)
                          if dt > run["fluid_dt"] and "error_p95_over_range_pw" in v), key=lambda x: x[0])
+        limit = limits.RELAXED_INTERVAL_MAX.get("ssv", limits.RELAXED_INTERVAL_OVER_TAU)
         nxt = (f" (at {longer[0][0]:.3g} s crystals move by {longer[0][1]['error_p95_over_range_pw']:.2g} wall ranges, p95; "
-               "the relaxed drag's limit, yade_scripts/limits.py, keeps the step below 10 relaxation times)") if longer else ""
-        rows.append(("exchange interval (relaxed drag)", f"fluid_dt {run['fluid_dt']:.4g} s", None,
-                     "the exchange bench's reference step, not measured against a shorter one" + nxt if at_ref
-                     else "not measured at this step", VALVE_EXCHANGE))
+               f"yade_scripts/limits.py keeps the step below {limit:g} relaxation times)") if longer else ""
+        here = next((v for dt, fs, v in _exchange_variants(ex) if abs(dt / run["fluid_dt"] - 1) < 1e-6
+                     and fs == N["flight_safety"]), None) if ex else None
+        if at_ref:
+            rows.append(("exchange interval (relaxed drag)", f"fluid_dt {run['fluid_dt']:.4g} s", None,
+                         "the exchange bench's reference step, not measured against a shorter one" + nxt, VALVE_EXCHANGE))
+        else:
+            rows.append(("exchange interval (relaxed drag)", f"fluid_dt {run['fluid_dt']:.4g} s",
+                         here and here["error_p95_over_range_pw"],
+                         "with the flight step, measured together: the p95 position error after 1.5 s over the wall range "
+                         f"against {ex['reference'].replace(':', ' s, flight_safety ')}" if here else "not measured at this step",
+                         VALVE_EXCHANGE))
     if run["contact_model"] == "capture":
         rows.append(("capture events", "capture model", None,
                      "not measured on the valve against the full law (its springs need ~1e-8 s steps here); a-priori "
@@ -372,7 +384,7 @@ def report(res, folder):
 Geometry {v['geometry']}. A {res['sector_deg']:g} deg sector with rotational periodic seams, {res['cells']} cells
 (mesh factor {res['mesh_factor']:g}), {res['flow_model']} flow at {res['flow_rate']:g} {res['flow_rate_unit']}
 (Reynolds numbers: {', '.join(f"{k} {x:.0f}" for k, x in v['reynolds'].items())}). Flow time {res['t_end']:.4g} s,
-deposit time {res['t_dep_end']:.4g} s, {res['wall_seconds']:.0f} s of wall time. Each simulated crystal stands for
+deposit time {res['t_dep_end']:.4g} s, {res['wall_seconds']:.0f} s of wall time over its segments (the last {res['wall_seconds_last_segment']:.0f} s; pauses count). Each simulated crystal stands for
 {res['parcel_weight']:g} (parcels); masses are of the whole valve (the sector's x {360 / res['sector_deg']:g}).
 Plots: `regions_pressure.png`, `deposit_facets.png`; ParaView: `deposit_walls.vtu` (mass per facet area),
 `vtk/particles_*.vtu`.
@@ -410,7 +422,9 @@ Plots: `regions_pressure.png`, `deposit_facets.png`; ParaView: `deposit_walls.vt
 ## Pressure drop
 
 - clean valve: {c['dp_Pa']:.4g} Pa ({c['source']}; first coupled row {c['first_row_dp_Pa']:.4g} Pa), {c['K_ports']:.3g}
-  velocity heads of the ports' mean velocity (a square-edged entry and exit alone would be 1.5). The solver's
+  velocity heads of the ports' mean velocity (a square-edged port's entry and exit alone would be about 1.5, the bore's
+  momentum as a collecting header, rho V_bore^2, {c['K_collector']:.3g} more; the network of these losses is checked
+  at the m3/h reading in tests/test_valve.py, 188-236 Pa against 211 Pa). The solver's
   pressure has no hydrostatic part: the head rho g H = {res['hydrostatic_head_Pa']:.4g} Pa is apart.
 - at the end {res['dp_end_Pa']:.4g} Pa, rise {res['dp_rise_end_Pa']:.3g} Pa; {dp_fit}
 

@@ -24,3 +24,10 @@ def write_report(folder, text, res):
         fh.write(text)
     with open(os.path.join(folder, "report.json"), "w") as fh:
         json.dump(res, fh, indent=1)
+
+
+def wall_seconds(series):
+    """Wall time of a run over all its segments [s]: each resume restarts series' wall_s, so the
+    total is the sum of each segment's last value (pauses within a segment count)."""
+    w = series["wall_s"]
+    return float(sum(w[i] for i in range(len(w)) if i == len(w) - 1 or w[i + 1] < w[i]))

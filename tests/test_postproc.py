@@ -277,3 +277,11 @@ def test_acceleration_error_finds_a_bias_and_not_the_seeds_scatter():
     assert same["error"] < 2 * same["resolution"], same
     assert "mass s01_inner" in same["not_counted"] and "dp rise" in same["counted"]
     assert "dp rise" not in error(ref, runs(3), skip=("dp rise",))["counted"]
+
+
+def test_a_resumed_runs_wall_time_is_the_sum_of_its_segments():
+    """series.csv's wall_s restarts at each resume (yade_scripts/study.py): the reports' wall time
+    is the sum of each segment's last value (the last value alone, 2.5 here, understates it)."""
+    from postproc.study_run import wall_seconds
+    assert wall_seconds({"wall_s": np.array([1.0, 2.0, 3.0, 0.5, 1.5, 2.5])}) == 5.5
+    assert wall_seconds({"wall_s": np.array([1.0, 2.0])}) == 2.0
