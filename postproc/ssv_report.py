@@ -255,16 +255,19 @@ def valve_rungs(run, folder, parcels_adhered):
         fs = flow_solves(folder)
         spread = clean and clean["runs"].get("45x2", {})
         unsteady = spread and spread["dp_last_quarter_spread_Pa"] / spread["dp_last_quarter_mean_Pa"]
-        rows.append(("held flow", f"flow_hold {N['flow_hold']:g}" + (f" ({fs[1]} of {fs[0] + fs[1]} steps solved)" if fs else ""),
+        rows.append(("held flow", f"flow_hold {N['flow_hold']:g}" + (f" ({fs[1]} of {fs[0] + fs[1]} steps solved"
+                     + (f" since the resume at {run['resumed_from']:g} s)" if run.get("resumed_from") else ")") if fs else ""),
                      None, "not measured on the valve; the held flow is the precursor's, whose clean dp still moved by "
                      f"{100 * unsteady:.2g}% (range) over its last 10 s" if unsteady else "not measured on the valve",
                      VALVE_CLEAN_FLOW))
     W = run.get("parcel_weight", 1.0)
     if W > 1:
+        # a parcel is one sphere: the fluid and later crystals meet 1/W of the deposit's volume
         rows.append(("parcels", f"{W:g} crystals each", None,
-                     f"not measured; counting noise of the deposit: 1/sqrt({parcels_adhered}) = "
-                     f"{100 / np.sqrt(parcels_adhered):.2g}%" if parcels_adhered else
-                     "not measured (no parcel adhered)", "-"))
+                     (f"not measured; counting noise of the deposit: 1/sqrt({parcels_adhered}) = "
+                      f"{100 / np.sqrt(parcels_adhered):.2g}%" if parcels_adhered else "not measured (no parcel adhered)")
+                     + f"; the fluid and later crystals meet 1/{W:g} of the deposit's volume (its dp rise and the "
+                     "capture on deposit are not scaled up)", "-"))
     return [dict(acceleration=a, setting=s, error=e, what=w, source=src) for a, s, e, w, src in rows]
 
 

@@ -492,9 +492,9 @@ def test_the_full_ddt_correction_keeps_the_steady_valve_flow_when_the_step_chang
 
 
 def test_clean_valve_dp_at_the_m3h_reading_is_near_the_port_loss_network(tmp_path):
-    """Issue 16's loss-coefficient check, at the m3/h reading (ports Re 8600, where the named
-    sources hold): the sector's clean dp (12/6 mm tets, realizable k-epsilon, 2 s at 2.5e-3 s from
-    the annular profile, mean of the last quarter; 3 s at 5e-3 s gave 217 Pa; at 5e-3 s a flow
+    """Issue 16's loss-coefficient check, at the m3/h reading (ports Re 8600: turbulent, as the
+    named sources' data; at the printed Re 360 the network leaves out laminar developing flow): the
+    sector's clean dp (12/6 mm tets, realizable k-epsilon, 2 s at 2.5e-3 s from the annular profile, mean of the last quarter; 3 s at 5e-3 s gave 217 Pa; at 5e-3 s a flow
     1.2 x larger diverges at 0.6 s: that step is near its Courant edge) within 25% of the network of
     textbook losses (tests/references.valve_port_loss: the ports as plenum-fed short orifices, the
     bore as a collecting header, Borda-Carnot at the ledge) at every corner of its own uncertainty:
