@@ -493,16 +493,17 @@ def test_the_full_ddt_correction_keeps_the_steady_valve_flow_when_the_step_chang
 
 def test_clean_valve_dp_at_the_m3h_reading_is_near_the_port_loss_network(tmp_path):
     """Issue 16's loss-coefficient check, at the m3/h reading (ports Re 8600: turbulent, as the
-    named sources' data; at the printed Re 360 the network leaves out laminar developing flow): the
-    sector's clean dp (12/6 mm tets, realizable k-epsilon, 2 s at 2.5e-3 s from the annular profile, mean of the last quarter; 3 s at 5e-3 s gave 217 Pa; at 5e-3 s a flow
-    1.2 x larger diverges at 0.6 s: that step is near its Courant edge) within 25% of the network of
-    textbook losses (tests/references.valve_port_loss: the ports as plenum-fed short orifices, the
-    bore as a collecting header, Borda-Carnot at the ledge) at every corner of its own uncertainty:
-    the port's Cd from Idelchik's thick orifice (0.76, l/d 1.06; quadratic regime) and from
-    Lichtarowicz et al. (0.81, at the ports' Re; fitted on l/d 2-10), and the annulus regaining
-    none or all of its Bernoulli pressure as it slows past the rows (188-236 Pa). A sector carrying
-    the whole Q, or one port row shut, is far outside. The collector term (rho V_bore^2, 190 Pa) is
-    most of it: the ports' own loss is about 1.3 port heads."""
+    named sources' data; at the printed Re 360 the network leaves out laminar developing flow):
+    the sector's clean dp (12/6 mm tets, realizable k-epsilon, 2 s at 2.5e-3 s from the annular
+    profile, mean of the last quarter; measured 211 Pa; 3 s at 5e-3 s gave 217 Pa, and there a
+    flow 1.2x larger diverges at 0.6 s: that step is near its Courant edge) within 25% of the
+    network of textbook losses (tests/references.valve_port_loss: the ports as plenum-fed short
+    orifices, the bore as a collecting header, Borda-Carnot at the ledge) at every corner of its
+    own uncertainty: the port's Cd from Idelchik's thick orifice (0.76, l/d 1.06; quadratic
+    regime) and from Lichtarowicz et al. (0.81, at the ports' Re; fitted on l/d 2-10), and the
+    annulus regaining none or all of its Bernoulli pressure as it slows past the rows (188-236 Pa).
+    The collector term (rho V_bore^2, 190 Pa) is most of it. Break-check: a flow 1.2x larger in
+    the CFD (305 Pa) fails it (checked); one port row shut would be about 480 Pa by the network."""
     sys.path.insert(0, os.path.join(REPO, "tests"))
     import references
     q = 14.4 / 3600
