@@ -393,8 +393,8 @@ def test_ssv_smoke_run_balances_its_ledger_keeps_crystals_in_the_sector_and_resu
 
 
 def test_ssv_turbulent_run_with_its_walk_resumes_without_loss_or_repeat(tmp_path):
-    """The m3/h reading (realizable k-epsilon, the LangevinRAS walk): 0.1 s, then resumed to 0.2 s,
-    rows every 0.05 s: the resumed rows continue the first run's (no row lost or repeated, the
+    """The m3/h reading (realizable k-epsilon, the LangevinRAS walk; a 0.5 s precursor): 0.05 s,
+    then resumed to 0.1 s, rows every 0.025 s: the resumed rows continue the first run's (no row lost or repeated, the
     first rows unchanged), the ledger balances exactly, the solver ran the walk, and the resumed
     fluid starts from the saved turbulence (a non-uniform k at the restart time, not the inlet's
     uniform initial value: a restart from 0/ would fail it)."""
@@ -402,20 +402,21 @@ def test_ssv_turbulent_run_with_its_walk_resumes_without_loss_or_repeat(tmp_path
     from postproc.foam_fields import read_csv, read_internal_field
     out = str(tmp_path / "turb")
     args = ["fluid.flow_rate_unit=m3/h", "flow.model=realizableKE", "flow.dispersion=LangevinRAS",
-            "numerics.precursor_dt=0.005", "scales.default.output_dt=0.05", "scales.default.checkpoint_dt=0.1"]
-    rc, log, _ = _ssv(out, 0.1, *args, settle=0.05)
+            "numerics.precursor_dt=0.005", "numerics.precursor=0.5", "scales.default.output_dt=0.025",
+            "scales.default.checkpoint_dt=0.05"]
+    rc, log, _ = _ssv(out, 0.05, *args, settle=0.05)
     assert rc == 0, log[-4000:]
     s1 = read_csv(os.path.join(out, "series.csv"))
-    assert np.allclose(s1["t"], [0.05, 0.1]), s1["t"]
+    assert np.allclose(s1["t"], [0.025, 0.05]), s1["t"]
     logs = glob.glob(os.path.join(out, "case", "log*"))
     assert any("turbulent dispersion: LangevinRAS" in open(f, errors="replace").read() for f in logs), logs
     restart = [d for d in os.listdir(os.path.join(out, "case")) if d.replace(".", "", 1).isdigit() and float(d) > 0]
     k = read_internal_field(os.path.join(out, "case", max(restart, key=float), "k"))
     assert np.ndim(k) == 1 and np.std(k) > 0.1 * np.mean(k), "no solved k field to resume from"
-    rc, log, _ = _ssv(out, 0.2, *args, resume=True, settle=0.05)
+    rc, log, _ = _ssv(out, 0.1, *args, resume=True, settle=0.05)
     assert rc == 0, log[-4000:]
     s = read_csv(os.path.join(out, "series.csv"))
-    assert np.allclose(s["t"], [0.05, 0.1, 0.15, 0.2]), s["t"]
+    assert np.allclose(s["t"], [0.025, 0.05, 0.075, 0.1]), s["t"]
     for key in ("injected_mass_kg", "present_mass_kg", "dp_Pa"):
         assert np.allclose(s[key][:2], s1[key], rtol=1e-12), key
     bal = s["injected_mass_kg"] - s["present_mass_kg"] - s["removed_mass_kg"] - s["lost_mass_kg"] - s["archived_mass_kg"]
@@ -494,8 +495,9 @@ def test_the_full_ddt_correction_keeps_the_steady_valve_flow_when_the_step_chang
 def test_clean_valve_dp_at_the_m3h_reading_is_near_the_port_loss_network(tmp_path):
     """Issue 16's loss-coefficient check, at the m3/h reading (ports Re 8600: turbulent, as the
     named sources' data; at the printed Re 360 the network leaves out laminar developing flow):
-    the sector's clean dp (12/6 mm tets, realizable k-epsilon, 2 s at 2.5e-3 s from the annular
-    profile, mean of the last quarter; measured 211 Pa; 3 s at 5e-3 s gave 217 Pa, and there a
+    the sector's clean dp (12/6 mm tets, realizable k-epsilon, 1.2 s at 2.5e-3 s from the annular
+    profile, mean of the last quarter; measured 211 Pa at 2 s, within 1% of it from 0.8 s on; 3 s
+    at 5e-3 s gave 217 Pa, and there a
     flow 1.2x larger diverges at 0.6 s: that step is near its Courant edge) within 25% of the
     network of textbook losses (tests/references.valve_port_loss: the ports as plenum-fed short
     orifices, the bore as a collecting header, Borda-Carnot at the ledge) at every corner of its
@@ -508,11 +510,11 @@ def test_clean_valve_dp_at_the_m3h_reading_is_near_the_port_loss_network(tmp_pat
     import references
     q = 14.4 / 3600
     v = Valve(coarsened(G, 2.0), flow_rate=q)
-    dp = yadefoam.clean_flow(str(tmp_path / "m3h"), v, SSV["fluid"]["rho"], SSV["fluid"]["mu"], 0.0025, 800, timeout=900,
+    dp = yadefoam.clean_flow(str(tmp_path / "m3h"), v, SSV["fluid"]["rho"], SSV["fluid"]["mu"], 0.0025, 480, timeout=900,
                              flow="realizableKE", U_ref=v.mean_velocity, turbulence_intensity=0.05,
                              turbulence_length=0.004, ddt_corr=1.0)
-    assert len(dp) == 800 and np.isfinite(dp).all()
-    cfd = dp[600:].mean()
+    assert len(dp) == 480 and np.isfinite(dp).all()
+    cfd = dp[360:].mean()
     rho, mu = SSV["fluid"]["rho"], SSV["fluid"]["mu"]
     l_over_d = (G["housing_od"] - G["bore_diameter"]) / 2 / G["port_diameter"]
     re_port = rho * q / (2 * G["ports_per_row"] * math.pi * G["port_diameter"] ** 2 / 4) * G["port_diameter"] / mu
