@@ -214,9 +214,11 @@ def valve_rungs(run, folder, parcels_adhered):
                  "clean dp against mesh factor 1 (the paper mesh)" + at if f == 2 else "the finest mesh measured" if f == 1
                  else "not measured at this factor", VALVE_CLEAN_FLOW))
     ex = _bench(repo, VALVE_EXCHANGE)
+    # the exchange bench's variant at this run's fluid step and flight step (both measured together)
+    here = next((v for dt, fs, v in _exchange_variants(ex) if abs(dt / run["fluid_dt"] - 1) < 1e-6
+                 and fs == N["flight_safety"]), None) if ex else None
     if run["contact_model"] == "capture" and ex:
-        r = next((v for dt, fs, v in _exchange_variants(ex) if abs(dt / run["fluid_dt"] - 1) < 1e-6
-                  and fs == N["flight_safety"]), None)
+        r = here
         rows.append(("flight step", f"flight_safety {N['flight_safety']:g} (DEM step {run['dem_dt']:.3g} s)",
                      r and r["error_p95_over_range_pw"],
                      "p95 position error after 1.5 s over the wall range, against flight_safety 0.3" + at if r else
@@ -227,11 +229,9 @@ def valve_rungs(run, folder, parcels_adhered):
         # the next longer step the bench measured
         longer = sorted(((dt, v) for dt, _, v in _exchange_variants(ex)
                          if dt > run["fluid_dt"] and "error_p95_over_range_pw" in v), key=lambda x: x[0])
-        limit = limits.RELAXED_INTERVAL_MAX.get("ssv", limits.RELAXED_INTERVAL_OVER_TAU)
+        limit = limits.relaxed_interval_limit("ssv", S)
         nxt = (f" (at {longer[0][0]:.3g} s crystals move by {longer[0][1]['error_p95_over_range_pw']:.2g} wall ranges, p95; "
                f"yade_scripts/limits.py keeps the step below {limit:g} relaxation times)") if longer else ""
-        here = next((v for dt, fs, v in _exchange_variants(ex) if abs(dt / run["fluid_dt"] - 1) < 1e-6
-                     and fs == N["flight_safety"]), None) if ex else None
         if at_ref:
             rows.append(("exchange interval (relaxed drag)", f"fluid_dt {run['fluid_dt']:.4g} s", None,
                          "the exchange bench's reference step, not measured against a shorter one" + nxt, VALVE_EXCHANGE))

@@ -159,8 +159,8 @@ def test_limits_refuse_what_was_not_measured_and_cite_their_source():
     assert limits.RELAXED_INTERVAL_OVER_TAU == dr["largest_interval_relaxed_over_tau"]
     ve = json.load(open(os.path.join(REPO, "bench", "valve_exchange.json")))["runs"]
     within = [v["fluid_dt_over_tau"] for v in ve.values() if v.get("completed") and v["within_criterion"]]
-    assert round(max(within), 1) == limits.RELAXED_INTERVAL_MAX["ssv"], within
-    assert not any(v["fluid_dt_over_tau"] <= limits.RELAXED_INTERVAL_MAX["ssv"] for v in ve.values()
+    assert round(max(within), 1) == limits.RELAXED_INTERVAL_MAX[("ssv", "laminar")], within
+    assert not any(v["fluid_dt_over_tau"] <= limits.RELAXED_INTERVAL_MAX[("ssv", "laminar")] for v in ve.values()
                    if v.get("completed") and not v["within_criterion"])
     assert dr["runs"]["held 2"]["diverged"] and not dr["runs"]["relaxed 10"]["diverged"]
     assert limits.RELAXED_PARTICLE_COURANT >= dr["runs"]["relaxed 30"]["particle_courant"] - 0.05

@@ -16,12 +16,17 @@ HELD_INTERVAL_OVER_TAU = 1.0
 # relaxed drag: within 0.7% up to 10 m/beta; at 30 the mean holds but the velocity fluctuates by
 # 1% (particle Courant number 0.8): bench/drag_relaxation.json, largest_interval_relaxed_over_tau
 RELAXED_INTERVAL_OVER_TAU = 10.0
-# ... per scene kind, where the kind's own bench measured a longer interval within its criterion.
-# Valve: fluid_dt 1e-3 s = 26.7 relaxation times (flight_safety 3, the full ddt correction) kept
+# ... per (scene kind, flow model), where the kind's own bench measured a longer interval within
+# its criterion. The laminar valve: fluid_dt 1e-3 s = 26.7 relaxation times (flight_safety 3, the full ddt correction) kept
 # crystal positions after 1.5 s within 4.47 um (p95) of the reference's, 0.94 of the 4.77 um
 # allowed (bench/valve_exchange.json; one seed, 331 parcels): the laminar flow is slow and smooth
 # enough that the crystals' lag behind it does not grow
-RELAXED_INTERVAL_MAX = {"ssv": 26.7}
+RELAXED_INTERVAL_MAX = {("ssv", "laminar"): 26.7}
+
+
+def relaxed_interval_limit(kind, S):
+    """The relaxed drag's largest exchange interval [relaxation times] for scene S of this kind."""
+    return RELAXED_INTERVAL_MAX.get((kind, S["flow"]["model"]), RELAXED_INTERVAL_OVER_TAU)
 # relaxed drag: the fluid velocity a crystal is driven by goes stale as it crosses cells; measured
 # up to a particle Courant number of 0.8 (bench/drag_relaxation.json, relaxed 30)
 RELAXED_PARTICLE_COURANT = 0.8
@@ -70,10 +75,11 @@ def check(kind, S, R, numerics, mean_velocity, cell_size):
     geometry."""
     tau = relaxation_time(S)
     relaxed = S["forces"]["drag_coupling"] == "relaxed"
-    limit = RELAXED_INTERVAL_MAX.get(kind, RELAXED_INTERVAL_OVER_TAU) if relaxed else HELD_INTERVAL_OVER_TAU
+    limit = relaxed_interval_limit(kind, S) if relaxed else HELD_INTERVAL_OVER_TAU
     ratio = R["fluid_dt"] / tau
     if ratio > limit:
-        source = "bench/valve_exchange.json" if relaxed and kind in RELAXED_INTERVAL_MAX else "bench/drag_relaxation.json"
+        source = ("bench/valve_exchange.json" if relaxed and (kind, S["flow"]["model"]) in RELAXED_INTERVAL_MAX
+                  else "bench/drag_relaxation.json")
         raise LimitError(f"fluid_dt = {R['fluid_dt']:.3g} s is {ratio:.3g} crystal relaxation times (Stokes, {tau:.3g} s); "
                          f"the limit with [forces] drag_coupling = \"{S['forces']['drag_coupling']}\" for '{kind}' scenes is "
                          f"{limit:g} ({source})" + ("" if relaxed else "; \"relaxed\" allows 10"))
@@ -113,7 +119,7 @@ def table():
     """The limits as rows (what, limit, source) for the README and the reports."""
     return [("exchange interval, held drag", f"{HELD_INTERVAL_OVER_TAU:g} relaxation time", "bench/drag_relaxation.json"),
             ("exchange interval, relaxed drag", f"{RELAXED_INTERVAL_OVER_TAU:g} relaxation times; "
-             + ", ".join(f"{k}: {v:g}" for k, v in RELAXED_INTERVAL_MAX.items()),
+             + ", ".join(f"{k} {m}: {v:g}" for (k, m), v in RELAXED_INTERVAL_MAX.items()),
              "bench/drag_relaxation.json; bench/valve_exchange.json"),
             ("particle Courant number, relaxed drag", f"{RELAXED_PARTICLE_COURANT:g}", "bench/drag_relaxation.json"),
             ("[numerics] flow_hold", f"{FLOW_HOLD_MAX:g}", "bench/flow_hold.json"),
