@@ -427,7 +427,7 @@ Plots: `regions_pressure.png`, `deposit_facets.png`; ParaView: `deposit_walls.vt
 - clean valve: {c['dp_Pa']:.4g} Pa ({c['source']}; first coupled row {c['first_row_dp_Pa']:.4g} Pa), {c['K_ports']:.3g}
   velocity heads of the ports' mean velocity (a square-edged port's entry and exit alone would be about 1.5, the bore's
   momentum as a collecting header, rho V_bore^2, {c['K_collector']:.3g} more; the network of these losses is checked
-  at the m3/h reading in tests/test_valve.py, 188-236 Pa against 211 Pa). The solver's
+  against the clean valve at the m3/h reading: tests/test_valve.py, README "The valve study"). The solver's
   pressure has no hydrostatic part: the head rho g H = {res['hydrostatic_head_Pa']:.4g} Pa is apart.
 - at the end {res['dp_end_Pa']:.4g} Pa, rise {res['dp_rise_end_Pa']:.3g} Pa; {dp_fit}
 
