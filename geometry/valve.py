@@ -162,6 +162,29 @@ class Valve(StudyGeometry):
         r = self.r
         return self.g["sector"] / 360.0 * math.pi * (r["casing"] ** 2 - r["housing"] ** 2)
 
+    def passage_numbers(self, rho, mu, gravity_z):
+        """Reynolds numbers of the passages and the crystals' time scales at the whole valve's
+        flow rate (SPEC.md 3b's derived numbers; the run writes them to run.json)."""
+        g, r = self.g, self.r
+        Q = self.flow_rate * 360.0 / g["sector"]
+        n_ports = int(g["ports_per_row"]) * len(g["row_z"])
+        u = dict(annulus=Q / (math.pi * (r["casing"] ** 2 - r["housing"] ** 2)), ports=Q / (n_ports * math.pi * r["port"] ** 2),
+                 bore=Q / (math.pi * r["bore"] ** 2), duct=Q / (math.pi * r["duct"] ** 2))
+        D = dict(annulus=2 * (r["casing"] - r["housing"]), ports=2 * r["port"], bore=2 * r["bore"], duct=2 * r["duct"])
+        Re = {k: rho * u[k] * D[k] / mu for k in u}
+        z_port = min(g["row_z"]) - r["port"]
+        whole = self.volume * 360.0 / g["sector"]
+        # plug-flow estimates at the passages' mean velocities, leg by leg
+        to_ports = (z_port - g["injection_z"][1]) / u["annulus"]
+        to_ledge = to_ports + (g["ledge_z"] - z_port) / u["bore"]
+        return dict(
+            reynolds=Re, mean_velocity_m_s=u, hydraulic_diameter_m=D,
+            transit_to_ports_s=to_ports, transit_to_ledge_s=to_ledge,
+            transit_to_outlet_s=to_ledge + (g["duct_top"] - g["ledge_z"]) / u["duct"],
+            residence_s=whole / Q if Q > 0 else math.inf, valve_volume_m3=whole,
+            hydrostatic_head_Pa=rho * abs(gravity_z) * g["duct_top"],
+            geometry="assumed (SPEC.md 3b): the seed gives only the 16 x 32 mm ports")
+
     # --- the gmsh model -------------------------------------------------------------------------
     def mesh(self):
         """Builds and meshes the gmsh model (once). Physical groups: volume 'fluid'; surfaces

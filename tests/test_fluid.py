@@ -622,7 +622,7 @@ def test_dispersion_is_taylors_at_any_fluid_step(tmp_path, steps_per_T):
     assert np.all(np.abs(msd[-1] / ref[-1] - 1) < 0.09), msd[-1] / ref[-1]
 
 
-def _inhomogeneous_walk(tmp_path, drift, eps, steps_per_T, n_T, dem_dt, seed=1):
+def _inhomogeneous_walk(tmp_path, drift, eps, steps_per_T, n_T, dem_dt, seed=1, n_long=64):
     """Tracers spread evenly along a box of fluid at rest whose frozen k varies along x as
     k0 (1 + 0.6 sin(2 pi x / 20 mm)), epsilon uniform (so sigma varies 2x, T_L 4x, D 16x), for
     n_T mean Lagrangian times T0; returns (result, lambda)."""
@@ -632,7 +632,7 @@ def _inhomogeneous_walk(tmp_path, drift, eps, steps_per_T, n_T, dem_dt, seed=1):
     args = [f"k={k0!r}", f"epsilon={eps!r}", f"sct={sct!r}", "k_wave=0.6", f"k_period={lam!r}", f"drift={drift}",
             "dispersion=LangevinRAS", "d_p=5e-5", "rho_p=1000.0", "gravity=0.0", "forces=MorsiAlexanderDrag",
             "drag_coupling=relaxed", "two_way=0", "U_in=0.0", "lx=0.1", "ly=0.08", "lz=0.08",
-            "nx=250", "ny=4", "nz=4", "n_long=64", "n_side=16", f"fluid_dt={dt!r}",
+            "nx=250", "ny=4", "nz=4", f"n_long={n_long}", "n_side=16", f"fluid_dt={dt!r}",
             f"dem_sub={max(1, int(round(dt / dem_dt)))}", f"fluid_steps={int(round(t_end / dt))}", f"walk_seed={seed}"]
     name = f"{drift}{seed}"
     res = run_fluid_case("dispersion", str(tmp_path / name), args, timeout=900)
@@ -664,7 +664,9 @@ def test_dispersion_keeps_uniform_tracers_uniform_where_turbulence_varies(tmp_pa
     walk, in the same run, collects tracers in the low-k half (more than 5 standard errors:
     the test can see the effect it guards against). wellMixed pools 2 seeds (16384 tracers each;
     measured at a 0.1: 0.951 and 1.001, SE 0.022 each, the uncorrected walk 1.51; at a 1: 0.973 and
-    0.978, uncorrected 2.1). The valve's walk runs at a < 0.2 with steps of 0.02 cell."""
+    0.978, uncorrected 2.1). The uncorrected walk's effect is 20-50 of its standard errors, so it
+    runs a quarter of the tracers (SE about 0.05: still 10 or more). The valve's walk runs at
+    a < 0.2 with steps of 0.02 cell."""
     L = np.array([0.1, 0.08, 0.08])
 
     def counts(p, keep, lam):
@@ -673,10 +675,10 @@ def test_dispersion_keeps_uniform_tracers_uniform_where_turbulence_varies(tmp_pa
         low = np.sin(2 * np.pi * x / lam) < 0
         return np.array([np.sum(mid & low), np.sum(mid & ~low)])
     ratio = {}
-    for drift, seeds in (("wellMixed", (1, 2)), ("none", (1,))):
+    for drift, seeds, n_long in (("wellMixed", (1, 2), 64), ("none", (1,), 16)):
         start, end = np.zeros(2), np.zeros(2)
         for seed in seeds:
-            res, lam = _inhomogeneous_walk(tmp_path, drift, *WELL_MIXED_CASES[case], seed=seed)
+            res, lam = _inhomogeneous_walk(tmp_path, drift, *WELL_MIXED_CASES[case], seed=seed, n_long=n_long)
             p0, p1 = np.array(res["centres"]), np.array(res["pos_all"])
             inside = np.all((p1 > 0) & (p1 < L), axis=1)   # a tracer that left the mesh lost its fluid
             rms = np.sqrt(np.mean((p1[inside, 0] - p0[inside, 0]) ** 2))

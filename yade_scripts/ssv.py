@@ -9,7 +9,6 @@ time. A 45 deg sector with rotational periodic seams (fluid: cyclic patches; DEM
 Writes in <out> what every study writes (series.csv, regions.csv, vtk/, case/, checkpoint, run.json
 with the valve's Reynolds numbers and time scales); the report: postproc/ssv_report.py <out>.
 """
-import math
 import os
 import sys
 
@@ -21,35 +20,11 @@ from yade_scripts.study import Study, StudyError  # noqa: E402
 RE_LAMINAR_MAX = 2300.0
 
 
-def valve_numbers(S, geo, Q):
-    """Reynolds numbers of the passages and the crystals' time scales at flow rate Q [m3/s] of
-    the whole valve (SPEC.md 3b's derived numbers)."""
-    g, r = geo.g, geo.r
-    rho, mu = S["fluid"]["rho"], S["fluid"]["mu"]
-    n_ports = int(g["ports_per_row"]) * len(g["row_z"])
-    u = dict(annulus=Q / (math.pi * (r["casing"] ** 2 - r["housing"] ** 2)), ports=Q / (n_ports * math.pi * r["port"] ** 2),
-             bore=Q / (math.pi * r["bore"] ** 2), duct=Q / (math.pi * r["duct"] ** 2))
-    D = dict(annulus=2 * (r["casing"] - r["housing"]), ports=2 * r["port"], bore=2 * r["bore"], duct=2 * r["duct"])
-    Re = {k: rho * u[k] * D[k] / mu for k in u}
-    z_port = min(g["row_z"]) - r["port"]
-    whole = geo.volume * 360.0 / g["sector"]
-    # plug-flow estimates at the passages' mean velocities, leg by leg
-    to_ports = (z_port - g["injection_z"][1]) / u["annulus"]
-    to_ledge = to_ports + (g["ledge_z"] - z_port) / u["bore"]
-    return dict(
-        reynolds=Re, mean_velocity_m_s=u, hydraulic_diameter_m=D,
-        transit_to_ports_s=to_ports, transit_to_ledge_s=to_ledge,
-        transit_to_outlet_s=to_ledge + (g["duct_top"] - g["ledge_z"]) / u["duct"],
-        residence_s=whole / Q, valve_volume_m3=whole,
-        hydrostatic_head_Pa=rho * abs(S["gravity"][2]) * g["duct_top"],
-        geometry="assumed (SPEC.md 3b): the seed gives only the 16 x 32 mm ports")
-
-
 study = Study("ssv", default_scene="yade_scripts/scenes/ssv.toml")
 S, f = study.scene, study.scale["mesh_factor"]
 g = coarsened(S["geometry"]["valve"], f)
 valve = Valve(g, flow_rate=study.flow_rate)
-numbers = valve_numbers(S, valve, study.flow_rate)
+numbers = valve.passage_numbers(S["fluid"]["rho"], S["fluid"]["mu"], S["gravity"][2])
 Re_max = max(numbers["reynolds"].values())
 if S["flow"]["model"] == "laminar" and Re_max > RE_LAMINAR_MAX:
     raise StudyError(f"ssv: [flow] model = \"laminar\" at a passage Reynolds number of {Re_max:.0f} (> {RE_LAMINAR_MAX:g}: "
