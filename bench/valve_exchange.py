@@ -10,9 +10,14 @@ Error against the reference (fluid_dt 3.125e-4 s = 8.3 tau, flight_safety 0.3): 
 percentile and largest distance between a crystal's positions at t_end, also in units of the wall
 capture range delta_pw; the crystals counted in the annulus, ports and bore; wall time; whether the
 p95 error is within CRITERION (r + delta_pw) (about 10% of an interception capture).
+Every variant holds the flow (the scene's flow_hold: the precursor's field, since a sparse deposit
+never changes dp by 1%); a key with a third field "fluid_dt:flight_safety:flow_hold" runs that
+flow_hold (0: the flow solved at every step), and its distance from its held twin
+("fluid_dt:flight_safety") is the held flow's error on the valve (the laminar flow is not quite
+steady: the clean dp still moves by ~2% over the precursor's last 10 s).
 Writes bench/valve_exchange.json (resumes: finished variants are kept).
     /usr/bin/python3 bench/valve_exchange.py [t_end=1.5] [weight=1000]
-        [variants=3.125e-4:0.3,3.125e-4:1,3.125e-4:3,1e-3:3,3.125e-3:3,1e-2:3]"""
+        [variants=3.125e-4:0.3,3.125e-4:1,3.125e-4:3,1e-3:3,3.125e-3:3,1e-2:3,1e-3:3:0]"""
 import json
 import os
 import shutil
@@ -46,11 +51,11 @@ def where(pos, g):
 
 
 def run(key, P, folder):
-    fluid_dt, flight = key.split(":")
+    fluid_dt, flight, *hold = key.split(":")
     out = os.path.join(folder, key.replace(":", "_"))
     cmd = [os.path.join(REPO, "bin", "yade"), "-n", "-x", os.path.join(REPO, "yade_scripts", "ssv.py"), f"scene={SCENE}",
            "scale=default", f"out={out}", f"t_end={P['t_end']}", f"parcel_weight={P['weight']}", f"fluid_dt={fluid_dt}",
-           f"numerics.flight_safety={flight}", "beyond_limits=1", "seed=1"]
+           f"numerics.flight_safety={flight}", "beyond_limits=1", "seed=1"] + [f"numerics.flow_hold={h}" for h in hold]
     t0 = time.time()
     p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     wall = time.time() - t0
@@ -64,9 +69,18 @@ def run(key, P, folder):
                 fluid_dt_s=r["fluid_dt"], wall_seconds_run=r["wall_seconds_this_run"])
 
 
+def p95_distance(a, b):
+    """(p95, median, matched) of the distance between two runs' crystals, matched by id."""
+    ref_pos = dict(zip(b["ids"], np.array(b["pos"])))
+    pos = np.array(a["pos"])
+    common = [k for k, i in enumerate(a["ids"]) if i in ref_pos]
+    err = np.linalg.norm(pos[common] - np.array([ref_pos[a["ids"][k]] for k in common]), axis=1)
+    return err, len(common)
+
+
 def main():
     P = parse_args(dict(t_end=1.5, weight=1000.0,
-                        variants="3.125e-4:0.3,3.125e-4:1,3.125e-4:3,1e-3:3,3.125e-3:3,1e-2:3"), sys.argv[1:])
+                        variants="3.125e-4:0.3,3.125e-4:1,3.125e-4:3,1e-3:3,3.125e-3:3,1e-2:3,1e-3:3:0"), sys.argv[1:])
     S = scene_file.load(SCENE)
     g, tau = S["geometry"]["valve"], S["crystals"]["rho"] * S["crystals"]["d"] ** 2 / (18 * S["fluid"]["mu"])
     rec = Record("bench/valve_exchange.json", "bench/valve_exchange.py", P, one_line=True)
@@ -77,6 +91,10 @@ def main():
     keys = P["variants"].split(",")
     if REFERENCE not in keys:
         keys.insert(0, REFERENCE)
+    for key in list(keys):   # a flow_hold variant needs its held twin
+        twin = ":".join(key.split(":")[:2])
+        if twin != key and twin not in keys:
+            keys.insert(keys.index(key), twin)
     raw = {}
     try:
         for key in keys:
@@ -91,7 +109,6 @@ def main():
     finally:
         shutil.rmtree(folder, ignore_errors=True)
     ref = raw[REFERENCE]
-    ref_pos = dict(zip(ref["ids"], np.array(ref["pos"])))
     for key in keys:
         res = raw[key]
         entry = rec.runs[key]
@@ -100,9 +117,14 @@ def main():
         if not res["completed"]:
             continue
         pos = np.array(res["pos"])
-        common = [k for k, i in enumerate(res["ids"]) if i in ref_pos]
-        err = np.linalg.norm(pos[common] - np.array([ref_pos[res["ids"][k]] for k in common]), axis=1)
-        entry.update(crystals=len(res["ids"]), matched=len(common), where=where(pos, g),
+        err, matched = p95_distance(res, ref)
+        twin = ":".join(key.split(":")[:2])
+        if twin != key and raw[twin]["completed"]:
+            e, m = p95_distance(raw[twin], res)
+            entry.update(flow_hold=float(key.split(":")[2]), held_twin=twin, held_flow_matched=m,
+                         held_flow_error_p95_over_range_pw=float(np.percentile(e, 95)) / S["contact"]["range_pw"],
+                         held_flow_error_max_over_range_pw=float(e.max()) / S["contact"]["range_pw"])
+        entry.update(crystals=len(res["ids"]), matched=matched, where=where(pos, g),
                      error_median_m=float(np.median(err)), error_p95_m=float(np.percentile(err, 95)),
                      error_max_m=float(err.max()), error_p95_over_range_pw=float(np.percentile(err, 95)) / S["contact"]["range_pw"],
                      within_criterion=bool(np.percentile(err, 95) <= CRITERION * allowed),
@@ -114,7 +136,9 @@ def main():
         if e.get("completed"):
             print(f"{key}: fluid_dt {e['fluid_dt_over_tau']:.3g} tau, DEM dt {e['dem_dt_s']:.3g} s: error p95 "
                   f"{1e6 * e['error_p95_m']:.3g} um ({e['error_p95_over_range_pw']:.3g} range_pw), max {1e6 * e['error_max_m']:.3g} um, "
-                  f"{e['where']}, x{e['speedup_vs_reference']:.3g}")
+                  f"{e['where']}, x{e['speedup_vs_reference']:.3g}"
+                  + (f"; held twin {e['held_twin']} is {e['held_flow_error_p95_over_range_pw']:.3g} range_pw off (p95)"
+                     if "held_twin" in e else ""))
 
 
 if __name__ == "__main__":

@@ -171,9 +171,11 @@ def _bench(repo, path):
     return json.load(open(p)) if os.path.exists(p) else None
 
 
-def _exchange_variants(ex):
-    """[(fluid_dt, flight_safety, entry)] of bench/valve_exchange.json's runs ("fluid_dt:flight_safety")."""
-    return [(float(k.split(":")[0]), float(k.split(":")[1]), v) for k, v in (ex or {}).get("runs", {}).items()]
+def _exchange_variants(ex, held=True):
+    """[(fluid_dt, flight_safety, entry)] of bench/valve_exchange.json's runs: the held ones
+    ("fluid_dt:flight_safety"), or with held=False those that solved the flow ("...:flow_hold")."""
+    return [(float(k.split(":")[0]), float(k.split(":")[1]), v) for k, v in (ex or {}).get("runs", {}).items()
+            if (k.count(":") == 1) == held]
 
 
 def flow_solves(folder):
@@ -255,11 +257,19 @@ def valve_rungs(run, folder, parcels_adhered):
         fs = flow_solves(folder)
         spread = clean and clean["runs"].get("45x2", {})
         unsteady = spread and spread["dp_last_quarter_spread_Pa"] / spread["dp_last_quarter_mean_Pa"]
-        rows.append(("held flow", f"flow_hold {N['flow_hold']:g}" + (f" ({fs[1]} of {fs[0] + fs[1]} steps solved"
-                     + (f" since the resume at {run['resumed_from']:g} s)" if run.get("resumed_from") else ")") if fs else ""),
-                     None, "not measured on the valve; the held flow is the precursor's, whose clean dp still moved by "
-                     f"{100 * unsteady:.2g}% (range) over its last 10 s" if unsteady else "not measured on the valve",
-                     VALVE_CLEAN_FLOW))
+        # the exchange bench's run that solved the flow at every step, at this run's steps
+        solved = next((v for dt, fs_, v in _exchange_variants(ex, held=False) if abs(dt / run["fluid_dt"] - 1) < 1e-6
+                       and fs_ == N["flight_safety"] and v.get("flow_hold") == 0 and not other), None) if ex else None
+        setting = f"flow_hold {N['flow_hold']:g}" + (f" ({fs[1]} of {fs[0] + fs[1]} steps solved" + (
+            f" since the resume at {run['resumed_from']:g} s)" if run.get("resumed_from") else ")") if fs else "")
+        if solved:
+            rows.append(("held flow", setting, solved["held_flow_error_p95_over_range_pw"],
+                         "p95 distance after 1.5 s over the wall range between the held flow's crystals and those of the "
+                         "flow solved at every step (same steps)", VALVE_EXCHANGE))
+        else:
+            rows.append(("held flow", setting, None, "not measured on the valve; the held flow is the precursor's, whose "
+                         f"clean dp still moved by {100 * unsteady:.2g}% (range) over its last 10 s" if unsteady
+                         else "not measured on the valve", VALVE_CLEAN_FLOW))
     W = run.get("parcel_weight", 1.0)
     if W > 1:
         # a parcel is one sphere: the fluid and later crystals meet 1/W of the deposit's volume

@@ -157,7 +157,8 @@ def test_limits_refuse_what_was_not_measured_and_cite_their_source():
     dr = json.load(open(os.path.join(REPO, "bench", "drag_relaxation.json")))
     assert limits.HELD_INTERVAL_OVER_TAU == dr["largest_interval_held_over_tau"]
     assert limits.RELAXED_INTERVAL_OVER_TAU == dr["largest_interval_relaxed_over_tau"]
-    ve = json.load(open(os.path.join(REPO, "bench", "valve_exchange.json")))["runs"]
+    # the held variants ("fluid_dt:flight_safety"; a third field solves the flow: the held flow's own error)
+    ve = {k: v for k, v in json.load(open(os.path.join(REPO, "bench", "valve_exchange.json")))["runs"].items() if k.count(":") == 1}
     within = [v["fluid_dt_over_tau"] for v in ve.values() if v.get("completed") and v["within_criterion"]]
     assert round(max(within), 1) == limits.RELAXED_INTERVAL_MAX[("ssv", "laminar")], within
     assert not any(v["fluid_dt_over_tau"] <= limits.RELAXED_INTERVAL_MAX[("ssv", "laminar")] for v in ve.values()
