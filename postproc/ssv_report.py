@@ -164,6 +164,7 @@ def analyse(folder):
 
 # the valve's own measurements of its accelerations (bench/*.py write them)
 VALVE_EXCHANGE, VALVE_CLEAN_FLOW = "bench/valve_exchange.json", "bench/valve_clean_flow.json"
+VALVE_PARCELS = "bench/valve_parcels.json"
 
 
 def _bench(repo, path):
@@ -273,11 +274,25 @@ def valve_rungs(run, folder, parcels_adhered):
     W = run.get("parcel_weight", 1.0)
     if W > 1:
         # a parcel is one sphere: the fluid and later crystals meet 1/W of the deposit's volume
-        rows.append(("parcels", f"{W:g} crystals each", None,
-                     (f"not measured; counting noise of the deposit: 1/sqrt({parcels_adhered}) = "
-                      f"{100 / np.sqrt(parcels_adhered):.2g}%" if parcels_adhered else "not measured (no parcel adhered)")
-                     + f"; the fluid and later crystals meet 1/{W:g} of the deposit's volume (its dp rise and the "
-                     "capture on deposit are not scaled up)", "-"))
+        pb = _bench(repo, VALVE_PARCELS)
+        summary = (pb or {}).get("summary", {})
+        measured = summary.get(f"{W:g}", {})
+        tail = (f"; the fluid and later crystals meet 1/{W:g} of the deposit's volume (its dp rise and the "
+                "capture on deposit are not scaled up)")
+        noise = (f"counting noise of the deposit: 1/sqrt({parcels_adhered}) = {100 / np.sqrt(parcels_adhered):.2g}%"
+                 if parcels_adhered else "no parcel adhered")
+        if "error" in measured:
+            unit = next((a.split("=", 1)[1] for a in pb["reading"] if a.startswith("fluid.flow_rate_unit=")), None)
+            at = "" if unit == S["fluid"]["flow_rate_unit"] else f" at the {unit} reading, not this run's rate"
+            rows.append(("parcels", f"{W:g} crystals each", measured["error"],
+                         f"adhered mass and mass per region against parcels of {pb['reference_weight']:g} over "
+                         f"{measured['window_s']:.3g} s ({measured['completed']} seeds each{at}); below the resolution "
+                         f"{100 * measured['resolution']:.2g}% it is not told from the seeds' scatter" + tail, VALVE_PARCELS))
+        else:
+            other = ", ".join(k for k, v in summary.items() if "error" in v)
+            rows.append(("parcels", f"{W:g} crystals each", None,
+                         "not measured at this weight" + (f" ({VALVE_PARCELS} measured {other})" if other else "")
+                         + f"; {noise}" + tail, VALVE_PARCELS if other else "-"))
     return [dict(acceleration=a, setting=s, error=e, what=w, source=src) for a, s, e, w, src in rows]
 
 
