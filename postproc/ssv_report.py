@@ -131,7 +131,9 @@ def analyse(folder):
     clean["K_collector"] = float(2 * (run["valve"]["mean_velocity_m_s"]["bore"] / v_port) ** 2)
     rise = series["dp_Pa"] - clean["dp_Pa"]
     T = seed["t_extrapolate"]
-    fit_m, fit_dp = linear_fit(td, adh), linear_fit(td, rise)
+    # a held flow that the deposit never made solve again repeats dp to the digit: nothing to fit
+    dp_constant = bool(np.ptp(series["dp_Pa"]) == 0)
+    fit_m, fit_dp = linear_fit(td, adh), None if dp_constant else linear_fit(td, rise)
     res = dict(
         title=S["title"], crystal_density=S["crystals"]["rho"], range_pw_m=S["contact"]["range_pw"], t_end=float(t[-1]), t_dep_end=float(td[-1]), parcel_weight=W, sector_deg=run["sector_deg"],
         mesh_factor=run["mesh_factor"], cells=run["cells"], wall_seconds=study_run.wall_seconds(series), wall_seconds_last_segment=run["wall_seconds_this_run"],
@@ -142,7 +144,7 @@ def analyse(folder):
         ledger_error_kg=float(np.abs(ledger).max()), seam_crossings=int(series["seam_crossings"][-1]),
         efficiency=eff, clean=clean, approach=wall_approach(folder, S), physics=valve_physics(S, run), hydrostatic_head_Pa=run["valve"]["hydrostatic_head_Pa"],
         dp_end_Pa=float(series["dp_Pa"][-1]), dp_rise_end_Pa=float(rise[-1]),
-        fit_mass=fit_m, fit_dp_rise=fit_dp, t_extrapolate=T,
+        fit_mass=fit_m, fit_dp_rise=fit_dp, dp_constant=dp_constant, t_extrapolate=T,
         mass_at_extrapolate_kg=extrapolate(fit_m, T), dp_rise_at_extrapolate_Pa=extrapolate(fit_dp, T),
         seed=dict(mass_2h_kg=seed["adhered_mass_2h"], pressure_2h_Pa=seed["pressure_2h"], t_simulated=seed["t_simulated"],
                   capture_efficiency=seed["adhered_mass_2h"] / (S["crystals"]["solid_rate"] * T)),
@@ -259,17 +261,23 @@ def valve_rungs(run, folder, parcels_adhered):
         spread = clean and clean["runs"].get("45x2", {})
         unsteady = spread and spread["dp_last_quarter_spread_Pa"] / spread["dp_last_quarter_mean_Pa"]
         # the exchange bench's run that solved the flow at every step, at this run's steps
-        solved = next((v for dt, fs_, v in _exchange_variants(ex, held=False) if abs(dt / run["fluid_dt"] - 1) < 1e-6
-                       and fs_ == N["flight_safety"] and v.get("flow_hold") == 0 and not other), None) if ex else None
+        solved_all = [(dt, v) for dt, fs_, v in _exchange_variants(ex, held=False)
+                      if fs_ == N["flight_safety"] and v.get("flow_hold") == 0 and "held_flow_error_p95_over_range_pw" in v]
+        solved = next((v for dt, v in solved_all if abs(dt / run["fluid_dt"] - 1) < 1e-6 and not other), None)
         setting = f"flow_hold {N['flow_hold']:g}" + (f" ({fs[1]} of {fs[0] + fs[1]} steps solved" + (
             f" since the resume at {run['resumed_from']:g} s)" if run.get("resumed_from") else ")") if fs else "")
         if solved:
             rows.append(("held flow", setting, solved["held_flow_error_p95_over_range_pw"],
                          "p95 distance after 1.5 s over the wall range between the held flow's crystals and those of the "
                          "flow solved at every step (same steps)", VALVE_EXCHANGE))
+        elif solved_all:
+            dt, v = solved_all[0]
+            rows.append(("held flow", setting, None, f"not measured at this run's {'rate' if other else 'step'}; at the "
+                         f"printed rate with fluid_dt {dt:g} s the held crystals are {v['held_flow_error_p95_over_range_pw']:.2g} "
+                         "wall ranges (p95) off those of the flow solved at every step", VALVE_EXCHANGE))
         else:
             rows.append(("held flow", setting, None, "not measured on the valve; the held flow is the precursor's, whose "
-                         f"clean dp still moved by {100 * unsteady:.2g}% (range) over its last 10 s" if unsteady
+                         f"clean dp still moved by {100 * unsteady:.2g}% (range) over its last 10 s" + at if unsteady
                          else "not measured on the valve", VALVE_CLEAN_FLOW))
     W = run.get("parcel_weight", 1.0)
     if W > 1:
@@ -390,7 +398,9 @@ def report(res, folder):
     fit_text = ("too few rows to fit" if fm is None else
                 f"adhered mass = {1e6 * fm['A']:.4g} mg/s x t + {1e6 * fm['B']:.3g} mg (R² {fm['R2']:.3f}, standard error of "
                 f"the slope {1e6 * fm['A_stderr']:.2g} mg/s)")
-    dp_fit = ("too few rows to fit" if fd is None else
+    dp_fit = ("dp is the same in every row: after the first row the deposit's drag never made the held flow solve "
+              "again, so the rise is the step from the precursor's to the run's, not deposit"
+              if res.get("dp_constant") else "too few rows to fit" if fd is None else
               f"dp rise = {fd['A']:.4g} Pa/s x t + {fd['B']:.3g} Pa (R² {fd['R2']:.3f}, slope's standard error "
               f"{fd['A_stderr']:.2g} Pa/s)")
     T = res["t_extrapolate"]
@@ -460,7 +470,7 @@ Plots: `regions_pressure.png`, `deposit_facets.png`; ParaView: `deposit_walls.vt
 
 | | adhered mass | pressure | capture efficiency |
 |---|---|---|---|
-| this run (linear fit, 95% band) | {_g(mx and mx['value'])} ({_g(mx and mx['low'])} to {_g(mx and mx['high'])}) | rise {(dx or {}).get('value', float('nan')):.3g} Pa (band {(dx or {}).get('low', float('nan')):.3g} to {(dx or {}).get('high', float('nan')):.3g}) | {'%.3g%%' % (100 * e['capture_efficiency']) if e['steady_outflow'] else 'not yet steady'} |
+| this run (linear fit, 95% band) | {_g(mx and mx['value'])} ({_g(mx and mx['low'])} to {_g(mx and mx['high'])}) | {'no fit (dp constant)' if dx is None else f"rise {dx['value']:.3g} Pa (band {dx['low']:.3g} to {dx['high']:.3g})"} | {'%.3g%%' % (100 * e['capture_efficiency']) if e['steady_outflow'] else 'not yet steady'} |
 | seed (fits over 5 s) | {_g(res['seed']['mass_2h_kg'])} | {res['seed']['pressure_2h_Pa'] / 1e5:.3g} bar | {100 * res['seed']['capture_efficiency']:.3g}% |
 | experiment | about {_g(res['experiment']['mass_2h_kg'])} | {res['experiment']['pressure_2h_Pa'][0] / 1e5:.2g}-{res['experiment']['pressure_2h_Pa'][1] / 1e5:.2g} bar | {100 * res['experiment']['capture_efficiency']:.3g}% |
 
