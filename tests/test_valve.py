@@ -389,6 +389,14 @@ def test_ssv_smoke_run_balances_its_ledger_keeps_crystals_in_the_sector_and_resu
     ex = json.load(open(os.path.join(REPO, "bench", "valve_exchange.json")))["runs"]
     assert rungs["flight step"]["error"] == ex[f"3.125e-4:{run['numerics']['flight_safety']:g}"]["error_p95_over_range_pw"]
     assert "steps solved" in rungs["held flow"]["setting"] and rungs["parcels"]["error"] is None
+    # the held flow was measured at 1e-3 s, not at this run's step: no error is claimed for it, the
+    # measurement at the other step is named with its own number
+    solved = ex["1e-3:3:0"]["held_flow_error_p95_over_range_pw"]
+    assert rungs["held flow"]["error"] is None and f"{solved:.2g} wall ranges" in rungs["held flow"]["what"]
+    # parcels of 200 were not measured: the row names the weights bench/valve_parcels.json measured
+    assert "not measured at this weight" in rungs["parcels"]["what"] and "measured 1000" in rungs["parcels"]["what"]
+    # a dp series that repeats to the digit (a held flow never solved again) is not fitted
+    assert (rep["fit_dp_rise"] is None) == bool(np.ptp(s["dp_Pa"]) == 0) == rep["dp_constant"]
     assert "## Accelerations this run used" in open(os.path.join(out, "report.md")).read()
 
 
