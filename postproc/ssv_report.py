@@ -297,10 +297,10 @@ def valve_rungs(run, folder, parcels_adhered):
                          f"{measured['window_s']:.3g} s ({measured['completed']} seeds each{at}); below the resolution "
                          f"{100 * measured['resolution']:.2g}% it is not told from the seeds' scatter" + tail, VALVE_PARCELS))
         else:
-            other = ", ".join(k for k, v in summary.items() if "error" in v)
+            weights = ", ".join(k for k, v in summary.items() if "error" in v)
             rows.append(("parcels", f"{W:g} crystals each", None,
-                         "not measured at this weight" + (f" ({VALVE_PARCELS} measured {other})" if other else "")
-                         + f"; {noise}" + tail, VALVE_PARCELS if other else "-"))
+                         "not measured at this weight" + (f" ({VALVE_PARCELS} measured {weights})" if weights else "")
+                         + f"; {noise}" + tail, VALVE_PARCELS if weights else "-"))
     return [dict(acceleration=a, setting=s, error=e, what=w, source=src) for a, s, e, w, src in rows]
 
 
@@ -470,7 +470,7 @@ Plots: `regions_pressure.png`, `deposit_facets.png`; ParaView: `deposit_walls.vt
 
 | | adhered mass | pressure | capture efficiency |
 |---|---|---|---|
-| this run (linear fit, 95% band) | {_g(mx and mx['value'])} ({_g(mx and mx['low'])} to {_g(mx and mx['high'])}) | {'no fit (dp constant)' if dx is None else f"rise {dx['value']:.3g} Pa (band {dx['low']:.3g} to {dx['high']:.3g})"} | {'%.3g%%' % (100 * e['capture_efficiency']) if e['steady_outflow'] else 'not yet steady'} |
+| this run (linear fit, 95% band) | {_g(mx and mx['value'])} ({_g(mx and mx['low'])} to {_g(mx and mx['high'])}) | {('no fit (dp constant)' if res.get('dp_constant') else 'no fit') if dx is None else f"rise {dx['value']:.3g} Pa (band {dx['low']:.3g} to {dx['high']:.3g})"} | {'%.3g%%' % (100 * e['capture_efficiency']) if e['steady_outflow'] else 'not yet steady'} |
 | seed (fits over 5 s) | {_g(res['seed']['mass_2h_kg'])} | {res['seed']['pressure_2h_Pa'] / 1e5:.3g} bar | {100 * res['seed']['capture_efficiency']:.3g}% |
 | experiment | about {_g(res['experiment']['mass_2h_kg'])} | {res['experiment']['pressure_2h_Pa'][0] / 1e5:.2g}-{res['experiment']['pressure_2h_Pa'][1] / 1e5:.2g} bar | {100 * res['experiment']['capture_efficiency']:.3g}% |
 
