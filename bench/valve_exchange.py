@@ -69,8 +69,8 @@ def run(key, P, folder):
                 fluid_dt_s=r["fluid_dt"], wall_seconds_run=r["wall_seconds_this_run"])
 
 
-def p95_distance(a, b):
-    """(p95, median, matched) of the distance between two runs' crystals, matched by id."""
+def distances(a, b):
+    """(distances, how many matched) between two runs' crystals, matched by id."""
     ref_pos = dict(zip(b["ids"], np.array(b["pos"])))
     pos = np.array(a["pos"])
     common = [k for k, i in enumerate(a["ids"]) if i in ref_pos]
@@ -117,10 +117,10 @@ def main():
         if not res["completed"]:
             continue
         pos = np.array(res["pos"])
-        err, matched = p95_distance(res, ref)
+        err, matched = distances(res, ref)
         twin = ":".join(key.split(":")[:2])
         if twin != key and raw[twin]["completed"]:
-            e, m = p95_distance(raw[twin], res)
+            e, m = distances(raw[twin], res)
             entry.update(flow_hold=float(key.split(":")[2]), held_twin=twin, held_flow_matched=m,
                          held_flow_error_p95_over_range_pw=float(np.percentile(e, 95)) / S["contact"]["range_pw"],
                          held_flow_error_max_over_range_pw=float(e.max()) / S["contact"]["range_pw"])
