@@ -319,10 +319,18 @@ void CaptureEngine::settleCrystal(Body::id_t id, const Vector3r& inside)
 	std::vector<int> on; // the contacts
 	for (size_t k = 0; k < P.size(); ++k)
 		if (P[k].gap(x) <= tol) on.push_back(int(k));
+	// onto every contact at once: alternating projections (exact in one pass for a single contact;
+	// two or three converge geometrically), stopped once no gap exceeds a thousandth of tol
 	auto project = [&](Vector3r y) {
-		for (int it = 0; it < 20; ++it)
-			for (int k : on)
-				y += P[k].gap(y) * P[k].towards(y);
+		for (int it = 0; it < 20; ++it) {
+			Real worst = 0;
+			for (int k : on) {
+				const Real g = P[k].gap(y);
+				y += g * P[k].towards(y);
+				worst = math::max(worst, math::abs(g));
+			}
+			if (worst <= 1e-3 * tol) break;
+		}
 		return y;
 	};
 	// start on the contacts: a landing moved along one wall element may have crossed the plane
@@ -388,8 +396,10 @@ void CaptureEngine::settleCrystal(Body::id_t id, const Vector3r& inside)
 		};
 		Vector3r next = xn;
 		if (touches(xn)) {
-			Real lo = 0, hi = 1;
-			for (int it = 0; it < 40; ++it) {
+			// halved until the bracket is a quarter of tol long: the contact found is then within tol
+			Real       lo = 0, hi = 1;
+			const Real len = (xn - x).norm();
+			for (int it = 0; it < 40 && (hi - lo) * len > 0.25 * tol; ++it) {
 				const Real mid = 0.5 * (lo + hi);
 				(touches(project(x + mid * (xn - x))) ? hi : lo) = mid;
 			}
