@@ -463,6 +463,11 @@ def _watch(pids, case_dir):
     threading.Thread(target=run, daemon=True).start()
 
 
+def fluid_pids():
+    """The running fluid solver's process ids (one per rank), as start_fluid found them."""
+    return list(_watched["pids"])
+
+
 def stop_fluid(fc):
     """Clean stop: the solver writes its fields and exits (patched killMPI, toolchain/patches)."""
     _watched["armed"] = False

@@ -29,6 +29,17 @@ import math
 from abc import ABC, abstractmethod
 from collections import namedtuple
 
+# the largest mesh a study builds: the biggest run here are the valve at mesh factor 1 (115k cells)
+# and the whole 0.26 m coil (85.8k: its scene built without the fluid in 14 s, 62k wall facets);
+# the 2.6 m coil's 858k cells took 3.5 min to build before a first step (a dry run). Beyond this
+# a scene file's value is more likely a slip than a study this 2-core machine can run.
+MAX_CELLS = 500_000
+
+
+class MeshTooLarge(ValueError):
+    """A geometry whose mesh would exceed MAX_CELLS (raised before anything is built)."""
+
+
 # point on the patch, unit normal along the flow, radius of the patch (or of its circumcircle)
 Frame = namedtuple("Frame", "point normal radius")
 # CrystalInjector's zone: centres between radii inner and outer about `centre` along `normal`,

@@ -8,7 +8,7 @@ so fluid walls and DEM walls coincide exactly.
 """
 import numpy as np
 
-from geometry.interface import Frame, StudyGeometry
+from geometry.interface import MAX_CELLS, Frame, MeshTooLarge, StudyGeometry
 from geometry.polymesh import write_conduit_mesh
 
 
@@ -101,7 +101,13 @@ class Tube:
         cl = cell_length if cell_length else 2 * radius / n_core
         if not cl > 0:
             raise ValueError(f"Tube: cell_length must be > 0, got {cell_length}")
-        self.n_axial = max(1, int(round(centreline.length / cl)))
+        n_axial = centreline.length / cl
+        # the O-grid section has n_core^2 + 4 n_core n_ring cells
+        if n_axial * (n_core ** 2 + 4 * n_core * n_ring) > MAX_CELLS:
+            raise MeshTooLarge(f"the mesh would have {n_axial * (n_core ** 2 + 4 * n_core * n_ring):.3g} cells (length "
+                               f"{centreline.length:g} m / cell_length {cl:g} m x {n_core ** 2 + 4 * n_core * n_ring} per "
+                               f"section, n_core {n_core}, n_ring {n_ring}), more than {MAX_CELLS:.0e}")
+        self.n_axial = max(1, int(round(n_axial)))
         self.n_core, self.n_ring = n_core, n_ring
         self._xs, self._quads, self._wall_edges = _cross_section(n_core, n_ring, core_fraction, equal_area)
         self._build()

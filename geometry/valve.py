@@ -16,6 +16,7 @@ valve (no seams).
     v.write_polymesh(folder)          constant/polyMesh through gmshToFoam (+ createPatch)
     tris, region, names = v.wall_regions()
 """
+import itertools
 import math
 import os
 import shutil
@@ -24,7 +25,7 @@ import weakref
 
 import numpy as np
 
-from geometry.interface import Frame, Injection, StudyGeometry
+from geometry.interface import MAX_CELLS, Frame, Injection, MeshTooLarge, StudyGeometry
 from geometry.polymesh import cell_centres_and_volumes, read_polymesh
 
 # the keys of [geometry.valve] (their values and meaning: yade_scripts/scenes/ssv.toml, SPEC.md 3b)
@@ -33,6 +34,7 @@ KEYS = ("casing_id", "housing_od", "bore_diameter", "duct_id", "port_diameter", 
         "sector", "cell_size", "port_cell_size", "injection_z", "sleeve_od")
 REGIONS = ("trim", "ledge", "sump", "annulus", "bore", "duct")
 _GMSH_UP = False
+_MODELS = itertools.count()
 
 
 def _check(g):
@@ -63,6 +65,14 @@ def _check(g):
     half_gap = math.radians(180.0 / n) * g["bore_diameter"] / 2
     if g["port_diameter"] / 2 >= half_gap:
         raise ValueError(f"[geometry.valve] ports of {g['port_diameter']} m overlap at the bore ({n} per row)")
+    if g["sector"] < 360.0 - 1e-9:   # a port across a seam has no rotated partner at the other
+        w = math.degrees(math.asin(min(1.0, g["port_diameter"] / g["bore_diameter"])))   # half-width at the bore
+        for k in range(n):
+            a = (g["port_angle0"] + 360.0 * k / n) % g["sector"]
+            if not w < a < g["sector"] - w:
+                raise ValueError(f"[geometry.valve] port_angle0 = {g['port_angle0']:g} deg puts a port across the sector's "
+                                 f"seam (its axis {a:.3g} deg into a {g['sector']:g} deg sector, half-width {w:.3g} deg "
+                                 f"at the bore)")
 
 
 def coarsened(g, factor, **changes):
@@ -103,6 +113,15 @@ class Valve(StudyGeometry):
         self.flow_rate = float(flow_rate) * self.g["sector"] / 360.0
         self.mean_velocity = self.flow_rate / self.flow_area
         self.volume = self.nominal_volume()
+        # a lower bound of gmsh's cell count before meshing (regular tetrahedra of the largest size,
+        # 8.5 per cube; the ports at their size): 5.0e3 and 4.0e4 against 16.5k and 115k at mesh factor 2 and 1
+        g = self.g
+        ports = int(g["ports_per_row"]) * len(g["row_z"]) * g["sector"] / 360 * math.pi * r["port"] ** 2 * (
+            r["housing"] - r["bore"])
+        low = 8.5 * (self.volume / g["cell_size"] ** 3 + ports / g["port_cell_size"] ** 3)
+        if low > MAX_CELLS:
+            raise MeshTooLarge(f"the mesh would have at least {low:.3g} cells (cell_size {g['cell_size']:g} m, "
+                               f"port_cell_size {g['port_cell_size']:g} m, mesh factor included), more than {MAX_CELLS:.0e}")
         a = math.radians(self.g["sector"] / 2)
         r_m = 0.5 * (r["housing"] + r["casing"])
         self.inlet = Frame(np.array([r_m * math.cos(a), r_m * math.sin(a), 0.0]), np.array([0, 0, 1.0]), r["casing"])
@@ -199,7 +218,10 @@ class Valve(StudyGeometry):
             gmsh.initialize(["-noenv"])
             _GMSH_UP = True
         gmsh.option.setNumber("General.Terminal", 0)
-        gmsh.model.add("valve")
+        # a model of its own: gmsh has one current model per process, and another Valve's would
+        # otherwise be what this one's wall triangles and .msh are read from
+        self._model = f"valve{next(_MODELS)}"
+        gmsh.model.add(self._model)
         occ = gmsh.model.occ
         sector = math.radians(g["sector"])
         whole = g["sector"] >= 360.0 - 1e-9
@@ -311,12 +333,14 @@ class Valve(StudyGeometry):
         import gmsh
         self.mesh()
         gmsh.option.setNumber("Mesh.MshFileVersion", 2.2)
+        gmsh.model.setCurrent(self._model)
         gmsh.write(path)
 
     def wall_triangles(self):
         """(T,3,3) wall triangles of the mesh, oriented with their normals out of the fluid."""
         import gmsh
         self.mesh()
+        gmsh.model.setCurrent(self._model)
         tags, xyz, _ = gmsh.model.mesh.getNodes()
         where = np.zeros(int(tags.max()) + 1, int)
         where[tags] = np.arange(len(tags))

@@ -29,3 +29,20 @@ def run_scene(name, out_dir, args=(), timeout=600):
     assert rc == 0, f"{name} failed (exit {rc}):\n{out[-4000:]}"
     with open(os.path.join(out_dir, "result.json")) as fh:
         return json.load(fh), dt
+
+
+_REPORTS = []
+
+
+@pytest.fixture
+def report(request):
+    """report(line): a line of the test's findings, printed at the end of the test output (the
+    fuzzer's case counts, for instance), whether the test passes or not."""
+    return lambda line: _REPORTS.append(f"{request.node.name}: {line}")
+
+
+def pytest_terminal_summary(terminalreporter):
+    if _REPORTS:
+        terminalreporter.section("reported by the tests")
+        for line in _REPORTS:
+            terminalreporter.write_line(line)

@@ -1,4 +1,5 @@
 """Issue 9: the shared study machinery, exercised through the smallest scene (yade_scripts/pipe.py)."""
+import json
 import os
 import re
 import sys
@@ -120,6 +121,7 @@ def test_resume_with_other_fluid_ranks_is_refused(tmp_path):
     (["fluid_dt=-1e-5"], "fluid_dt = -1e-05 is invalid"),
     (["morph=3"], "morph = 3 needs [contact] model = \"capture\""),
     (["numerics.flow_hold=0.05"], "flow_hold = 0.05 is beyond the measured 0.01"),
+    (["scales.default.length=10"], "[geometry.pipe] at [scales.default]: the mesh would have"),
 ])
 def test_bad_study_arguments_are_named(tmp_path, args, message):
     rc, log, _ = run_yade(PIPE, [f"scene={SCENE}", f"out={tmp_path / 'o'}"] + args, 120)
@@ -182,3 +184,22 @@ def test_limits_refuse_what_was_not_measured_and_cite_their_source():
     limits.check("dtb", S, R, S["numerics"], 0.85, 2e-3)   # particle Courant 2 x 0.85 x 6.8e-4 / 2e-3 = 0.58
     with pytest.raises(limits.LimitError, match=r"particle Courant number of 1\.16.*0\.8"):
         limits.check("dtb", S, R, S["numerics"], 0.85, 1e-3)
+
+
+def test_fuzzed_scene_files_end_in_a_dry_run_or_a_named_refusal(tmp_path, report):
+    """Issue 17, item 4: 500 mutated scene files (tests/scene_fuzz.py, seed 1) through the loader and a
+    dry run (scene built, 10 DEM steps, no fluid): each ends in a dry run that passes its checks or a
+    refusal naming the file and section, never a traceback or a hang, in at most 60 s. A mutation
+    that still makes a valid scene (a mild one, 40% of the cases) must reach the dry run often enough
+    to exercise it. Found when it was written: a wall range of 0 divided by zero in the softening
+    limit, a list as the scene kind, a huge freeze_check, a port across the sector's seam, a length
+    that would have built a mesh of 1e8 cells."""
+    rc, log, _ = run_yade(os.path.join(REPO, "tests", "scene_fuzz.py"), ["cases=500", "seed=1", f"out={tmp_path}"], 600)
+    assert rc == 0, log[-3000:]
+    with open(tmp_path / "fuzz.json") as fh:
+        d = json.load(fh)
+    report(f"{d['cases']} cases in {d['wall_s']:.1f} s: " + ", ".join(f"{k} {v}" for k, v in sorted(d["counts"].items()))
+           + "; per scene " + "; ".join(f"{n} {c}" for n, c in sorted(d["per_scene"].items())))
+    assert d["cases"] == 500 and not d["failures"], d["failures"][:3]
+    assert d["counts"].get("ran", 0) >= 100 and d["counts"].get("refused", 0) >= 100, d["counts"]
+    assert d["wall_s"] <= 60, d["slowest"]

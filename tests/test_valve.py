@@ -117,10 +117,22 @@ def test_the_whole_valve_is_eight_sectors(tmp_path):
 @pytest.mark.parametrize("key, value, words", [("bore_diameter", -0.1, "bore_diameter"),
                                                ("sector", 50.0, "sector"),
                                                ("duct_id", 0.2, "duct_id"),
-                                               ("port_size", 0.03, "unknown keys")])
+                                               ("port_size", 0.03, "unknown keys"),
+                                               ("port_angle0", 5.0, "port_angle0 = 5 deg puts a port across"),
+                                               ("cell_size", 1e-4, "the mesh would have at least")])
 def test_bad_valve_dimensions_are_refused_by_name(key, value, words):
     with pytest.raises(ValueError, match=words):
         Valve(dict(G, **{key: value}))
+
+
+def test_two_valves_in_one_process_keep_their_own_meshes(sector):
+    """gmsh has one current model per process: a valve meshed after another must not become the
+    first one's mesh (its wall triangles were read from whichever model was meshed last)."""
+    v = sector[0]
+    before = v.wall_triangles()
+    coarse = Valve(coarsened(G, 3.0))
+    assert len(coarse.wall_triangles()) < 0.8 * len(before)
+    assert np.array_equal(v.wall_triangles(), before)
 
 
 def test_annular_inlet_profile_is_the_developed_laminar_one(sector):

@@ -17,8 +17,16 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from geometry.coil import coil, dean_number  # noqa: E402
 from yade_scripts.study import Study  # noqa: E402
 
-study = Study("dtb", default_scene="yade_scripts/scenes/dtb_case_I.toml")
-S, g = study.scene, study.scene["geometry"]["coil"]
-tube = coil(g, study.flow_rate, length=study.scale["length"])
-study.run(tube, info=dict(dean_number=dean_number(S["fluid"]["rho"], S["fluid"]["mu"], tube.mean_velocity,
-                                                  g["inner_diameter"], g["coil_diameter"])))
+
+
+def geometry(study):
+    """The coil piece of the study's scene and scale, and run.json's entries of its own."""
+    S, g = study.scene, study.scene["geometry"]["coil"]
+    tube = coil(g, study.flow_rate, length=study.scale["length"])
+    return tube, dict(dean_number=dean_number(S["fluid"]["rho"], S["fluid"]["mu"], tube.mean_velocity,
+                                              g["inner_diameter"], g["coil_diameter"]))
+
+
+if __name__ == "__main__":
+    study = Study("dtb", default_scene="yade_scripts/scenes/dtb_case_I.toml")
+    study.run(*study.build(geometry))

@@ -112,7 +112,8 @@ def soften_limit(S, R, overlap_limit):
     # constant adhesion pulls a crystal over the whole wall range: it arrives at
     # v = sqrt(2 F_adh delta_pw / m) and stops within sqrt(2 F_adh delta_pw / K1), K1 = E r
     overlap = math.sqrt(2 * scene_file.adhesion_force(S) * k["range_pw"] / (k["E"] / R["soften"] * d / 2))
-    return overlap / d, R["soften"] * (overlap_limit * d / overlap) ** 2
+    # no pull (no adhesion or no wall range): any softening keeps the overlap at 0
+    return overlap / d, R["soften"] * (overlap_limit * d / overlap) ** 2 if overlap > 0 else math.inf
 
 
 def table():

@@ -10,5 +10,13 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from geometry.pipe import pipe  # noqa: E402
 from yade_scripts.study import Study  # noqa: E402
 
-study = Study("pipe", default_scene="yade_scripts/scenes/pipe.toml")
-study.run(pipe(study.scene["geometry"]["pipe"], study.flow_rate, length=study.scale["length"]))
+
+
+def geometry(study):
+    """The pipe of the study's scene and scale (no run.json entries of its own)."""
+    return pipe(study.scene["geometry"]["pipe"], study.flow_rate, length=study.scale["length"]), {}
+
+
+if __name__ == "__main__":
+    study = Study("pipe", default_scene="yade_scripts/scenes/pipe.toml")
+    study.run(*study.build(geometry))

@@ -17,7 +17,7 @@ import tomllib
 POSITIVE = (lambda v: v > 0, "> 0", float)
 NON_NEGATIVE = (lambda v: v >= 0, ">= 0", float)
 FRACTION = (lambda v: 0 < v <= 1, "in (0, 1]", float)
-COUNT = (lambda v: v >= 1 and float(v).is_integer(), "an integer >= 1", float)
+COUNT = (lambda v: 1 <= v <= 1e9 and float(v).is_integer(), "an integer in [1, 1e9]", float)
 FLAG = (lambda v: isinstance(v, bool), "true or false", bool)
 
 
@@ -168,7 +168,7 @@ def _check_keys(section, keys, where, optional=()):
 
 def validate(data, path="<scene>"):
     kind = data.get("scene")
-    if kind not in SCENES:
+    if not isinstance(kind, str) or kind not in SCENES:
         raise SceneFileError(f"{path}: 'scene' must be one of {sorted(SCENES)}, got {kind!r}")
     if not isinstance(data.get("title"), str):
         raise SceneFileError(f"{path}: 'title' (a string) is missing")

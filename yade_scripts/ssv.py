@@ -20,15 +20,24 @@ from yade_scripts.study import Study, StudyError  # noqa: E402
 RE_LAMINAR_MAX = 2300.0
 
 
-study = Study("ssv", default_scene="yade_scripts/scenes/ssv.toml")
-S, f = study.scene, study.scale["mesh_factor"]
-g = coarsened(S["geometry"]["valve"], f)
-valve = Valve(g, flow_rate=study.flow_rate)
-numbers = valve.passage_numbers(S["fluid"]["rho"], S["fluid"]["mu"], S["gravity"][2])
-Re_max = max(numbers["reynolds"].values())
-if S["flow"]["model"] == "laminar" and Re_max > RE_LAMINAR_MAX:
-    raise StudyError(f"ssv: [flow] model = \"laminar\" at a passage Reynolds number of {Re_max:.0f} (> {RE_LAMINAR_MAX:g}: "
-                     f"{', '.join(f'{k} {v:.0f}' for k, v in numbers['reynolds'].items())}); use model = \"realizableKE\"")
-print("ssv: Reynolds numbers " + ", ".join(f"{k} {v:.0f}" for k, v in numbers["reynolds"].items())
-      + f" ([flow] model = {S['flow']['model']}); residence {numbers['residence_s']:.1f} s")
-study.run(valve, info=dict(valve=numbers, mesh_factor=f, sector_deg=g["sector"]))
+
+
+def geometry(study):
+    """The valve (sector, mesh factor) of the study's scene and scale, and run.json's entries of its
+    own (Reynolds numbers, transits); a laminar model above pipe-flow transition is refused."""
+    S, f = study.scene, study.scale["mesh_factor"]
+    g = coarsened(S["geometry"]["valve"], f)
+    valve = Valve(g, flow_rate=study.flow_rate)
+    numbers = valve.passage_numbers(S["fluid"]["rho"], S["fluid"]["mu"], S["gravity"][2])
+    Re_max = max(numbers["reynolds"].values())
+    if S["flow"]["model"] == "laminar" and Re_max > RE_LAMINAR_MAX:
+        raise StudyError(f"ssv: [flow] model = \"laminar\" at a passage Reynolds number of {Re_max:.0f} (> {RE_LAMINAR_MAX:g}: "
+                         f"{', '.join(f'{k} {v:.0f}' for k, v in numbers['reynolds'].items())}); use model = \"realizableKE\"")
+    print("ssv: Reynolds numbers " + ", ".join(f"{k} {v:.0f}" for k, v in numbers["reynolds"].items())
+          + f" ([flow] model = {S['flow']['model']}); residence {numbers['residence_s']:.1f} s")
+    return valve, dict(valve=numbers, mesh_factor=f, sector_deg=g["sector"])
+
+
+if __name__ == "__main__":
+    study = Study("ssv", default_scene="yade_scripts/scenes/ssv.toml")
+    study.run(*study.build(geometry))

@@ -32,6 +32,43 @@ from yade_scripts.captured_deposit import CapturedDeposit  # noqa: E402
 from yade_scripts import scene_tools as st  # noqa: E402
 
 
+class CheckpointError(ValueError):
+    """A checkpoint that cannot be read back (missing, cut short, corrupted, or its two files of
+    different writes)."""
+
+
+class WriteFaults:
+    """Test hooks for the fault tests (tests/test_faults.py), from $SCALEDEM_FAULTS, e.g.
+    "enospc_after=20000" (every write of the outputs fails with ENOSPC once that many bytes have been
+    written: a full disk), "checkpoint_kill=2:3" (SIGKILL of this process at the 2nd checkpoint,
+    after step 3 of its 4: see StudyOutputs.save_checkpoint) or "fluid_kill=2:1" (SIGKILL of the fluid
+    solver there). Unset: no fault."""
+
+    def __init__(self, spec=None):
+        spec = os.environ.get("SCALEDEM_FAULTS", "") if spec is None else spec
+        f = dict(kv.split("=", 1) for kv in spec.split(",") if "=" in kv)
+        self.budget = float(f["enospc_after"]) if "enospc_after" in f else math.inf
+        self.kill, self.fluid_kill = (tuple(int(x) for x in f[k].split(":")) if k in f else None
+                                      for k in ("checkpoint_kill", "fluid_kill"))
+        self.written, self.checkpoints = 0, 0
+
+    def wrote(self, n, path):
+        """n more bytes written to path: past the budget, the disk is full."""
+        import errno
+        self.written += n
+        if self.written > self.budget:
+            raise OSError(errno.ENOSPC, "No space left on device (SCALEDEM_FAULTS)", path)
+
+    def step(self, k):
+        """Step k of the current checkpoint write is done: the kill point, if it is this one."""
+        import signal
+        if self.fluid_kill == (self.checkpoints, k):
+            for pid in yadefoam.fluid_pids():
+                os.kill(pid, signal.SIGKILL)
+        if self.kill == (self.checkpoints, k):
+            os.kill(os.getpid(), signal.SIGKILL)
+
+
 class StudyOutputs:
     def __init__(self, folder, resume=False):
         self.folder = os.path.abspath(folder)
@@ -39,6 +76,12 @@ class StudyOutputs:
         os.makedirs(os.path.join(self.folder, "vtk"), exist_ok=True)
         self.resume = bool(resume)
         self._fields = {}
+        self.faults = WriteFaults()
+
+    def _append(self, path, text, mode="a"):
+        with open(path, mode) as fh:
+            fh.write(text)
+        self.faults.wrote(len(text), path)
 
     # --- time series --------------------------------------------------------------------------
     def csv_path(self, name):
@@ -54,13 +97,12 @@ class StudyOutputs:
                     fields = next(csv.reader(fh))
             else:
                 fields = list(values)
-                with open(path, "w") as fh:
-                    fh.write(",".join(fields) + "\n")
+                self._append(path, ",".join(fields) + "\n", "w")
             self._fields[name] = fields
         if set(values) != set(fields):
             raise ValueError(f"{name}.csv: columns {sorted(values)} differ from the file's {sorted(fields)}")
-        with open(path, "a") as fh:
-            fh.write(",".join(repr(float(values[k])) if not isinstance(values[k], str) else values[k] for k in fields) + "\n")
+        self._append(path, ",".join(repr(float(values[k])) if not isinstance(values[k], str) else values[k]
+                                    for k in fields) + "\n")
 
     def truncate_after(self, t, names, time_key="t"):
         """Drops rows later than t (written after the checkpoint a resumed run restarts from)."""
@@ -85,25 +127,56 @@ class StudyOutputs:
         import meshio
         pts = np.asarray(points, float).reshape(-1, 3)
         cells = [("vertex", np.arange(len(pts)).reshape(-1, 1))] if len(pts) else []
-        meshio.write(os.path.join(self.folder, "vtk", f"particles_{index:06d}.vtu"),
-                     meshio.Mesh(pts, cells, point_data={k: np.asarray(v, float) for k, v in point_data.items()}))
+        path = os.path.join(self.folder, "vtk", f"particles_{index:06d}.vtu")
+        meshio.write(path, meshio.Mesh(pts, cells, point_data={k: np.asarray(v, float) for k, v in point_data.items()}))
+        self.faults.wrote(os.path.getsize(path), path)
 
     # --- checkpoints --------------------------------------------------------------------------
     def save_checkpoint(self, t, arrays, meta):
-        """Atomically writes checkpoint.npz (arrays) + checkpoint.json (meta, with t)."""
-        tmp = self.ckpt + ".tmp.npz"
-        np.savez(tmp, **arrays)
-        os.replace(tmp, self.ckpt + ".npz")
-        with open(self.ckpt + ".json.tmp", "w") as fh:
-            json.dump(dict(meta, t=t), fh, indent=1)
-        os.replace(self.ckpt + ".json.tmp", self.ckpt + ".json")
+        """checkpoint.npz (arrays) + checkpoint.json (meta, with t), as one write: both carry the
+        write's token, and checkpoint.json is replaced last, so a process killed anywhere leaves a
+        pair that load_checkpoint reads back (the new one, or the previous one kept as
+        checkpoint.prev.npz while the new arrays replace it). Steps: 1 both written to temporary
+        files; 2 the arrays moved to .prev.npz; 3 the new arrays in place; 4 the json in place."""
+        import uuid
+        self.faults.checkpoints += 1
+        token = uuid.uuid4().hex
+        npz, prev, js = self.ckpt + ".npz", self.ckpt + ".prev.npz", self.ckpt + ".json"
+        with open(npz + ".tmp", "wb") as fh:
+            np.savez(fh, token=np.array(token), **arrays)
+        self.faults.wrote(os.path.getsize(npz + ".tmp"), npz)
+        text = json.dumps(dict(meta, t=t, token=token), indent=1)
+        self._append(js + ".tmp", text, "w")
+        self.faults.step(1)
+        if os.path.exists(npz):
+            os.replace(npz, prev)
+        self.faults.step(2)
+        os.replace(npz + ".tmp", npz)
+        self.faults.step(3)
+        os.replace(js + ".tmp", js)
+        self.faults.step(4)
 
     def load_checkpoint(self):
-        if not (os.path.exists(self.ckpt + ".json") and os.path.exists(self.ckpt + ".npz")):
-            raise FileNotFoundError(f"RESUME: no checkpoint in {self.folder} (checkpoint.json/.npz); run without RESUME first")
-        with open(self.ckpt + ".json") as fh:
-            meta = json.load(fh)
-        return meta, dict(np.load(self.ckpt + ".npz"))
+        """(meta, arrays) of the last complete checkpoint; CheckpointError if there is none to read."""
+        import zipfile
+        js, npz, prev = self.ckpt + ".json", self.ckpt + ".npz", self.ckpt + ".prev.npz"
+        if not os.path.exists(js):
+            raise CheckpointError(f"RESUME: no checkpoint in {self.folder} (checkpoint.json); run without RESUME first")
+        try:
+            with open(js) as fh:
+                meta = json.load(fh)
+            if not isinstance(meta, dict) or "t" not in meta:
+                raise ValueError("no checkpoint time t")
+            for path in (npz, prev):
+                if os.path.exists(path):
+                    arr = dict(np.load(path))
+                    if "token" not in meta or str(arr.pop("token", "")) == meta["token"]:
+                        return meta, arr
+            raise ValueError(f"no arrays of its write ({os.path.basename(npz)} and {os.path.basename(prev)} are of "
+                             "other writes, or missing)")
+        except (ValueError, KeyError, OSError, EOFError, zipfile.BadZipFile) as e:
+            raise CheckpointError(f"RESUME: the checkpoint in {self.folder} cannot be read ({type(e).__name__}: {e}); "
+                                  "restore it from a copy, or run again without RESUME") from None
 
 
 class Progress:
@@ -133,7 +206,9 @@ def _hms(s):
 
 # command-line keys of every study runner (0 for an override: keep the scale's value)
 ARGS = dict(scene="", scale="default", out="", resume=False, t_end=0.0, soften=0.0, injection=0.0, morph=0.0, fluid_dt=0.0, n_procs=1,
-            seed=1, safety=0.0, morph_spinup=-1.0, beyond_limits=False, timing=False, parcel_weight=0.0)
+            seed=1, safety=0.0, morph_spinup=-1.0, beyond_limits=False, timing=False, parcel_weight=0.0, dry_run=0)
+# dry_run=N: the scene built (limits, materials, walls, DEM step, injection, removal, capture engine)
+# and N DEM steps without the fluid, checked (finite states, the ledger closed); writes dry_run.json
 OVERRIDES = ("t_end", "soften", "injection", "morph", "fluid_dt", "parcel_weight")   # of the run scale; t_end is flow time
 
 
@@ -141,10 +216,13 @@ class StudyError(SystemExit):
     pass
 
 
+DRY_RUN_CRYSTALS = 20
 CAPTURE_SWEPT = 0.5   # CaptureEngine.sweptFraction (its default)
-# groupMasks of the capture model: crystals in flight keep the injector's 1; deposit crystals and
-# walls get DEPOSIT_MASK, which shares a bit with the collider's avoidSelfInteractionMask, so the
-# collider pairs flight with deposit and walls but never deposit with deposit or wall (SPEC.md §4)
+# groupMasks: crystals in flight keep the injector's 1; walls (and the capture model's deposit
+# crystals) get DEPOSIT_MASK, which shares a bit with the collider's avoidSelfInteractionMask, so the
+# collider pairs crystals with walls and deposit but never wall with wall (the full law's 62k facets
+# of the 0.26 m coil made 1.7e6 such pairs, 0.13 s per DEM step of the interaction loop) nor, in the
+# capture model, deposit with deposit or wall (SPEC.md §4)
 DEPOSIT_MASK, DEPOSIT_SELF_MASK = 3, 2
 
 
@@ -265,16 +343,16 @@ class Study:
             self.dt_capture = min(self._dt_flight[0], self._dt_flight[1] / self.flight_speed)
             self.sub = max(1, math.ceil(self.fluid_dt / self.dt_capture))
         O.dt = self.fluid_dt / self.sub
+        for i in self.wall_ids:
+            O.bodies[i].groupMask = DEPOSIT_MASK
         if self.contact_model == "capture":
             # captured crystals are deposit for good: counted from the captures; the walls share
             # the deposit's groupMask, so the collider makes no deposit-deposit or deposit-wall pair
             self.tracker = CapturedDeposit(tris, self.scene["contact"]["range_pp"],
                                            layer=self.scene["deposit"]["model"] == "wallLayer",
                                            held=self.scene["deposit"]["surface"] == "held")
-            for i in self.wall_ids:
-                O.bodies[i].groupMask = DEPOSIT_MASK
         else:
-            self.tracker = DepositTracker(freeze=bool(self.scale["freeze"]), iterPeriod=self.numerics["freeze_check"] * self.sub,
+            self.tracker = DepositTracker(freeze=bool(self.scale["freeze"]), iterPeriod=int(self.numerics["freeze_check"]) * self.sub,
                                           restDuration=self.numerics["rest_window"] * self.fluid_dt, label="deposits")
         for r in self.regions:
             ids = [wid for wid, rn in zip(self.wall_ids, region_of) if rn == r]
@@ -368,14 +446,17 @@ class Study:
                                f"(limit {limits.WALK_STEP_OVER_CELL_MAX:g}: beyond it the well-mixed drift is not "
                                f"validated; yade_scripts/limits.py)")
 
-    def _set_wall_shear(self, cap, resume):
+    def _set_wall_shear(self, cap, resume, flow=True):
         """[contact] sticking = "edges": the walls' shear rates (coupling/wall_shear.py) from the flow
         the run starts from, written to wall_shear.npz (a resumed run reads them back: its case's
-        latest fields are no longer that flow), go to the capture model's rolling state."""
+        latest fields are no longer that flow), go to the capture model's rolling state. flow False
+        (a dry run): no flow, no shear."""
         from yade import O, Vector3
         f = self.scene["fluid"]
         path = os.path.join(self.out_dir, "wall_shear.npz")
-        if resume and os.path.exists(path):
+        if not flow:
+            G = np.zeros((len(self.wall_ids), 3))
+        elif resume and os.path.exists(path):
             G = np.load(path)["shear"]
         else:
             G = wall_shear.element_shear(self.case, yadefoam.latest_time(self.case), f["mu"] / f["rho"], self.wall_tris)
@@ -408,7 +489,7 @@ class Study:
                 if tv > t0 * (1 + 1e-9):
                     shutil.rmtree(os.path.join(folder, name))   # fluid states later than the checkpoint
                 elif abs(tv - t0) <= 1e-9 * max(t0, 1e-30):
-                    whole = all(os.path.exists(os.path.join(folder, name, f)) for f in self.fluid_state)
+                    whole = all(yadefoam.field_complete(os.path.join(folder, name, f)) for f in self.fluid_state)
             if not whole:
                 raise StudyError(f"{self.kind}: RESUME: {folder} has no complete time folder at the checkpoint "
                                  f"t = {t0} (needs {', '.join(self.fluid_state)})")
@@ -530,12 +611,31 @@ class Study:
             return float("nan")
 
     # --- the run --------------------------------------------------------------------------------
+    def build(self, geometry):
+        """geometry(study) -> (geo, info): the scene runner's geometry; one its generator refuses (a
+        mesh beyond geometry.interface.MAX_CELLS, a dimension out of range) is a StudyError naming
+        the scene file and the sections its values come from."""
+        try:
+            return geometry(self)
+        except ValueError as e:
+            raise StudyError(f"{self.kind}: {self.params['scene']}: [geometry.{scene_file.geometry_kind(self.scene)}] "
+                             f"at [scales.{self.params['scale']}]: {e}") from None
+
     def run(self, geo, info=None):
-        """Sets up and runs the study on geometry geo; writes run.json with info added."""
-        from yade import O, AdhesiveTimeStep, CrystalInjector, MassLedger, OutletRemover, SectorSeams, utils
+        """Sets up and runs the study on geometry geo; writes run.json with info added. A refusal
+        names the scene file (its messages name the section and key)."""
+        try:
+            self._run(geo, info)
+        except StudyError as e:
+            if self.params["scene"] in str(e.code):
+                raise
+            raise StudyError(f"{e.code} (scene file {self.params['scene']})") from None
+
+    def _run(self, geo, info):
+        from yade import O, MassLedger, utils
         S, R, N, P = self.scene, self.scale, self.numerics, self.params
-        c, k = S["crystals"], S["contact"]
-        d, dt = c["d"], self.fluid_dt
+        k = S["contact"]
+        dt = self.fluid_dt
         self.out = out = StudyOutputs(self.out_dir, P["resume"])
         self.n_of = {key: max(1, int(round(R[key + "_dt"] / dt))) for key in ("output", "vtk", "checkpoint")}
         self.beyond_limits = None
@@ -552,8 +652,10 @@ class Study:
             self.validity = {"a_priori": m}
             try:
                 capture_validity.check(S, m, "for this scene (a priori)")
-                # before MPI starts: the roll after landing, measured with the full law (cached)
-                self.roll_time, self.roll_measurement = capture_roll.roll_time(S)
+                # before MPI starts: the roll after landing, measured with the full law (cached; a dry
+                # run checks the set-up, not the roll, and takes none)
+                self.roll_time, self.roll_measurement = (0.0, {"linearity": None}) if P["dry_run"] else \
+                    capture_roll.roll_time(S)
             except (ValueError, RuntimeError) as e:
                 raise StudyError(f"{self.kind}: {e}")
         self.ledger = MassLedger()
@@ -561,10 +663,12 @@ class Study:
         self.capture = {}   # body id -> position where it was first seen adhered
         self._static_rows = {}   # body id -> crystals() row of a capture deposit's body (it never moves)
         self.resumed_groups = []
+        if P["dry_run"]:
+            return self._dry_run(geo, int(P["dry_run"]))
         if P["resume"]:
             try:
                 meta, arr = out.load_checkpoint()
-            except FileNotFoundError as e:
+            except CheckpointError as e:
                 raise StudyError(f"{self.kind}: {e}")
             if meta["scene_data"] != S or meta["scale"] != P["scale"]:
                 raise StudyError(f"{self.kind}: RESUME with scene {P['scene']} / scale {P['scale']}, but the checkpoint "
@@ -585,11 +689,7 @@ class Study:
             self._new_case(geo)
             self._check_walk_step()
             self._walk_flight_step()
-        # one parked sphere far away keeps FoamCoupling's id list non-empty before the first
-        # injection (it overlaps no fluid box, so it is never sent)
-        lo, hi = geo.bounds()
-        self.park = st.add_spheres([hi + 1.0], d / 2, self.mat)[0]
-        O.bodies[self.park].dynamic = False
+        self._park(geo)
         # crystals come back with their ids: the fluid's per-id history (virtual mass), the
         # contact order and the deposit ledger then continue as in an uninterrupted run
         restored = [] if arr is None else [
@@ -601,59 +701,18 @@ class Study:
         if arr is not None:
             self.ledger.restore(meta["ledger"], restored)
         # YADE time restarts at 0 on resume (O.time is read-only); the outputs count fluid steps
-        rate = scene_file.solid_mass_rate(S, geo.volume) * R["injection"]
         fc = yadefoam.start_fluid(self.case, [self.park] + restored, P["n_procs"])
-        inj = geo.injection(d, N["injection_radius"], N["injection_profile"] == "flux")
-        # parcels: 1/W of the zone's share of the rate, each simulated crystal standing for W
-        self.injector = injector = CrystalInjector(massRate=rate * inj.share / R["parcel_weight"], diameter=d,
-                                   centre=tuple(inj.centre), normal=tuple(inj.normal), innerRadius=inj.inner,
-                                   outerRadius=inj.outer, depth=inj.depth, velocity=tuple(geo.mean_velocity * inj.normal),
-                                   material=self.mat, ledger=self.ledger, fluxRadius=inj.flux_outer,
-                                   fluxInnerRadius=inj.flux_inner, arcStart=tuple(inj.arc_start), arcAngle=inj.arc_angle,
-                                   coupling=fc, seed=P["seed"], label="injector")
-        self.share = inj.share
-        # a sector's seams (the geometry's rotational periodicity) first in the loop: a body the last
-        # step took across a seam is back in the sector before the collider, the fluid's exchange
-        # (else the solver does not find it and it gets no force for an interval) and the remover (to
-        # which the rest of the ring is outside) see it
-        seams = [] if geo.seams is None else [SectorSeams(coupling=fc, label="seams", **geo.seams)]
-        if seams and arr is not None:
-            seams[0].nCrossed, seams[0].massCrossed = meta["seams"]["nCrossed"], meta["seams"]["massCrossed"]
-        margin = N["outlet_radius"] * geo.outlet.radius   # crystals farther than this outside the fluid's box are lost
-        remover = OutletRemover(point=tuple(geo.outlet.point), normal=tuple(geo.outlet.normal), outletRadius=margin,
-                                domainMin=tuple(lo - margin), domainMax=tuple(hi + margin), ledger=self.ledger,
-                                coupling=fc, label="remover")
-        O.engines = st.dem_engines(fc, gravity=self.gravity, range_factor=1 + k["range_pp"] / d, wall_range=k["range_pw"],
-                                   first=seams, extra=[injector, remover] + (
-                                       [self.tracker, AdhesiveTimeStep(automatic=False, interval=10000)]
-                                       if self.contact_model == "full" else []),
-                                   verlet_dist=N["verlet_dist"] * d, contact_model=self.contact_model)
-        if self.contact_model == "capture":
-            cap = self._capture_engine()
-            cap.rollTime, cap.depositMask = self.roll_time, DEPOSIT_MASK
-            cap.entrancePoint, cap.entranceNormal = tuple(inj.centre), tuple(inj.normal)
-            for s in seams:
-                s.capture = cap   # agglomerates cross a seam as a whole
-                cap.seams = s     # held deposit near a seam has images beyond the other
-            cap.entranceLength = self.numerics["entrance_length"] * d
-            # the morphological factor's copies join the ledger and, like captured crystals, the coupling
-            # (the factor itself is set by the run loop: 1 during the spin-up)
-            cap.ledger, cap.coupling, cap.seed = self.ledger, fc, P["seed"]
-            next(e for e in O.engines if e.label == "collider").avoidSelfInteractionMask = DEPOSIT_SELF_MASK
-            self.sticking = None
-            if scene_file.sticking(S) == "edges":
-                cap.bounce = True
-                self._set_wall_shear(cap, P["resume"])
-            self.tracker.attach(fc)
-            self.tracker.case_dir = self.case
+        rate = self._engines(geo, fc)
+        if self._seams() and arr is not None:
+            self._seams().nCrossed, self._seams().massCrossed = meta["seams"]["nCrossed"], meta["seams"]["massCrossed"]
         if arr is not None:
             self._restore_contacts(arr, restored)
             self.tracker.restoreFrozen([restored[i] for i in arr["frozen"]], [tuple(f) for f in arr["frozen_force"]])
             self.tracker.restoreRest([restored[i] for i in arr["rest_index"]], [float(t) for t in arr["rest_time"]],
                                      [tuple(x) for x in arr["rest_pos"]], int(arr["since_check"]))
             # the injector keeps, by its own rule, those still in its slab as recent insertions
-            injector.restoreState(str(arr["injector_rng"]), restored)
-            injector.massDebt = float(arr["injector_debt"])
+            self.injector.restoreState(str(arr["injector_rng"]), restored)
+            self.injector.massDebt = float(arr["injector_debt"])
             self.capture = {restored[k]: np.array(x) for k, x in zip(arr["capture_index"], arr["capture_pos"])}
             if self.contact_model == "capture":
                 for k in arr["static"]:
@@ -682,8 +741,103 @@ class Study:
             self.tracker.update()   # a resumed deposit goes back to the fluid's layer before the first exchange
             if self.tracker.layer:
                 self.tracker.write_layer()
-        self._loop(t0, fc)
-        self._finish(geo, fc, t0, rate, info or {})
+        self.last_checkpoint = t0 if P["resume"] else None
+        try:
+            self._loop(t0, fc)
+            self._finish(geo, fc, t0, rate, info or {})
+        except OSError as e:   # a full disk, a folder gone: stop, with what was written kept
+            kept = ("no checkpoint yet" if self.last_checkpoint is None else
+                    f"the last complete checkpoint is at t = {self.last_checkpoint:.6g} s: resume=1 continues from it")
+            raise StudyError(f"{self.kind}: writing the outputs in {self.out_dir} failed ({e}); the rows written so far "
+                             f"stay, and {kept}") from None
+
+    def _park(self, geo):
+        """One parked sphere far away: it keeps FoamCoupling's id list non-empty before the first
+        injection (it overlaps no fluid box, so it is never sent), and is the capture model's probe."""
+        from yade import O
+        self.park = st.add_spheres([geo.bounds()[1] + 1.0], self.scene["crystals"]["d"] / 2, self.mat)[0]
+        O.bodies[self.park].dynamic = False
+
+    def _dry_run(self, geo, n):
+        """dry_run=n: n DEM steps of the scene as built, without the fluid (no case, no MPI),
+        DRY_RUN_CRYSTALS crystals injected in the first step, checked: every crystal's state finite, the ledger closed (present + removed + lost +
+        archived = injected + added). Writes dry_run.json; a failed check is a StudyError."""
+        from yade import O
+        self._park(geo)
+        self._engines(geo, None)
+        # crystals owed from the start: the injector places them in the first step (a dry run's few
+        # steps would otherwise see none at a real rate)
+        self.injector.massDebt = DRY_RUN_CRYSTALS * scene_file.crystal_mass(self.scene) * 1.000001
+        try:
+            st.run_steps(n)
+        except RuntimeError as e:
+            raise StudyError(f"{self.kind}: dry run: {e}")
+        if self.contact_model == "capture":
+            self.tracker.update()
+        bs, L = self.crystals(), self.ledger
+        archived = self.tracker.archivedMass if self.contact_model == "capture" else 0.0
+        balance = L.injectedMass + L.addedMass - (L.presentMass() + L.removedMass + sum(L.lostMasses) + archived)
+        checks = {"finite states": bool(all(np.isfinite(bs[c]).all() for c in ("pos", "vel", "angVel"))),
+                  "ledger closed": abs(balance) <= 1e-9 * max(L.injectedMass + L.addedMass, 1e-30)}
+        st.write_json(os.path.join(self.out_dir, "dry_run.json"), dict(
+            steps=n, dem_dt=O.dt, dem_dt_crit=self.dt_crit, dem_steps_per_fluid_step=self.sub, crystals=len(bs["ids"]),
+            injected=L.injectedCount, checks=checks, ledger=self.ledger_state()))
+        failed = [c for c, ok in checks.items() if not ok]
+        if failed:
+            raise StudyError(f"{self.kind}: dry run of {self.params['scene']} failed its checks: {', '.join(failed)} "
+                             f"(after {n} DEM steps of {O.dt:.3g} s; {self.out_dir}/dry_run.json)")
+        print(f"{self.kind}: dry run: {n} DEM steps of {O.dt:.3g} s, {L.injectedCount} crystals injected, checks passed")
+
+    def _engines(self, geo, fc):
+        """Injection, removal, a sector's seams, the DEM engines and the capture engine's settings,
+        the same for a run and a dry run (fc None: no fluid). Returns the crystal mass rate."""
+        from yade import O, AdhesiveTimeStep, CrystalInjector, OutletRemover, SectorSeams
+        S, R, N, P = self.scene, self.scale, self.numerics, self.params
+        k, d = S["contact"], S["crystals"]["d"]
+        lo, hi = geo.bounds()
+        rate = scene_file.solid_mass_rate(S, geo.volume) * R["injection"]
+        inj = geo.injection(d, N["injection_radius"], N["injection_profile"] == "flux")
+        # parcels: 1/W of the zone's share of the rate, each simulated crystal standing for W
+        self.injector = injector = CrystalInjector(massRate=rate * inj.share / R["parcel_weight"], diameter=d,
+                                   centre=tuple(inj.centre), normal=tuple(inj.normal), innerRadius=inj.inner,
+                                   outerRadius=inj.outer, depth=inj.depth, velocity=tuple(geo.mean_velocity * inj.normal),
+                                   material=self.mat, ledger=self.ledger, fluxRadius=inj.flux_outer,
+                                   fluxInnerRadius=inj.flux_inner, arcStart=tuple(inj.arc_start), arcAngle=inj.arc_angle,
+                                   coupling=fc, seed=P["seed"], label="injector")
+        self.share = inj.share
+        # a sector's seams (the geometry's rotational periodicity) first in the loop: a body the last
+        # step took across a seam is back in the sector before the collider, the fluid's exchange
+        # (else the solver does not find it and it gets no force for an interval) and the remover (to
+        # which the rest of the ring is outside) see it
+        seams = [] if geo.seams is None else [SectorSeams(coupling=fc, label="seams", **geo.seams)]
+        margin = N["outlet_radius"] * geo.outlet.radius   # crystals farther than this outside the fluid's box are lost
+        remover = OutletRemover(point=tuple(geo.outlet.point), normal=tuple(geo.outlet.normal), outletRadius=margin,
+                                domainMin=tuple(lo - margin), domainMax=tuple(hi + margin), ledger=self.ledger,
+                                coupling=fc, label="remover")
+        O.engines = st.dem_engines(fc, gravity=self.gravity, range_factor=1 + k["range_pp"] / d, wall_range=k["range_pw"],
+                                   first=seams, extra=[injector, remover] + (
+                                       [self.tracker, AdhesiveTimeStep(automatic=False, interval=10000)]
+                                       if self.contact_model == "full" else []),
+                                   verlet_dist=N["verlet_dist"] * d, contact_model=self.contact_model)
+        next(e for e in O.engines if e.label == "collider").avoidSelfInteractionMask = DEPOSIT_SELF_MASK
+        if self.contact_model == "capture":
+            cap = self._capture_engine()
+            cap.rollTime, cap.depositMask = self.roll_time, DEPOSIT_MASK
+            cap.entrancePoint, cap.entranceNormal = tuple(inj.centre), tuple(inj.normal)
+            for s in seams:
+                s.capture = cap   # agglomerates cross a seam as a whole
+                cap.seams = s     # held deposit near a seam has images beyond the other
+            cap.entranceLength = self.numerics["entrance_length"] * d
+            # the morphological factor's copies join the ledger and, like captured crystals, the coupling
+            # (the factor itself is set by the run loop: 1 during the spin-up)
+            cap.ledger, cap.coupling, cap.seed = self.ledger, fc, P["seed"]
+            self.sticking = None
+            if scene_file.sticking(S) == "edges":
+                cap.bounce = True
+                self._set_wall_shear(cap, P["resume"], flow=fc is not None)
+            self.tracker.attach(fc)
+            self.tracker.case_dir = self.case
+        return rate
 
     def _loop(self, t0, fc):
         out, dt, L, tr = self.out, self.fluid_dt, self.ledger, self.tracker
@@ -747,6 +901,7 @@ class Study:
                     scene=os.path.abspath(self.params["scene"]), scene_data=self.scene, scale=self.params["scale"],
                     n_procs=self.params["n_procs"], ledger=self.ledger_state(), capture=self._capture_counters(),
                     seams=self._seams_state()))
+                self.last_checkpoint = t
             progress.show(t, f"crystals {L.presentCount()}  adhered {tr.adheredCount}")
             outputs_s += time.time() - t_out
         progress.done()
