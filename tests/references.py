@@ -46,7 +46,9 @@ def drag_on_held_sphere(law, voidage, d, u, rho, mu, eps):
     eps^2 u^2 eps^-chi, chi = 3.7 - 0.65 exp(-(1.5 - log10(eps Re))^2 / 2); Gidaspow (1994), the
     exchange coefficient K per unit volume times V_p/(1 - eps): Ergun below eps = 0.8,
     K = 150 (1-eps)^2 mu/(eps d^2) + 1.75 (1-eps) rho u/d, Wen & Yu above,
-    K = 3/4 Cd(eps Re) eps (1-eps) rho u/d eps^-2.65."""
+    K = 3/4 Cd(eps Re) eps (1-eps) rho u/d eps^-2.65; blended (Lu Huilin & Gidaspow 2003, Chem. Eng.
+    Sci. 58, 3777): psi K_Ergun + (1 - psi) K_WenYu, psi = 1/2 + arctan(150 x 1.75 (0.2 - (1 - eps)))/pi
+    with the solid fraction 1 - eps (the source's phi_gs)."""
     cd = {"MorsiAlexanderDrag": cd_morsi_alexander,
           "SchillerNaumannDrag": lambda Re: cd_re_schiller_naumann(Re) / Re}[law]
     Re = rho * u * d / mu
@@ -56,12 +58,13 @@ def drag_on_held_sphere(law, voidage, d, u, rho, mu, eps):
     if voidage == "DiFelice":
         chi = 3.7 - 0.65 * np.exp(-(1.5 - np.log10(eps * Re)) ** 2 / 2)
         return 0.5 * cd(eps * Re) * rho * A * eps ** 2 * u ** 2 * eps ** -chi
+    ergun = 150 * (1 - eps) ** 2 * mu / (eps * d ** 2) + 1.75 * (1 - eps) * rho * u / d
+    wen_yu = 0.75 * cd(eps * Re) * eps * (1 - eps) * rho * u / d * eps ** -2.65
     if voidage == "Gidaspow":
-        if eps < 0.8:
-            K = 150 * (1 - eps) ** 2 * mu / (eps * d ** 2) + 1.75 * (1 - eps) * rho * u / d
-        else:
-            K = 0.75 * cd(eps * Re) * eps * (1 - eps) * rho * u / d * eps ** -2.65
-        return K * V / (1 - eps) * u
+        return (ergun if eps < 0.8 else wen_yu) * V / (1 - eps) * u
+    if voidage == "GidaspowBlended":
+        psi = 0.5 + np.arctan(150 * 1.75 * ((1 - eps) - 0.2)) / np.pi
+        return (psi * ergun + (1 - psi) * wen_yu) * V / (1 - eps) * u
     raise ValueError(voidage)
 
 

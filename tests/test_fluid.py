@@ -130,7 +130,7 @@ def run_fluid_case(case, out, args, timeout=300):
 
 
 # every Morsi-Alexander breakpoint from both sides (1e-6 apart) and a Reynolds number inside each range
-MA_RE = [0.05, 0.5, 5, 50, 500, 3000, 7000, 2e4] + [b * (1 + s * 1e-6) for b in (0.1, 1, 10, 100, 1000, 5000, 1e4)
+MA_RE = [1e-3, 0.05, 0.5, 5, 50, 500, 3000, 7000, 2e4] + [b * (1 + s * 1e-6) for b in (0.1, 1, 10, 100, 1000, 5000, 1e4)
                                                      for s in (-1, 1)]
 # voidage closures: diameters in 3 cm cells giving eps = 0.70 and 0.79 (Ergun side of Gidaspow),
 # 0.84, 0.98 and ~1 (Wen-Yu side); Re 1e3 to 2.5e4
@@ -138,7 +138,8 @@ VOIDAGE_D = [2.5e-2, 2.2e-2, 2.0e-2, 1.0e-2, 1.0e-3]
 
 
 @pytest.mark.parametrize("law,voidage", [("MorsiAlexanderDrag", "none"), ("SchillerNaumannDrag", "none"),
-                                         ("MorsiAlexanderDrag", "DiFelice"), ("MorsiAlexanderDrag", "Gidaspow")])
+                                         ("MorsiAlexanderDrag", "DiFelice"), ("MorsiAlexanderDrag", "Gidaspow"),
+                                         ("MorsiAlexanderDrag", "GidaspowBlended")])
 def test_drag_models_equal_their_published_forms_on_every_branch(tmp_path, law, voidage):
     """Held spheres, one per 3 cm cell (centreCell: eps = 1 - V_p/V_cell exactly), in a uniform
     1 m/s flow of water: the force each receives at the first exchange (the flow not yet
@@ -159,6 +160,29 @@ def test_drag_models_equal_their_published_forms_on_every_branch(tmp_path, law, 
         ref = drag_on_held_sphere(law, voidage, d, 1.0, 1000.0, 1e-3, eps)
         assert abs(F[k, i, 0] - ref) < 1e-9 * ref, f"d = {d:.4g} (Re {1e3 * d / 1e-3:.6g}, eps {eps:.3f}): {F[k, i, 0]:.10g} N, published {ref:.10g} N"
         assert abs(F[k, i, 1]) + abs(F[k, i, 2]) < 1e-12 * ref
+
+
+@pytest.mark.parametrize("U_in", [1e-7, 4.6e-5, 1.0, 4.6])
+def test_gidaspow_jumps_at_its_switch_as_published_and_the_blended_closure_does_not(tmp_path, U_in):
+    """Held spheres at alpha_f = 0.8 (1 -+ 1e-6), particle Reynolds numbers 2e-3, 1, 2e4 and 1e5: the
+    switched closure's force jumps across the switch by its two published forms' ratio (1.12 to 4,
+    by Re: coupling/scalePimpleFoam/forceModels/drag.H), to 1e-9; the blended one (Lu Huilin &
+    Gidaspow 2003) changes by less than 1e-3 (its slope over 2e-6 of alpha_f is 2e-4)."""
+    V_cell = 0.03 ** 3
+    eps = [0.8 - 1e-6, 0.8 + 1e-6]
+    ds = [(6 * (1 - e) * V_cell / np.pi) ** (1 / 3) for e in eps]
+    F = {}
+    for voidage in ("Gidaspow", "GidaspowBlended"):
+        res = run_fluid_case("probe", str(tmp_path / voidage), [
+            f"diameters={','.join(repr(x) for x in ds)}", "nx=2", "ny=3", "nz=3", "lx=0.06", "ly=0.09", "lz=0.09",
+            f"U_in={U_in!r}", "gravity=0.0", "wall=slip", "forces=MorsiAlexanderDrag", f"voidage={voidage}",
+            "void_fraction=centreCell", "fluid_steps=2", "dem_sub=1", "fluid_dt=1e-4"])
+        Fe = np.array(res["F_each"])
+        F[voidage] = Fe[int(np.argmax(np.abs(Fe).sum(axis=(1, 2)) > 0)), :, 0]
+    ref = [drag_on_held_sphere("MorsiAlexanderDrag", "Gidaspow", d, U_in, 1000.0, 1e-3, e) for d, e in zip(ds, eps)]
+    jump = F["Gidaspow"][0] / F["Gidaspow"][1]
+    assert abs(jump / (ref[0] / ref[1]) - 1) < 1e-9 and jump > 1.05, (jump, ref[0] / ref[1])
+    assert abs(F["GidaspowBlended"][0] / F["GidaspowBlended"][1] - 1) < 1e-3, F["GidaspowBlended"]
 
 
 BRENNER_ALPHA = [0.5, 1.0, 1.5, 2.0, 2.5, 3.0]

@@ -184,6 +184,12 @@ def test_limits_refuse_what_was_not_measured_and_cite_their_source():
     limits.check("dtb", S, R, S["numerics"], 0.85, 2e-3)   # particle Courant 2 x 0.85 x 6.8e-4 / 2e-3 = 0.58
     with pytest.raises(limits.LimitError, match=r"particle Courant number of 1\.16.*0\.8"):
         limits.check("dtb", S, R, S["numerics"], 0.85, 1e-3)
+    fc = json.load(open(os.path.join(REPO, "bench", "fluid_courant.json")))
+    assert limits.FLUID_COURANT_MAX == round(fc["largest_stable_courant"], 1) < fc["smallest_unstable_courant"]
+    S["forces"]["drag_coupling"] = "held"
+    R["fluid_dt"] = 0.9 * tau   # within the held drag's edge, but 2 x 0.85 x 4.1e-4 / 8e-5 = 8.7 fluid Courant
+    with pytest.raises(limits.LimitError, match=r"fluid Courant number of 8\.7.*3\.2.*fluid_courant"):
+        limits.check("dtb", S, R, S["numerics"], 0.85, 8e-5)
 
 
 def test_fuzzed_scene_files_end_in_a_dry_run_or_a_named_refusal(tmp_path, report):

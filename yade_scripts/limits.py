@@ -30,6 +30,11 @@ def relaxed_interval_limit(kind, S):
 # relaxed drag: the fluid velocity a crystal is driven by goes stale as it crosses cells; measured
 # up to a particle Courant number of 0.8 (bench/drag_relaxation.json, relaxed 30)
 RELAXED_PARTICLE_COURANT = 0.8
+# the fluid step: laminar PIMPLE with one outer corrector on the conduits' O-grid stays within 0.4% of
+# the smallest step's clean dp up to a fluid Courant number 2 U dt / cell (cell = (volume/cells)^(1/3))
+# of 3.2 and dies of a floating-point exception in the U solve from 4.0 (bench/fluid_courant.json; the
+# pipe, one seed: the DTB coil has the same O-grid; the valve's steps are far below it)
+FLUID_COURANT_MAX = 3.2
 # held flow: re-solved once the deposit's drag changed by this fraction of dp x A; 0.01 stays
 # within 1.32% of the transient solve, 0.02 and 0.04 miss a jump by 14.6% (bench/flow_hold.json)
 FLOW_HOLD_MAX = 0.01
@@ -89,6 +94,11 @@ def check(kind, S, R, numerics, mean_velocity, cell_size):
             raise LimitError(f"fluid_dt = {R['fluid_dt']:.3g} s gives a particle Courant number of {courant:.3g} (2 U dt / cell "
                              f"{cell_size:.3g} m); the limit of the relaxed drag is {RELAXED_PARTICLE_COURANT:g} "
                              "(bench/drag_relaxation.json)")
+    courant = 2 * mean_velocity * R["fluid_dt"] / cell_size
+    if courant > FLUID_COURANT_MAX:
+        raise LimitError(f"fluid_dt = {R['fluid_dt']:.3g} s gives a fluid Courant number of {courant:.3g} (2 U dt / cell "
+                         f"{cell_size:.3g} m); the flow was measured stable up to {FLUID_COURANT_MAX:g} "
+                         "(bench/fluid_courant.json: it diverged at 4.0)")
     flight = numerics.get("flight_safety", numerics["safety"])
     if flight > numerics["safety"] and flight > FLIGHT_SAFETY_MAX.get(kind, 0.0):
         raise LimitError(f"[numerics] flight_safety = {flight:g} is beyond the largest measured for '{kind}' scenes "
@@ -123,6 +133,7 @@ def table():
              + ", ".join(f"{k} {m}: {v:g}" for (k, m), v in RELAXED_INTERVAL_MAX.items()),
              "bench/drag_relaxation.json; bench/valve_exchange.json"),
             ("particle Courant number, relaxed drag", f"{RELAXED_PARTICLE_COURANT:g}", "bench/drag_relaxation.json"),
+            ("fluid Courant number (2 U dt / cell, a priori)", f"{FLUID_COURANT_MAX:g}", "bench/fluid_courant.json"),
             ("[numerics] flow_hold", f"{FLOW_HOLD_MAX:g}", "bench/flow_hold.json"),
             ("[numerics] flight_safety (capture model, relaxed drag)",
              ", ".join(f"{k}: {v:g}" for k, v in FLIGHT_SAFETY_MAX.items()) + "; others: = safety", "bench/valve_exchange.json"),

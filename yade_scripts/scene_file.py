@@ -75,7 +75,7 @@ SHARED = {
                 "mu_r": NON_NEGATIVE, "range_pp": NON_NEGATIVE, "range_pw": NON_NEGATIVE,
                 "model": one_of(*CONTACT_MODELS), "sticking": one_of(*STICKING)},
     "forces": {"drag": one_of("MorsiAlexanderDrag", "SchillerNaumannDrag"),
-               "voidage": one_of("none", "DiFelice", "Gidaspow"),
+               "voidage": one_of("none", "DiFelice", "Gidaspow", "GidaspowBlended"),
                "wall_correction": one_of("none", "FaxenBrenner"), "wall_min_gap": POSITIVE,
                "fluid_velocity": one_of("cell", "cellPoint"), "drag_coupling": one_of("held", "relaxed"),
                "pressureGradient": FLAG, "virtualMass": FLAG, "SaffmanMeiLift": FLAG, "rotationalDrag": FLAG},
@@ -228,6 +228,15 @@ def validate(data, path="<scene>"):
     return data
 
 
+def _optional_keys(data, sections):
+    """The keys a section may leave out (an override may set them): OPTIONAL's, or a run scale's."""
+    if len(sections) == 1:
+        return OPTIONAL.get(sections[0], set())
+    if len(sections) == 2 and sections[0] == "scales":
+        return set(SCALE_DEFAULTS) | set(SCALE_KIND_DEFAULTS.get(data.get("scene"), {}))
+    return set()
+
+
 def load(path, overrides=None):
     """The validated scene of a TOML file; overrides {"section.key": "value"} (a TOML value,
     e.g. from a command line "contact.mu_r=0.1") replace entries before the validation."""
@@ -245,7 +254,7 @@ def load(path, overrides=None):
             if not isinstance(table.get(sec), dict):
                 raise SceneFileError(f"{path}: override {dotted}: no section [{'.'.join(sections)}]")
             table = table[sec]
-        if key not in table:
+        if key not in table and key not in _optional_keys(data, sections):
             raise SceneFileError(f"{path}: override {dotted}: no key {key!r} in [{'.'.join(sections)}]")
         try:
             table[key] = tomllib.loads(f"v = {text}")["v"]

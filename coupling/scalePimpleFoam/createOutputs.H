@@ -24,6 +24,7 @@ if (Pstream::master())
     openCsv(dir/"pressureDrop.csv", "time,dp_Pa", dpOut);
     dpOut().precision(12);
     openCsv(dir/"coupling.csv", "time,n_particles,n_lost,n_overpacked,t_wait_s,t_fluid_s,t_exchange_s,t_locate_s,t_forces_s,fluid_solved,particle_courant,"
-        "F_particles_x,F_particles_y,F_particles_z,S_fluid_x,S_fluid_y,S_fluid_z,F_deposit_x,F_deposit_y,F_deposit_z,n_imaged", cplOut);
+        "F_particles_x,F_particles_y,F_particles_z,S_fluid_x,S_fluid_y,S_fluid_z,F_deposit_x,F_deposit_y,F_deposit_z,n_imaged,"
+        "continuity_local,continuity_global", cplOut);
     cplOut().precision(15);
 }

@@ -17,10 +17,11 @@ dragForce::dragForce(const particleCloud& cloud, const dictionary& coeffs)
     if (v == "none") closure_ = voidage::none;
     else if (v == "DiFelice") closure_ = voidage::DiFelice;
     else if (v == "Gidaspow") closure_ = voidage::Gidaspow;
+    else if (v == "GidaspowBlended") closure_ = voidage::GidaspowBlended;
     else
     {
         FatalIOErrorInFunction(coeffs) << "drag: unknown voidage closure " << v
-            << "; valid: none DiFelice Gidaspow" << exit(FatalIOError);
+            << "; valid: none DiFelice Gidaspow GidaspowBlended" << exit(FatalIOError);
     }
     const word w(coeffs.lookupOrDefault<word>("wallCorrection", "none"));
     if (w == "none") wall_ = wall::none;
@@ -93,6 +94,13 @@ scalar dragForce::beta(scalar ur, scalar d, scalar af) const
                 return pi/6*pow3(d)*(150*(1 - af)*mu/(af*sqr(d)) + 1.75*cloud_.rho()*ur/d);
             }
             return pi/8*mu*d*CdRe(af*Re)*pow(af, -2.65);
+        case voidage::GidaspowBlended:
+        {
+            // (1 - af) - 0.2 is the solid fraction past the switch
+            const scalar psi = 0.5 + atan(262.5*(0.8 - af))/pi;
+            const scalar ergun = pi/6*pow3(d)*(150*(1 - af)*mu/(af*sqr(d)) + 1.75*cloud_.rho()*ur/d);
+            return psi*ergun + (1 - psi)*pi/8*mu*d*CdRe(af*Re)*pow(af, -2.65);
+        }
     }
     return 0;
 }

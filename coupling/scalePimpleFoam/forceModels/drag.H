@@ -1,11 +1,15 @@
 /*  Drag F = beta (u_f - u_p). The single-particle Cd law is the model type (MorsiAlexanderDrag,
     SPEC.md table, or SchillerNaumannDrag); the dense-regime correction is the coefficient
-    "voidage" (none | DiFelice | Gidaspow), evaluated with alpha_f of the particle's cell:
+    "voidage" (none | DiFelice | Gidaspow | GidaspowBlended), evaluated with alpha_f of the particle's cell:
       none:      beta = (pi/8) mu d CdRe(Re),             Re   = |u_f - u_p| d / nu
       DiFelice:  beta = (pi/8) mu d CdRe(Re_s) af^(1-chi), Re_s = af Re,
                  chi = 3.7 - 0.65 exp(-(1.5 - log10 Re_s)^2/2)          (Di Felice 1994)
       Gidaspow:  af < 0.8: Ergun, beta = V_p (150 (1-af) mu/(af d^2) + 1.75 rho |u_f - u_p|/d);
-                 af >= 0.8: Wen & Yu, beta = (pi/8) mu d CdRe(Re_s) af^(-2.65)  (Gidaspow 1994)
+                 af >= 0.8: Wen & Yu, beta = (pi/8) mu d CdRe(Re_s) af^(-2.65)  (Gidaspow 1994);
+                 the switch jumps: Ergun over Wen & Yu at af = 0.8 is 1.12-1.16 for Re <= 1, 1.06 at
+                 10, 1.7 at 100, 3.2-4.0 at 1e3-1e5 (tests/test_fluid.py)
+      GidaspowBlended: psi Ergun + (1 - psi) Wen & Yu, psi = 1/2 + atan(262.5 (0.8 - af))/pi
+                 (Lu Huilin & Gidaspow 2003): continuous, Ergun in a packed bed
     u_f is the interstitial velocity; the pressure-gradient force is a separate model, so in a
     fixed bed af grad p balances the drag per volume (model A).
     Coefficient "wallCorrection" (none | FaxenBrenner) applies the single-plane-wall Stokes factors
@@ -36,7 +40,7 @@ namespace Foam
 class dragForce : public particleForce
 {
 public:
-    enum class voidage { none, DiFelice, Gidaspow };
+    enum class voidage { none, DiFelice, Gidaspow, GidaspowBlended };
     enum class wall { none, FaxenBrenner };
 
 private:
