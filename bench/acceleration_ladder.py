@@ -101,12 +101,8 @@ def run(name, window, seed):
     info = json.load(open(os.path.join(out, "run.json")))
 
     series = {c: sig7(s[c]) for c in KEEP}
-    # dp averaged over each output interval from the solver's every-step record: crystals' impacts
-    # make the instantaneous dp of the stiff full law swing by tens of Pa from step to step
-    pd = read_csv(os.path.join(out, "case", "postProcessing", "pressureDrop.csv"))
-    edges = np.concatenate([[0.0], s["t"]])
-    series["dp_avg_Pa"] = sig7([float(np.mean(pd["dp_Pa"][(pd["time"] > a + 1e-12) & (pd["time"] <= b + 1e-12)]))
-                                 for a, b in zip(edges[:-1], edges[1:])])
+    series["dp_avg_Pa"] = sig7(acceleration_error.interval_mean_dp(
+        s["t"], read_csv(os.path.join(out, "case", "postProcessing", "pressureDrop.csv"))))
     return dict(wall_s=float(info["wall_seconds_this_run"]), process_s=time.time() - t0, t_dep_end=float(s["t_dep"][-1]),
                 stopped=stopped, folder=out, series=series,
                 regions={c: sig7(g[c]) for c in ["t_dep"] + region_names(g)})

@@ -13,6 +13,16 @@ from postproc.foam_fields import region_names
 SIGNAL_OVER_SPREAD = 5.0
 
 
+def interval_mean_dp(t_out, pressure_drop):
+    """dp averaged over each output interval (0 to t_out[0], t_out[0] to t_out[1], ...) from the
+    solver's every-step record (postProcessing/pressureDrop.csv as read_csv gives it): crystals'
+    impacts make the instantaneous dp of a step swing by tens of Pa, and its value at an output step
+    depends on the fluid step."""
+    t, dp = pressure_drop["time"], pressure_drop["dp_Pa"]
+    edges = np.concatenate([[0.0], t_out])
+    return [float(np.mean(dp[(t > a + 1e-12) & (t <= b + 1e-12)])) for a, b in zip(edges[:-1], edges[1:])]
+
+
 def quantities(series, regions):
     """t_dep and {name: values} of one run (series.csv and regions.csv as read_csv gives them; dp
     from "dp_avg_Pa" where given: the mean over each output interval)."""
@@ -24,13 +34,16 @@ def quantities(series, regions):
     return series["t_dep"], q
 
 
-def error(reference, runs, n_points=10, t_from=0.0, skip=()):
+def error(reference, runs, n_points=10, t_from=0.0, skip=(), quantum=None):
     """reference, runs: lists over seeds of (series, regions). Compared at n_points deposit times
     evenly over the window both reach (after t_from, if given: where the runs differ); skip: names
     of quantities left out (e.g. "dp rise", for the masses alone). Returns {error, where,
     window_s, counted, not_counted, resolution}: resolution is, where the error is largest, two
     standard errors of the difference of the two seed means over the reference's mean (an error
-    below it is not distinguished from the seeds' scatter)."""
+    below it is not distinguished from the seeds' scatter). quantum: one crystal's mass [kg], if
+    given: a mass's spread is then at least its counting noise, quantum sqrt(mass / quantum) (two
+    seeds that each put one crystal in a region agree exactly, and their spread of 0 would count
+    any difference there)."""
     if len(reference) < 2:
         raise ValueError("acceleration_error: the reference needs at least 2 seeds (its spread decides what counts)")
     ref = [quantities(*r) for r in reference]
@@ -43,6 +56,8 @@ def error(reference, runs, n_points=10, t_from=0.0, skip=()):
         R = np.array([np.interp(ts, t, q[name]) for t, q in ref])
         A = np.array([np.interp(ts, t, q.get(name, np.zeros_like(t))) for t, q in acc])
         mean, spread = R.mean(axis=0), R.std(axis=0, ddof=1)
+        if quantum and name != "dp rise":
+            spread = np.maximum(spread, quantum * np.sqrt(np.maximum(np.abs(mean) / quantum, 1.0)))
         ok = np.abs(mean) > SIGNAL_OVER_SPREAD * spread
         (counted if ok.any() else not_counted).append(name)
         if not ok.any():

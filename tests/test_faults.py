@@ -96,7 +96,7 @@ def test_a_full_disk_stops_the_run_with_a_message_and_an_intact_checkpoint(tmp_p
     assert_continues(out, full)
 
 
-def test_a_real_small_folder_fills_up(tmp_path, reference):
+def test_a_real_small_folder_fills_up(tmp_path, reference, report):
     """The same in a real 300 kB folder (tmpfs; skipped where mounting is refused): whichever side
     hits the full disk first (YADE's outputs or the fluid's time folders), the run stops with a
     message, not a traceback or a hang, and the last checkpoint reads back."""
@@ -111,6 +111,7 @@ def test_a_real_small_folder_fills_up(tmp_path, reference):
         assert rc != 0, "the run fitted in 300 kB: the test needs a folder it fills"
         assert "Traceback" not in log, log[-3000:]
         assert ("No space left on device" in log) or ("the fluid solver (pid" in log and "died" in log), log[-2000:]
+        report(next(line for line in log.splitlines()[::-1] if "No space" in line or "died" in line)[:300])
         ck = os.path.join(str(mnt / "run"), "checkpoint.json")
         if os.path.exists(ck):   # a checkpoint written before the disk filled is whole
             sys.path.insert(0, os.path.join(REPO, "yade_scripts"))

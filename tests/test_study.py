@@ -178,8 +178,15 @@ def test_limits_refuse_what_was_not_measured_and_cite_their_source():
     R = dict(scene_file.scale(S, "default"))
     limits.check("dtb", S, R, S["numerics"], 0.85, 8e-5)   # make dtb's own settings pass
     R["fluid_dt"] = 1.5 * tau
-    with pytest.raises(limits.LimitError, match=r"fluid_dt = .* 1\.5 crystal relaxation times.*\"held\" for 'dtb' scenes is 1 .*drag_relaxation"):
-        limits.check("dtb", S, R, S["numerics"], 0.85, 8e-5)
+    with pytest.raises(limits.LimitError, match=r"fluid_dt = .* 1\.5 crystal relaxation times.*\"held\" for 'pipe' scenes is 1 .*drag_relaxation"):
+        limits.check("pipe", S, R, S["numerics"], 0.85, 8e-5)
+    # the DTB's own edge (bench/stability_map.json): 2e-5 s within the budget's resolution, 4e-5 s resolved beyond it
+    sm = json.load(open(os.path.join(REPO, "bench", "stability_map.json")))["summary"]["fluid_dt"]["rows"]
+    row = {r["value"]: r for r in sm}
+    assert limits.HELD_INTERVAL_MAX_S["dtb"] == 2e-5 and row[2e-5]["error"] < row[2e-5]["resolution"]
+    assert row[4e-5]["error"] - row[4e-5]["resolution"] > 0.1   # beyond the 10% budget by more than its resolution
+    with pytest.raises(limits.LimitError, match=r"fluid_dt = 4e-05 s is beyond the 2e-05 s.*'dtb'.*stability_map"):
+        limits.check("dtb", S, dict(R, fluid_dt=4e-5), S["numerics"], 0.85, 8e-5)
     S["forces"]["drag_coupling"] = "relaxed"
     limits.check("dtb", S, R, S["numerics"], 0.85, 2e-3)   # particle Courant 2 x 0.85 x 6.8e-4 / 2e-3 = 0.58
     with pytest.raises(limits.LimitError, match=r"particle Courant number of 1\.16.*0\.8"):
@@ -189,7 +196,7 @@ def test_limits_refuse_what_was_not_measured_and_cite_their_source():
     S["forces"]["drag_coupling"] = "held"
     R["fluid_dt"] = 0.9 * tau   # within the held drag's edge, but 2 x 0.85 x 4.1e-4 / 8e-5 = 8.7 fluid Courant
     with pytest.raises(limits.LimitError, match=r"fluid Courant number of 8\.7.*3\.2.*fluid_courant"):
-        limits.check("dtb", S, R, S["numerics"], 0.85, 8e-5)
+        limits.check("pipe", S, R, S["numerics"], 0.85, 8e-5)
 
 
 def test_fuzzed_scene_files_end_in_a_dry_run_or_a_named_refusal(tmp_path, report):

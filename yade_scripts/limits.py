@@ -22,6 +22,10 @@ RELAXED_INTERVAL_OVER_TAU = 10.0
 # allowed (bench/valve_exchange.json; one seed, 331 parcels): the laminar flow is slow and smooth
 # enough that the crystals' lag behind it does not grow
 RELAXED_INTERVAL_MAX = {("ssv", "laminar"): 26.7}
+# held drag, per scene kind, where the kind's deposit set-up measured the interval's error: the DTB
+# (case I, capture model, wall layer, 4 ms, 3 seeds, against 1e-5 s): 2e-5 s differs by 12% +- 28%
+# (not told from the seeds' scatter), 4e-5 s by 49% +- 27% in the dp rise (bench/stability_map.json)
+HELD_INTERVAL_MAX_S = {"dtb": 2e-5}
 
 
 def relaxed_interval_limit(kind, S):
@@ -82,6 +86,10 @@ def check(kind, S, R, numerics, mean_velocity, cell_size):
     relaxed = S["forces"]["drag_coupling"] == "relaxed"
     limit = relaxed_interval_limit(kind, S) if relaxed else HELD_INTERVAL_OVER_TAU
     ratio = R["fluid_dt"] / tau
+    if not relaxed and R["fluid_dt"] > HELD_INTERVAL_MAX_S.get(kind, math.inf) * (1 + 1e-9):
+        raise LimitError(f"fluid_dt = {R['fluid_dt']:.3g} s is beyond the {HELD_INTERVAL_MAX_S[kind]:.3g} s measured within the "
+                         f"error budget for '{kind}' scenes with [forces] drag_coupling = \"held\" (bench/stability_map.json: "
+                         "4e-5 s changed the dp rise by 49%)")
     if ratio > limit:
         source = ("bench/valve_exchange.json" if relaxed and (kind, S["flow"]["model"]) in RELAXED_INTERVAL_MAX
                   else "bench/drag_relaxation.json")
@@ -132,6 +140,8 @@ def table():
             ("exchange interval, relaxed drag", f"{RELAXED_INTERVAL_OVER_TAU:g} relaxation times; "
              + ", ".join(f"{k} {m}: {v:g}" for (k, m), v in RELAXED_INTERVAL_MAX.items()),
              "bench/drag_relaxation.json; bench/valve_exchange.json"),
+            ("exchange interval, held drag, per scene kind", ", ".join(f"{k}: {v:g} s" for k, v in HELD_INTERVAL_MAX_S.items()),
+             "bench/stability_map.json"),
             ("particle Courant number, relaxed drag", f"{RELAXED_PARTICLE_COURANT:g}", "bench/drag_relaxation.json"),
             ("fluid Courant number (2 U dt / cell, a priori)", f"{FLUID_COURANT_MAX:g}", "bench/fluid_courant.json"),
             ("[numerics] flow_hold", f"{FLOW_HOLD_MAX:g}", "bench/flow_hold.json"),

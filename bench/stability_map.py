@@ -1,0 +1,198 @@
+"""The stability map (issue 17, item 2): each acceleration factor the studies use, one at a time, to
+the edge where a run becomes unstable or is refused, or where its error against the sweep's finest
+setting passes 10% by more than its resolution (an error above 10% within it is "not resolved") (postproc/acceleration_error.py: adhered mass, mass per region, dp rise, counted
+above 5 seed spreads, each mass's spread at least its counting noise: one crystal's mass times the
+square root of the crystals it holds). Edges that other benches measured are gathered with their source, so the
+map is one table and one figure. Writes bench/stability_map.json and bench/stability_map.png.
+    /usr/bin/python3 bench/stability_map.py [seeds=1,2,3] [t_end=0.004] [sweeps=safety,fluid_dt,relaxed_dt]
+Swept here, on the DTB deposit set-up (bench/deposit_setup.py: case I, crystal rate unscaled), each
+setting against the sweep's first (dp averaged over each output interval, as the ladder's):
+- safety: the full law's DEM step over its critical step ([numerics] safety; softening 10, 1 ms: the
+  capture model's step is set by its swept limit on the DTB, not by safety);
+- fluid_dt: the exchange interval with the held drag (capture model, wall layer with its surface
+  held, t_end of flow; refused beyond a fluid Courant number of 3.2 and 1 relaxation time);
+- relaxed_dt: the same with the relaxed drag (refused beyond a particle Courant number of 0.8).
+Gathered (measured elsewhere, one factor at a time): contact softening (full law) and the
+morphological factor (bench/acceleration_ladder.json), the fluid Courant number
+(bench/fluid_courant.json), the held and relaxed drag's interval on a settling sphere
+(bench/drag_relaxation.json), the valve's exchange interval, flight step and parcel weight
+(bench/valve_exchange.json, bench/valve_parcels.json). Runs are kept in the JSON: it resumes."""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, REPO)
+from bench.deposit_setup import SCENE, dtb_capture_cmd  # noqa: E402
+from bench.resumable import Record, sig7  # noqa: E402
+from postproc import acceleration_error  # noqa: E402
+from postproc.foam_fields import read_csv, region_names  # noqa: E402
+from yade_scripts import scene_file  # noqa: E402
+from yade_scripts.scene_tools import parse_args  # noqa: E402
+
+P = parse_args(dict(seeds="1,2,3", t_end=0.004, sweeps="safety,fluid_dt,relaxed_dt",
+                    out=os.path.join("bench", "stability_map.json")), sys.argv[1:])
+BUDGET = 0.1
+CRYSTAL_MASS = scene_file.crystal_mass(scene_file.load(SCENE))
+HELD = ["deposit.model=wallLayer", "deposit.surface=held"]
+# name: (factor, values, arguments of a value, flow time); the first value is the sweep's reference
+SWEEPS = {
+    "safety": ("[numerics] safety (full law, DEM step / critical step)", [0.1, 0.3, 0.6, 1.0, 1.5],
+               lambda v: ["contact.model=full", "soften=10", f"safety={v:g}"], 0.001),
+    "fluid_dt": ("fluid_dt, held drag [s]", [1e-5, 2e-5, 4e-5, 8e-5, 1.6e-4, 3.2e-4, 6.4e-4],
+                 lambda v: HELD + [f"fluid_dt={v:g}", "beyond_limits=1"], P["t_end"]),
+    "relaxed_dt": ("fluid_dt, relaxed drag [s]", [1e-5, 2e-5, 3.9e-5, 8e-5],
+                   lambda v: HELD + ["forces.drag_coupling=relaxed", f"fluid_dt={v:g}"], P["t_end"]),
+}
+work = tempfile.mkdtemp(prefix="stability_map_")
+rec = Record(P["out"], "bench/stability_map.py", P, one_line=True)
+runs = rec.runs
+seeds = [int(s) for s in str(P["seeds"]).split(",")]
+sweeps = [s for s in str(P["sweeps"]).split(",") if s]
+if set(sweeps) - set(SWEEPS):
+    raise SystemExit(f"stability_map: sweeps = {P['sweeps']!r}; known: {', '.join(SWEEPS)}")
+
+
+def run(name, value, seed):
+    """One run: its series and regions, or how it ended (refused before the run, or unstable)."""
+    out = os.path.join(work, f"{name}_{value:g}_{seed}")
+    cmd = dtb_capture_cmd(out, seed, SWEEPS[name][3], *SWEEPS[name][2](value))
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    if p.returncode != 0:
+        last = [line for line in p.stdout.strip().splitlines() if line.strip()][-1:]
+        how = "refused" if not os.path.exists(os.path.join(out, "series.csv")) else "stopped"
+        return dict(ended=how, message=(last[0] if last else "")[:400])
+    s, g = read_csv(os.path.join(out, "series.csv")), read_csv(os.path.join(out, "regions.csv"))
+    info = json.load(open(os.path.join(out, "run.json")))
+    series = {c: sig7(s[c]) for c in ("t", "t_dep", "dp_Pa", "adhered_mass_kg")}
+    series["dp_avg_Pa"] = sig7(acceleration_error.interval_mean_dp(
+        s["t"], read_csv(os.path.join(out, "case", "postProcessing", "pressureDrop.csv"))))
+    return dict(ended="ran", wall_s=float(info["wall_seconds_this_run"]), series=series,
+                regions={c: sig7(g[c]) for c in ["t_dep"] + region_names(g)})
+
+
+for name in sweeps:
+    for value in SWEEPS[name][1]:
+        for seed in seeds:
+            key = f"{name}/{value:g}/{seed}"
+            if key not in runs:
+                runs[key] = run(name, value, seed)
+                print(key, runs[key]["ended"], runs[key].get("message", ""), flush=True)
+                rec.save()
+
+
+def tables(key):
+    r = runs[key]
+    return {c: np.array(v) for c, v in r["series"].items()}, {c: np.array(v) for c, v in r["regions"].items()}
+
+
+swept = {}
+for name in sweeps:
+    what, values = SWEEPS[name][:2]
+    ref = [f"{name}/{values[0]:g}/{s}" for s in seeds]
+    rows = []
+    for v in values:
+        keys = [f"{name}/{v:g}/{s}" for s in seeds]
+        ended = sorted({runs[k]["ended"] for k in keys})
+        row = dict(value=v, ended=ended[0] if len(ended) == 1 else "/".join(ended),
+                   message=next((runs[k].get("message") for k in keys if runs[k].get("message")), None))
+        if ended == ["ran"] and v != values[0]:
+            e = acceleration_error.error([tables(k) for k in ref], [tables(k) for k in keys], quantum=CRYSTAL_MASS)
+            row.update(error=e["error"] if e["counted"] else None, where=e["where"], resolution=e["resolution"],
+                       counted=len(e["counted"]), wall_s=float(np.median([runs[k]["wall_s"] for k in keys])))
+        elif ended == ["ran"]:
+            row.update(error=0.0, wall_s=float(np.median([runs[k]["wall_s"] for k in keys])))
+        rows.append(row)
+    for r in rows:   # beyond the budget only where the error exceeds it by more than its resolution
+        e, res = r.get("error"), r.get("resolution") or 0.0
+        r["verdict"] = (r["ended"] if r["ended"] != "ran" else "no signal" if e is None else "within" if e <= BUDGET
+                        else "beyond" if e - res > BUDGET else "not resolved")
+    beyond = [r["value"] for r in rows if r["verdict"] not in ("within", "not resolved", "no signal")]
+    edge = [r["value"] for r in rows if r["verdict"] in ("within", "not resolved") and (not beyond or r["value"] < min(beyond))]
+    swept[name] = dict(factor=what, reference=values[0], rows=rows, edge=max(edge) if edge else None,
+                       first_beyond=min(beyond) if beyond else None)
+
+
+def gathered():
+    """The edges other benches measured, with their source and the values either side."""
+    def load(name):
+        path = os.path.join(REPO, "bench", name)
+        return json.load(open(path)) if os.path.exists(path) else None
+    g = {}
+    lad = load("acceleration_ladder.json")
+    if lad:
+        short, long_ = lad["summary"]["short"]["rungs"], lad["summary"]["long"]["rungs"]
+        g["contact softening (full law, E divided by)"] = dict(
+            source="bench/acceleration_ladder.json (short window, vs the unsoftened direct reference)",
+            points=[dict(value=1, error=0.0), dict(value=4, error=short["soften 4"]["error"])], budget_edge="below 4")
+        g["morphological factor M"] = dict(
+            source="bench/acceleration_ladder.json (long window, vs deposits out at M 1)",
+            points=[dict(value=1, error=0.0)] + [dict(value=m, error=long_[f"M {m}"]["error"]) for m in (3, 10, 30)],
+            budget_edge="below 3")
+    fc = load("fluid_courant.json")
+    if fc:
+        g["fluid Courant number (2 U dt / cell)"] = dict(
+            source="bench/fluid_courant.json (the pipe: clean dp against the smallest step's; unstable = solver exception)",
+            points=[dict(value=r["courant"], error=abs(r["clean_dp_over_smallest_step"] - 1) if r["survived"] else None,
+                         ended="ran" if r["survived"] else "unstable") for r in fc["runs"]],
+            budget_edge=f"stable to {fc['largest_stable_courant']:.3g}, unstable from {fc['smallest_unstable_courant']:.3g}")
+    dr = load("drag_relaxation.json")
+    if dr:
+        g["exchange interval / relaxation time (settling sphere)"] = dict(
+            source="bench/drag_relaxation.json (terminal velocity against Morsi-Alexander)",
+            points=[dict(value=float(k.split()[-1]), coupling=k.split()[0], error=v.get("error"),
+                         ended="unstable" if v.get("diverged") else "ran") for k, v in dr["runs"].items()],
+            budget_edge=f"held {dr['largest_interval_held_over_tau']:g}, relaxed {dr['largest_interval_relaxed_over_tau']:g}")
+    ve = load("valve_exchange.json")
+    if ve:
+        g["valve: exchange interval and flight step (fluid_dt:flight_safety)"] = dict(
+            source="bench/valve_exchange.json (p95 position error over the wall range; criterion 0.055)",
+            points=[dict(value=k, error=v.get("p95_over_wall_range"), within=v.get("within_criterion"))
+                    for k, v in ve["runs"].items() if v.get("completed")],
+            budget_edge="26.7 relaxation times with flight_safety 3 (yade_scripts/limits.py)")
+    vp = load("valve_parcels.json")
+    if vp:
+        g["valve: parcel weight"] = dict(source="bench/valve_parcels.json",
+                                         points=vp.get("summary", {}), budget_edge="not resolved (75% resolution)")
+    return g
+
+
+def plot(swept, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, len(swept), figsize=(4.2 * len(swept), 3.6), squeeze=False)
+    for ax, (name, s) in zip(axes[0], swept.items()):
+        ran = [r for r in s["rows"] if r["ended"] == "ran" and r.get("error") is not None]
+        ax.plot([r["value"] for r in ran], [100 * r["error"] for r in ran], "o-", label="error vs the finest")
+        for r in s["rows"]:
+            if r["ended"] != "ran":
+                ax.axvline(r["value"], color="r", ls=":", lw=1)
+                ax.text(r["value"], 5, r["ended"], color="r", rotation=90, va="bottom", fontsize=8)
+        ax.axhline(100 * BUDGET, color="k", ls="--", lw=1, label="10% budget")
+        ax.errorbar([r["value"] for r in ran], [100 * r["error"] for r in ran],
+                    yerr=[[100 * min(r["error"], r.get("resolution") or 0) for r in ran],
+                          [100 * (r.get("resolution") or 0) for r in ran]], fmt="none", ecolor="C0", alpha=0.5)
+        if s["edge"] is not None:
+            ax.axvline(s["edge"], color="g", lw=2, alpha=0.5, label="edge")
+        ax.set_xscale("log")
+        ax.set_xlabel(s["factor"], fontsize=8)
+        ax.set_ylabel("error [%]")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+rec.data.update(summary=swept, gathered=gathered(), budget=BUDGET,
+                note="one factor at a time on one scene each: edges measured so do not bound combinations (the runner "
+                     "refuses a setting beyond a measured limit: yade_scripts/limits.py; combinations: limits.COMBINATIONS)")
+rec.save()
+plot(swept, os.path.join(REPO, "bench", "stability_map.png"))
+for name, s in swept.items():
+    print(f"{name}: edge {s['edge']}, beyond (or refused, unstable) from {s['first_beyond']}: " + "; ".join(
+        f"{r['value']:g} {r['verdict']}" + (f" {100 * r['error']:.0f}% +- {100 * (r.get('resolution') or 0):.0f}%"
+                                           if r.get("error") is not None else "") for r in s["rows"]))
