@@ -120,7 +120,7 @@ class Valve(StudyGeometry):
             r["housing"] - r["bore"])
         low = 8.5 * (self.volume / g["cell_size"] ** 3 + ports / g["port_cell_size"] ** 3)
         if low > MAX_CELLS:
-            raise MeshTooLarge(f"the mesh would have at least {low:.3g} cells (cell_size {g['cell_size']:g} m, "
+            raise MeshTooLarge(f"[geometry.valve] the mesh would have at least {low:.3g} cells (cell_size {g['cell_size']:g} m, "
                                f"port_cell_size {g['port_cell_size']:g} m, mesh factor included), more than {MAX_CELLS:.0e}")
         a = math.radians(self.g["sector"] / 2)
         r_m = 0.5 * (r["housing"] + r["casing"])

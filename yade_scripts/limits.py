@@ -78,34 +78,35 @@ def relaxation_time(S):
     return S["crystals"]["rho"] * S["crystals"]["d"] ** 2 / (18 * S["fluid"]["mu"])
 
 
-def check(kind, S, R, numerics, mean_velocity, cell_size):
-    """Refuses the run's settings beyond a measured limit. S: scene, R: run scale, numerics: the
-    [numerics] in force, mean_velocity [m/s] and cell_size [m] (a typical fluid cell's edge) of the
-    geometry."""
+def check(kind, S, R, numerics, mean_velocity, cell_size, scale="default"):
+    """Refuses the run's settings beyond a measured limit. S: scene, R: run scale (named scale in the
+    messages: fluid_dt and morph are its keys), numerics: the [numerics] in force, mean_velocity
+    [m/s] and cell_size [m] (a typical fluid cell's edge) of the geometry."""
+    at = f"[scales.{scale}] "
     tau = relaxation_time(S)
     relaxed = S["forces"]["drag_coupling"] == "relaxed"
     limit = relaxed_interval_limit(kind, S) if relaxed else HELD_INTERVAL_OVER_TAU
     ratio = R["fluid_dt"] / tau
     if not relaxed and R["fluid_dt"] > HELD_INTERVAL_MAX_S.get(kind, math.inf) * (1 + 1e-9):
-        raise LimitError(f"fluid_dt = {R['fluid_dt']:.3g} s is beyond the {HELD_INTERVAL_MAX_S[kind]:.3g} s measured within the "
+        raise LimitError(at + f"fluid_dt = {R['fluid_dt']:.3g} s is beyond the {HELD_INTERVAL_MAX_S[kind]:.3g} s measured within the "
                          f"error budget for '{kind}' scenes with [forces] drag_coupling = \"held\" (bench/stability_map.json: "
                          "4e-5 s changed the dp rise by 49%)")
     if ratio > limit:
         source = ("bench/valve_exchange.json" if relaxed and (kind, S["flow"]["model"]) in RELAXED_INTERVAL_MAX
                   else "bench/drag_relaxation.json")
-        raise LimitError(f"fluid_dt = {R['fluid_dt']:.3g} s is {ratio:.3g} crystal relaxation times (Stokes, {tau:.3g} s); "
+        raise LimitError(at + f"fluid_dt = {R['fluid_dt']:.3g} s is {ratio:.3g} crystal relaxation times (Stokes, {tau:.3g} s); "
                          f"the limit with [forces] drag_coupling = \"{S['forces']['drag_coupling']}\" for '{kind}' scenes is "
                          f"{limit:g} ({source})" + ("" if relaxed else "; \"relaxed\" allows 10"))
     if relaxed:
         courant = 2 * mean_velocity * R["fluid_dt"] / cell_size   # the fastest crystal: twice the mean velocity
         if courant > RELAXED_PARTICLE_COURANT:
-            raise LimitError(f"fluid_dt = {R['fluid_dt']:.3g} s gives a particle Courant number of {courant:.3g} (2 U dt / cell "
-                             f"{cell_size:.3g} m); the limit of the relaxed drag is {RELAXED_PARTICLE_COURANT:g} "
+            raise LimitError(at + f"fluid_dt = {R['fluid_dt']:.3g} s gives a particle Courant number of {courant:.3g} (2 U dt / cell, "
+                             f"U {mean_velocity:.3g} m/s from [fluid] flow_rate, cell {cell_size:.3g} m); the limit of the relaxed drag is {RELAXED_PARTICLE_COURANT:g} "
                              "(bench/drag_relaxation.json)")
     courant = 2 * mean_velocity * R["fluid_dt"] / cell_size
     if courant > FLUID_COURANT_MAX:
-        raise LimitError(f"fluid_dt = {R['fluid_dt']:.3g} s gives a fluid Courant number of {courant:.3g} (2 U dt / cell "
-                         f"{cell_size:.3g} m); the flow was measured stable up to {FLUID_COURANT_MAX:g} "
+        raise LimitError(at + f"fluid_dt = {R['fluid_dt']:.3g} s gives a fluid Courant number of {courant:.3g} (2 U dt / cell, "
+                         f"U {mean_velocity:.3g} m/s from [fluid] flow_rate, cell {cell_size:.3g} m); the flow was measured stable up to {FLUID_COURANT_MAX:g} "
                          "(bench/fluid_courant.json: it diverged at 4.0)")
     flight = numerics.get("flight_safety", numerics["safety"])
     if flight > numerics["safety"] and flight > FLIGHT_SAFETY_MAX.get(kind, 0.0):
@@ -117,7 +118,7 @@ def check(kind, S, R, numerics, mean_velocity, cell_size):
     if R["morph"] > 1:
         m_max = MORPH_MAX.get(kind, 1.0)
         if R["morph"] > m_max:
-            raise LimitError(f"morph = {R['morph']:g} is beyond the largest morphological factor measured within the error "
+            raise LimitError(at + f"morph = {R['morph']:g} is beyond the largest morphological factor measured within the error "
                              f"budget for '{kind}' scenes, {m_max:g} (bench/morph_factor.json)")
 
 

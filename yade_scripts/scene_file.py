@@ -316,7 +316,7 @@ def solid_mass_rate(S, volume):
 def scale(S, name):
     """The run scale `name` of scene S; an unknown name lists the known ones."""
     if name not in S["scales"]:
-        raise SceneFileError(f"scale {name!r} is not in the scene file; known: {sorted(S['scales'])}")
+        raise SceneFileError(f"scale {name!r} is not in the scene file (no [scales.{name}]); known: {sorted(S['scales'])}")
     return {**SCALE_DEFAULTS, **SCALE_KIND_DEFAULTS.get(S["scene"], {}), **S["scales"][name]}
 
 

@@ -241,7 +241,7 @@ class Study:
             self.scene = S = scene_file.load(P["scene"], dotted)
             R = dict(scene_file.scale(S, P["scale"]))
         except scene_file.SceneFileError as e:
-            raise StudyError(f"{kind}: {e}")
+            raise StudyError(f"{kind}: {e}" + ("" if P["scene"] in str(e) else f" (scene file {P['scene']})"))
         if S["scene"] != kind:
             raise StudyError(f"{kind}: {P['scene']} is a '{S['scene']}' scene, not '{kind}'")
         for key in OVERRIDES:
@@ -617,9 +617,15 @@ class Study:
         the scene file and the sections its values come from."""
         try:
             return geometry(self)
+        except StudyError as e:   # the runner's own refusal (a laminar valve above transition)
+            raise self._in_file(e) from None
         except ValueError as e:
             raise StudyError(f"{self.kind}: {self.params['scene']}: [geometry.{scene_file.geometry_kind(self.scene)}] "
                              f"at [scales.{self.params['scale']}]: {e}") from None
+
+    def _in_file(self, e):
+        """StudyError e naming the scene file (its message names the section and key)."""
+        return e if self.params["scene"] in str(e.code) else StudyError(f"{e.code} (scene file {self.params['scene']})")
 
     def run(self, geo, info=None):
         """Sets up and runs the study on geometry geo; writes run.json with info added. A refusal
@@ -627,9 +633,7 @@ class Study:
         try:
             self._run(geo, info)
         except StudyError as e:
-            if self.params["scene"] in str(e.code):
-                raise
-            raise StudyError(f"{e.code} (scene file {self.params['scene']})") from None
+            raise self._in_file(e) from None
 
     def _run(self, geo, info):
         from yade import O, MassLedger, utils
@@ -641,7 +645,7 @@ class Study:
         self.beyond_limits = None
         self.allow_beyond = bool(P["beyond_limits"])
         try:   # every measured limit (yade_scripts/limits.py), before anything is built
-            limits.check(self.kind, S, R, N, geo.mean_velocity, (geo.volume / geo.n_cells) ** (1.0 / 3.0))
+            limits.check(self.kind, S, R, N, geo.mean_velocity, (geo.volume / geo.n_cells) ** (1.0 / 3.0), P["scale"])
         except limits.LimitError as e:
             self._beyond_limit(e)
         self._materials()
@@ -765,6 +769,9 @@ class Study:
         from yade import O
         self._park(geo)
         self._engines(geo, None)
+        if self.contact_model == "capture":   # a wall layer's file goes beside, not into a fluid case
+            self.tracker.case_dir = os.path.join(self.out_dir, "dry_run_case")
+            os.makedirs(os.path.join(self.tracker.case_dir, "constant"), exist_ok=True)
         # crystals owed from the start: the injector places them in the first step (a dry run's few
         # steps would otherwise see none at a real rate)
         self.injector.massDebt = DRY_RUN_CRYSTALS * scene_file.crystal_mass(self.scene) * 1.000001
