@@ -56,19 +56,19 @@ def dumps(data):
             return "{" + ", ".join(f"{k} = {value(x)}" for k, x in v.items()) + "}"
         raise TypeError(v)
 
-    lines, tables = [], []
+    top, sections = [], []
 
     def walk(prefix, d):
         scalars = [(k, v) for k, v in d.items() if not (isinstance(v, dict) and v)]
         if prefix:
-            tables.append(f"\n[{prefix}]")
-        (tables if prefix else lines).extend(f"{k} = {value(v)}" for k, v in scalars)
+            sections.append(f"\n[{prefix}]")
+        (sections if prefix else top).extend(f"{k} = {value(v)}" for k, v in scalars)
         for k, v in d.items():
             if isinstance(v, dict) and v:
                 walk(f"{prefix}.{k}" if prefix else k, v)
 
     walk("", data)
-    return "\n".join(lines + tables) + "\n"
+    return "\n".join(top + sections) + "\n"
 
 
 def allowed(section, key):
