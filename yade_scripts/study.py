@@ -16,12 +16,16 @@ Lower level: StudyOutputs (CSV rows that survive interruption, VTK, atomic check
 Progress (bar, simulated time, wall time, ETA).
 """
 import csv
+import errno
 import json
 import math
 import os
 import shutil
+import signal
 import sys
 import time
+import uuid
+import zipfile
 
 import numpy as np
 
@@ -54,14 +58,12 @@ class WriteFaults:
 
     def wrote(self, n, path):
         """n more bytes written to path: past the budget, the disk is full."""
-        import errno
         self.written += n
         if self.written > self.budget:
             raise OSError(errno.ENOSPC, "No space left on device (SCALEDEM_FAULTS)", path)
 
     def step(self, k):
         """Step k of the current checkpoint write is done: the kill point, if it is this one."""
-        import signal
         if self.fluid_kill == (self.checkpoints, k):
             for pid in yadefoam.fluid_pids():
                 os.kill(pid, signal.SIGKILL)
@@ -138,7 +140,6 @@ class StudyOutputs:
         pair that load_checkpoint reads back (the new one, or the previous one kept as
         checkpoint.prev.npz while the new arrays replace it). Steps: 1 both written to temporary
         files; 2 the arrays moved to .prev.npz; 3 the new arrays in place; 4 the json in place."""
-        import uuid
         self.faults.checkpoints += 1
         token = uuid.uuid4().hex
         npz, prev, js = self.ckpt + ".npz", self.ckpt + ".prev.npz", self.ckpt + ".json"
@@ -158,7 +159,6 @@ class StudyOutputs:
 
     def load_checkpoint(self):
         """(meta, arrays) of the last complete checkpoint; CheckpointError if there is none to read."""
-        import zipfile
         js, npz, prev = self.ckpt + ".json", self.ckpt + ".npz", self.ckpt + ".prev.npz"
         if not os.path.exists(js):
             raise CheckpointError(f"RESUME: no checkpoint in {self.folder} (checkpoint.json); run without RESUME first")
@@ -241,7 +241,7 @@ class Study:
             self.scene = S = scene_file.load(P["scene"], dotted)
             R = dict(scene_file.scale(S, P["scale"]))
         except scene_file.SceneFileError as e:
-            raise StudyError(f"{kind}: {e}" + ("" if P["scene"] in str(e) else f" (scene file {P['scene']})"))
+            raise self._in_file(StudyError(f"{kind}: {e}")) from None
         if S["scene"] != kind:
             raise StudyError(f"{kind}: {P['scene']} is a '{S['scene']}' scene, not '{kind}'")
         for key in OVERRIDES:
