@@ -53,6 +53,15 @@ for f in ("2e2", "3e2", "5e2", "1e3", "1e4", "1e5"):
 # the injected flux starts within it and lands in the first 0.5 mm whatever f_adh
 for f in ("3e2", "1e3", "1e4", "1e5"):
     VARIANTS[f"edges, range_pw 5 um, f_adh {f}"] = VARIANTS[f"edges, f_adh {f}"] + ["contact.range_pw=5e-6"]
+# and the joins' own range cut to 0.5 um: at 17.3 um a quarter of the crystals are born within a
+# neighbour's range, and agglomerates never roll (most of the capture above is theirs)
+for f in ("2e2", "3e2", "1e3", "1e5"):
+    VARIANTS[f"edges, ranges 5 / 0.5 um, f_adh {f}"] = VARIANTS[f"edges, f_adh {f}"] + ["contact.range_pw=5e-6",
+                                                                                      "contact.range_pp=0.5e-6"]
+# rolling resistance: G_c is proportional to mu_r (at f_adh 1e3 and mu_r 0.2, 4.3e4 1/s: nothing rolls)
+for mu in ("0.05", "0.02"):
+    VARIANTS[f"edges, ranges 5 / 0.5 um, f_adh 1e3, mu_r {mu}"] = VARIANTS["edges, ranges 5 / 0.5 um, f_adh 1e3"] + [
+        f"contact.mu_r={mu}"]
 work = tempfile.mkdtemp(prefix="dtb_sensitivity_")
 rec = Record(os.path.join("bench", "dtb_deposition_sensitivity.json"), "bench/dtb_deposition_sensitivity.py", P)
 runs = rec.runs

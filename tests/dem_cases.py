@@ -19,7 +19,7 @@ P = st.parse_args(dict(out="case.json", e=0.5, E=1e8, r=10e-6, rho=2795.0, v=0.1
                        tan_ratio=1.0, steps=0, n=0, dt_frac=1e-3, seed=1, vz=0.2, freeze=False,
                        rest_duration=1e-4, rest_fraction=0.05, vx=0.5, e_wall=0.0, mu_r=0.0, mu_f=1e-2, shear_ratio=1.0,
                        angle=0.0, model="full", ring=1.2, ox=0.5, roll_time=0.0, block=0.0, morph=1.0, flux_inner=0.0,
-                       arc=360.0, shear_down=0.0, bounce=0, entrance_x=0.0, entrance_len=0.0), sys.argv[2:])
+                       arc=360.0, shear_down=0.0, bounce=0, entrance_x=0.0, entrance_len=0.0, pair=""), sys.argv[2:])
 R = {}
 
 
@@ -470,7 +470,9 @@ def capture_shear():
     downstream part, the wall ends at x = 0); G_c = mu_r F_adh / (10 pi mu r^2), the full law's
     rolling limit in dem_cases.shear_roll. A crystal falls (vz) onto the upstream part 20 r before
     x = 0; block > 0: a deposit crystal (fixed) sits on the wall `block` radii downstream of the
-    landing. Returns where it ends, its rolling speed while it rolled, and the engine's counters."""
+    landing; pair = "stand" / "lie": it falls as a doublet with a second crystal on top of it
+    (touching) / beside it (along y, touching, at its height). Returns where it ends, its rolling
+    speed while it rolled, and the engine's counters."""
     mat = material()
     r, rng, mu = P["r"], P["range_pw"], P["mu_f"]
     L = 40 * r
@@ -482,18 +484,27 @@ def capture_shear():
     x0 = -20 * r
     s = O.bodies.append(utils.sphere((x0, 0, r + 2 * rng), r, material=mat))
     O.bodies[s].state.vel = (0, 0, -P["vz"])
+    mate = None
+    if P["pair"]:
+        at = {"stand": (x0, 0, 3 * r + 2 * rng), "lie": (x0, 2 * r, r + 2 * rng)}[P["pair"]]
+        mate = O.bodies.append(utils.sphere(at, r, material=mat))
+        O.bodies[mate].state.vel = (0, 0, -P["vz"])
     blocker = O.bodies.append(utils.sphere((x0 + P["block"] * r, 0, r), r, material=mat, fixed=True)) if P["block"] > 0 else None
     O.engines = st.dem_engines(range_factor=1 + P["range_pp"] / (2 * r), wall_range=rng, contact_model="capture",
                                verlet_dist=0.2 * r)
     cap = capture_engine()
+    if mate is not None:
+        cap.setGroups([[s, mate]])
     cap.fluidViscosity = mu
     G_c = cap.criticalShear(s, up[0])
     cap.setWallShear(up + down, [yade.Vector3(P["shear_ratio"] * G_c, 0, 0)] * len(up)
                      + [yade.Vector3(P["shear_down"] * G_c, 0, 0)] * len(down))
     v_roll = 10 / 14 * r * max(P["shear_ratio"] - 1, 0) * G_c
+    if P["pair"]:   # an agglomerate: its G_c 0 (the step) and half of that (the run's length)
+        v_roll = 10 / 14 * r * P["shear_ratio"] * G_c
     O.dt = 0.01 * rng / max(P["vz"], v_roll)
     speeds = []
-    n = int((2 * rng / P["vz"] + (20 * r + 2 * r) / max(v_roll, 1e-30)) / O.dt) if v_roll > 0 else int(4 * rng / P["vz"] / O.dt)
+    n = int((2 * rng / P["vz"] + (20 * r + 2 * r) / max(v_roll / (2 if P["pair"] else 1), 1e-30)) / O.dt) if v_roll > 0 else int(4 * rng / P["vz"] / O.dt)
     for k in range(min(n, 200000)):
         O.step()
         if s in cap.rollingIds():
@@ -504,7 +515,9 @@ def capture_shear():
              spin=b.state.angVel[1], starts=cap.nRollStarts, stops=cap.nRollStops, released=cap.nRollReleased,
              rolling=cap.nRolling, captured=cap.nCaptured, blocked=str(b.state.blockedDOFs),
              blocker_gap=(b.state.pos - O.bodies[blocker].state.pos).norm() - 2 * r if blocker is not None else None,
-             F_adh=P["f_adh"] * G * b.state.mass)
+             F_adh=P["f_adh"] * G * b.state.mass,
+             mate=dict(x=O.bodies[mate].state.pos[0], z=O.bodies[mate].state.pos[2] - r, y=O.bodies[mate].state.pos[1],
+                       dynamic=O.bodies[mate].dynamic) if mate is not None else None)
 
 
 def capture_glance():

@@ -176,6 +176,28 @@ def test_capture_model_roll_stops_at_a_deposit_crystal(tmp_path):
     assert abs(r["x"] - (r["x0"] + 4 * ROLL["r"])) < 1e-6 * ROLL["r"], r
 
 
+@pytest.mark.parametrize("pair, ratio", [("stand", 0.5), ("lie", 2.0)])
+def test_capture_model_rolls_a_standing_doublet_on_its_one_contact(pair, ratio, tmp_path):
+    """An agglomerate rolls on the one wall contact it lands on under the flow's moment about it:
+    each member's Stokes drag at its centre (fluid velocity G h, h its height) times its lever h, and
+    its rotational drag (the coupled solver's forces; 10 pi mu a^3 G for a lone crystal, the test
+    above). A doublet standing on the wall (heights a and 3a): 68 pi mu a^3 G, so its critical
+    shear is 10/68 of a lone crystal's. At half a crystal's critical shear (where a crystal is
+    captured) it rolls, at (10/14) G a_e (1 - G_c/G) with a_e = 2^(1/3) a, and is captured where the
+    wall's shear falls to 0.1 of a crystal's (below its 0.147). Lying on the wall (two contacts) it
+    is captured where it lands, even at twice a crystal's critical shear, where a crystal rolls.
+    Break-check: a doublet rolled as its volume-equivalent sphere (G_c/2) stays at 0.5."""
+    r = case("capture_shear", tmp_path, vz=0.01, shear_ratio=ratio, shear_down=0.1, pair=pair, **ROLL)
+    assert not r["dynamic"] and not r["mate"]["dynamic"] and r["captured"] == 2, r
+    if pair == "lie":
+        assert r["starts"] == 0 and abs(r["x"] - r["x0"]) < 1e-9 * ROLL["r"], r
+        return
+    G, G_c = ratio * r["G_c"], 10 / 68 * r["G_c"]
+    v = 10 / 14 * G * 2 ** (1 / 3) * ROLL["r"] * (1 - G_c / G)
+    assert r["starts"] == 1 and r["stops"] == 1 and abs(r["roll_speed"] - v) < 1e-6 * v, (r, v)
+    assert 0 <= r["x"] <= 2 * r["roll_speed"] * r["dt"], r
+
+
 @pytest.mark.parametrize("mu", [0.0, 0.3])
 def test_energy_not_gained_in_closed_box(mu, tmp_path):
     """1000 spheres, e = 1, 1e5 steps: conserved without friction, only lost with it."""

@@ -672,14 +672,16 @@ def _inhomogeneous_walk(tmp_path, drift, eps, steps_per_T, n_T, dem_dt, seed=1, 
 
 # (epsilon, fluid steps per mean T_L, run length in T_L, DEM step): a = dt/T_L 0.07-0.26 with the
 # walk's rms step per fluid step 0.10 of k's length lambda/(2 pi), and a = 0.65-2.6 with steps of
-# 0.22 (T_L 4x shorter). Tracers 1/700 of T_L, DEM step 3 tau_p (the relaxed drag is implicit; at
-# a 0.1 a step of tau_p/3 gave the same ratios to 3 digits: 0.951, 1.001, uncorrected 1.51).
+# 0.22 (T_L 4x shorter). Tracers 1/700 of T_L, DEM step 29 tau_p (the relaxed drag is implicit:
+# the tracer takes the fluid velocity seen, which changes once per fluid step; pooled ratios at
+# 3 tau_p 0.976 / 0.975, uncorrected 1.51 / 2.1; at 29 tau_p 0.976 / 0.975, 1.55 / 2.16; at a 0.1
+# tau_p/3 gave 3 tau_p's ratios to 3 digits).
 # Steps of 0.84 (a 0.65-2.6 at the first epsilon) over-correct: 0.84 (README).
-WELL_MIXED_CASES = {"a 0.1": (5.625e-3, 10.0, 4.0, 4e-4), "a 1": (0.0211, 1.0, 40.0, 4e-4)}
+WELL_MIXED_CASES = {"a 0.1": (5.625e-3, 10.0, 4.0, 4e-3), "a 1": (0.0211, 1.0, 40.0, 4e-3)}
 
 
 @pytest.mark.parametrize("case", list(WELL_MIXED_CASES))
-def test_dispersion_keeps_uniform_tracers_uniform_where_turbulence_varies(tmp_path, case):
+def test_dispersion_keeps_uniform_tracers_uniform_where_turbulence_varies(tmp_path, case, report):
     """Thomson's (1987) well-mixed condition: tracers spread evenly stay even whatever k and
     nu_t do. Frozen k varying 4x along x (sigma 2x, T_L 4x, D 16x): after 4-40 mean T_L (the
     tracers cross the bands: rms displacement checked > a quarter period) the count in the
@@ -713,6 +715,7 @@ def test_dispersion_keeps_uniform_tracers_uniform_where_turbulence_varies(tmp_pa
         r = (lo1 / hi1) / (start[0] / start[1])
         se = np.sqrt(1 / lo1 + 1 / hi1)
         ratio[drift] = (r, se, lo1, hi1)
+        report(f"{drift}: low/high count ratio {r:.3f} (SE {se:.3f})")
     r, se, lo, hi = ratio["wellMixed"]
     assert abs(r - 1) < 3 * se, f"wellMixed: low/high count ratio {r:.3f} (SE {se:.3f}; {lo} vs {hi})"
     r, se, lo, hi = ratio["none"]

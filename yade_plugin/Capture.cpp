@@ -432,11 +432,10 @@ Vector3r CaptureEngine::roll(Body::id_t id, const Vector3r& towards) const
 void CaptureEngine::capture(Body::id_t id, const Vector3r& normal, const Vector3r& dx, const Vector3r& rollDx, Body::id_t partner)
 {
 	const std::vector<Body::id_t> ids = groupOf(id);
-	for (Body::id_t i : ids)
-		if (rollers.count(i)) {
-			nRollStops += 1;
-			stopRolling(i);
-		}
+	if (rollerKey(id) >= 0) {
+		nRollStops += 1;
+		stopRolling(id);
+	}
 	// the energy margin's speed: the approach along the capture's normal at the range's edge, of
 	// the mass the one contact will hold
 	Real M = 0;
@@ -706,7 +705,7 @@ void CaptureEngine::action()
 		const Vector3r&   n  = geo->normal;                                         // from 1 to 2
 		const Real        close = math::max(gap, Real(0));
 		if (f1 && f2 && group[id1] >= 0 && group[id1] == group[id2]) continue;
-		if (bounce && (f1 || f2) && !rollers.count(f1 ? id1 : id2)) { // a roller's wall pair is its path, not an arrival
+		if (bounce && (f1 || f2) && rollerKey(f1 ? id1 : id2) < 0) { // a roller's wall pair is its path, not an arrival
 			const Real e = p->kUnload > 0 ? std::sqrt(p->kn / p->kUnload) : Real(1);
 			if (f1 ? escapes(id1, f2 ? id2 : -1, n, p->adhForce, p->adhRange, e, close) : escapes(id2, -1, -n, p->adhForce, p->adhRange, e, close))
 				continue;
@@ -889,20 +888,58 @@ bool CaptureEngine::rollsOff(Body::id_t a, const Vector3r& n, Real adhForce, Rea
 	return true;
 }
 
+Body::id_t CaptureEngine::rollerKey(Body::id_t id) const
+{
+	if (rollers.count(id)) return id;
+	if (id < 0 || id >= (Body::id_t)group.size() || group[id] < 0) return -1;
+	for (Body::id_t i : members[group[id]])
+		if (rollers.count(i)) return i;
+	return -1;
+}
+
 void CaptureEngine::stopRolling(Body::id_t id)
 {
-	const auto it = rollers.find(id);
+	const auto it = rollers.find(rollerKey(id));
 	if (it == rollers.end()) return;
+	for (const auto& w : it->second.all)
+		if (const shared_ptr<Body> b = w.lock()) b->state->blockedDOFs = State::DOF_NONE;
 	rollers.erase(it);
-	Body::byId(id, scene)->state->blockedDOFs = State::DOF_NONE;
+}
+
+Real CaptureEngine::momentRatio(Body::id_t id, const Vector3r& n, Real& ae) const
+{
+	// the flow's moment about id's contact with the wall (normal n, towards it; id touching), each
+	// member at rest at height h (its centre above the wall): Stokes drag 6 pi mu a_i G h times the
+	// lever h, and the rotational drag 8 pi mu a_i^3 G/2; over a lone crystal's 10 pi mu a^3 G.
+	// A member other than id within the wall range lies on the wall: the agglomerate cannot roll
+	// on one contact (0). ae: the volume-equivalent radius (the rolling speed's)
+	const Body* b   = Body::byId(id, scene).get();
+	const Real  a   = static_cast<const Sphere*>(b->shape.get())->radius;
+	const auto* mat = adhMat(b);
+	const Real  rng = mat ? mat->adhRangePW : Real(0);
+	Real        sum = 0, vol = 0;
+	for (Body::id_t i : groupOf(id)) {
+		const State* s  = Body::byId(i, scene)->state.get();
+		const Real   ai = static_cast<const Sphere*>(Body::byId(i, scene)->shape.get())->radius;
+		const Real   h  = a + (b->state->pos - s->pos).dot(n);
+		if (i != id && h - ai <= rng) return 0;
+		sum += 6 * ai * h * h + 4 * ai * ai * ai;
+		vol += ai * ai * ai;
+	}
+	ae = std::cbrt(vol);
+	return sum / (10 * a * a * a);
 }
 
 void CaptureEngine::meetWall(Body::id_t id, const Vector3r& n, Real gap, Real adhForce, Body::id_t wall)
 {
-	// a lone crystal within range of a wall element: captured, or (rolling on) a roll
-	if (rollingOn() && groupOf(id).size() == 1) {
-		const auto it = rollers.find(id);
-		if (it != rollers.end()) { // rolling: the nearest wall element within range leads it
+	// a crystal or an agglomerate within range of a wall element: captured, or (rolling on) a roll
+	if (rollingOn() && (rollAgglomerates || groupOf(id).size() == 1)) {
+		const auto it = rollers.find(rollerKey(id));
+		if (it != rollers.end()) { // rolling: the nearest wall element within the range leads it
+			if (id != it->first) { // another member of a rolling agglomerate within the range: it lies down there
+				capture(id, n, pullIn(id, n, gap, adhForce), Vector3r::Zero(), wall);
+				return;
+			}
 			if (it->second.wall < 0 || gap < it->second.gap) {
 				it->second.wall = wall;
 				it->second.n    = n;
@@ -910,27 +947,35 @@ void CaptureEngine::meetWall(Body::id_t id, const Vector3r& n, Real gap, Real ad
 			}
 			return;
 		}
-		if (shearOn(wall, n).norm() > criticalShear(id, wall)) {
-			const shared_ptr<Body>&        b = Body::byId(id, scene);
-			const std::vector<Body::id_t>  one(1, id);
-			std::map<Body::id_t, Vector3r> inside;
-			inside[id]        = b->state->pos;
-			const Vector3r dx = pullIn(id, n, gap, adhForce);
-			translate(one, sweep(one, dx, inside) * dx);
+		const std::vector<Body::id_t>  ids = groupOf(id);
+		std::map<Body::id_t, Vector3r> inside;
+		for (Body::id_t i : ids)
+			inside[i] = Body::byId(i, scene)->state->pos;
+		const Vector3r dx = pullIn(id, n, gap, adhForce);
+		const Real     G  = shearOn(wall, n).norm();
+		Real           ae, ratio = 0;
+		// an agglomerate is judged where it lands (its members' heights), after the pull-in
+		if (G > criticalShear(id, wall) && ids.size() == 1) ratio = 1;
+		else if (ids.size() > 1) ratio = momentRatio(id, n, ae); // the heights do not change as all land alike
+		if (ratio > 0 && G > criticalShear(id, wall) / ratio) {
+			translate(ids, sweep(ids, dx, inside) * dx);
 			if (sweptOntoDeposit) { // its landing met a deposit crystal: held there
 				capture(id, n, Vector3r::Zero(), Vector3r::Zero(), wall);
 				return;
 			}
 			Roll R;
-			R.who    = b;
+			R.who    = Body::byId(id, scene);
 			R.inside = inside[id];
 			R.wall   = wall;
 			R.n      = n;
 			R.gap    = 0;
-			rollers[id]            = R;
-			// moved by moveRollers, not by its forces (translations blocked; all of them blocked would
+			// moved by moveRollers, not by their forces (translations blocked; all of them blocked would
 			// make it non-dynamic: a deposit crystal to every engine)
-			b->state->blockedDOFs = State::DOF_XYZ;
+			for (Body::id_t i : ids) {
+				R.all.push_back(Body::byId(i, scene));
+				Body::byId(i, scene)->state->blockedDOFs = State::DOF_XYZ;
+			}
+			rollers[id] = R;
 			nRollStarts += 1;
 			return;
 		}
@@ -944,29 +989,32 @@ void CaptureEngine::moveRollers()
 	for (auto it = rollers.begin(); it != rollers.end();) {
 		const Body::id_t       id = it->first;
 		const shared_ptr<Body> b  = it->second.who.lock();
-		if (!b || id >= (Body::id_t)scene->bodies->size() || (*scene->bodies)[id] != b || !b->isDynamic()) {
-			it = rollers.erase(it); // gone (the outlet)
-			continue;
-		}
 		Roll& R = it->second;
-		if (R.wall < 0) { // no wall element within range: off an edge, it flies on
-			b->state->blockedDOFs = State::DOF_NONE;
-			nRollReleased += 1;
+		if (!b || id >= (Body::id_t)scene->bodies->size() || (*scene->bodies)[id] != b || !b->isDynamic() || R.wall < 0) {
+			// gone (the outlet: the members left behind fly on), or no wall element within range: off an
+			// edge, it flies on
+			for (const auto& w : R.all)
+				if (const shared_ptr<Body> o = w.lock()) o->state->blockedDOFs = State::DOF_NONE;
+			if (b && R.wall < 0) nRollReleased += 1;
 			it = rollers.erase(it);
 			continue;
 		}
-		b->state->pos += R.n * R.gap; // back onto the wall: a straight roll drifts off a curved one
-		const Vector3r G  = shearOn(R.wall, R.n);
-		const Real     g  = G.norm(), Gc = criticalShear(id, R.wall);
+		const std::vector<Body::id_t> ids = groupOf(id);
+		translate(ids, R.n * R.gap); // back onto the wall: a straight roll drifts off a curved one
+		Real           a     = static_cast<const Sphere*>(b->shape.get())->radius;
+		const Real     ratio = ids.size() > 1 ? momentRatio(id, R.n, a) : Real(1);
+		const Vector3r G     = shearOn(R.wall, R.n);
+		const Real     g = G.norm(), Gc = ratio > 0 ? criticalShear(id, R.wall) / ratio : std::numeric_limits<Real>::infinity();
 		if (!(g > Gc)) {
 			stop.emplace_back(id, R);
 			++it;
 			continue;
 		}
-		const Real     a = static_cast<const Sphere*>(b->shape.get())->radius;
 		const Vector3r v = (Real(10) / 14) * a * (g - Gc) / g * G;
-		b->state->vel    = v;
-		b->state->angVel = v.cross(R.n) / a;
+		for (Body::id_t i : ids) {
+			Body::byId(i, scene)->state->vel    = v;
+			Body::byId(i, scene)->state->angVel = ids.size() > 1 ? Vector3r::Zero() : Vector3r(v.cross(R.n) / a); // agglomerates do not spin
+		}
 		rollTravel += v.norm() * scene->dt;
 		R.wall = -1; // the next step's interaction loop finds it again
 		++it;

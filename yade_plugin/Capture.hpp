@@ -88,7 +88,14 @@ public:
 		"ignored; the fluid still feels its drag), kept at contact with the nearest wall element within range. It is "
 		"captured where it meets a deposit crystal (touching it) or reaches a wall element with G <= G_c, joins a "
 		"crystal in flight that meets it (then flies on in the agglomerate), and flies on when no wall element is "
-		"within range (an edge). Sliding is left out: its edge mu_s F_adh / (6 pi mu a^2) lies above G_c whenever "
+		"within range (an edge). An agglomerate (rollAgglomerates) that lands on one member, the others above the wall's "
+		"range, rolls on that member's contact (radius a, rolling limit mu_r a F_adh) under the flow's moment about it, "
+		"its members at rest at heights h_i: sum_i pi mu G (6 a_i h_i^2 + 4 a_i^3) (each one's Stokes drag at its centre "
+		"times its lever, and its rotational drag; 10 pi mu a^3 G for a lone crystal), so G_c is the lone crystal's "
+		"times 10 a^3 / sum_i (6 a_i h_i^2 + 4 a_i^3): a doublet standing on the wall rolls at a seventh of a crystal's "
+		"G_c. One lying on two members is captured (tipping it over lifts a contact against F_adh over a lever of a "
+		"diameter). It moves at v = (10/14) G a_e (1 - G_c/G), a_e its volume-equivalent radius, all members alike and "
+		"without turning (its tumbling and the members' shielding are left out). Sliding is left out: its edge mu_s F_adh / (6 pi mu a^2) lies above G_c whenever "
 		"mu_r < 1.67 mu_s. The rolling state is not part of a checkpoint: a roller resumes in flight at the wall and "
 		"lands again at the next step.\n\n"
 		"Bouncing (bounce): a body that enters a capture or join range faster, along the pair's normal, than the sticking "
@@ -147,6 +154,7 @@ public:
 		((long, nRollOffs, 0, , "Arrivals at a deposit crystal that went on past it (the flow's moment above the rolling limit); set on resume."))
 		((Real, fluidViscosity, 0, , "Dynamic viscosity mu of the fluid for the rolling criterion on walls [Pa s] (0: no rolling, every landing on a wall is a capture)."))
 		((Real, momentFactor, 10, , "The flow's moment about the contact point of a sphere at rest on a wall, over pi mu a^3 G: 10 with free-space Stokes drag at the centre and rotational drag (the coupled solver's forces), 13.98 with Goldman, Cox & Brenner's wall corrections."))
+		((bool, rollAgglomerates, true, , "Agglomerates perched on one wall contact roll too (see the class doc); false: an agglomerate landing on a wall is captured."))
 		((long, nRollStarts, 0, , "Landings on a wall that started a roll instead of a capture; set on resume."))
 		((long, nRollStops, 0, , "Rolls that ended in a capture (a deposit crystal met, or a wall element with G <= G_c); set on resume."))
 		((long, nRollReleased, 0, , "Rolls that ended with no wall element within range (the crystal flies on); set on resume."))
@@ -263,6 +271,7 @@ public:
 		Body::id_t            wall = -1;    // the nearest wall element within range at this step (-1: none)
 		Vector3r              n;            // towards it
 		Real                  gap = 0;
+		std::vector<boost::weak_ptr<Body>> all; // its members (the crystal itself, alone), unblocked when it stops
 	};
 	std::map<Body::id_t, Roll>           rollers;
 	std::vector<Vector3r>                wallShear; // by facet id
@@ -272,7 +281,9 @@ public:
 	void                                 setWallShear(const boost::python::list& ids, const boost::python::list& shear);
 	boost::python::list                  rollingIds() const;
 	void                                 meetWall(Body::id_t id, const Vector3r& n, Real gap, Real adhForce, Body::id_t wall);
-	void                                 stopRolling(Body::id_t id);
+	void                                 stopRolling(Body::id_t id); // of the roll id or its agglomerate is in
+	Body::id_t                           rollerKey(Body::id_t id) const; // the roll id or its agglomerate is in (-1: none)
+	Real                                 momentRatio(Body::id_t id, const Vector3r& n, Real& ae) const; // the flow's moment on id's agglomerate on its one wall contact over a lone crystal's (0: it lies on two)
 	void                                 moveRollers();
 	bool                                 escapes(Body::id_t a, Body::id_t b, const Vector3r& n, Real adhForce, Real range, Real e, Real gap);
 	bool                                 rollsOff(Body::id_t a, const Vector3r& n, Real adhForce, Real rollR, Real muR);
