@@ -149,11 +149,29 @@ def gathered():
             budget_edge=f"held {dr['largest_interval_held_over_tau']:g}, relaxed {dr['largest_interval_relaxed_over_tau']:g}")
     ve = load("valve_exchange.json")
     if ve:
-        g["valve: exchange interval and flight step (fluid_dt:flight_safety)"] = dict(
-            source="bench/valve_exchange.json (p95 position error over the wall range; criterion 0.055)",
-            points=[dict(value=k, error=v.get("p95_over_wall_range"), within=v.get("within_criterion"))
-                    for k, v in ve["runs"].items() if v.get("completed")],
-            budget_edge="26.7 relaxation times with flight_safety 3 (yade_scripts/limits.py)")
+        # the bench's own reading: a position error e moves the intercepted (captured) fraction by about
+        # 2 e / (r + delta_pw), so its criterion 0.05 (r + delta_pw) is a 10% error
+        S = scene_file.load(os.path.join(REPO, "yade_scripts", "scenes", "ssv.toml"))
+        reach = S["crystals"]["d"] / 2 + S["contact"]["range_pw"]
+        runs_ = {k: v for k, v in ve["runs"].items() if len(k.split(":")) == 2}
+        def pts(keys, value):
+            return [dict(value=value(k), key=k, error=2 * runs_[k]["error_p95_m"] / reach if runs_[k].get("completed") else None,
+                         ended="ran" if runs_[k].get("completed") else "unstable") for k in keys]
+        at3 = sorted((k for k in runs_ if k.endswith(":3")), key=lambda k: float(k.split(":")[0]))
+        src = ("bench/valve_exchange.json (default sector, 1.5 s, parcels of 1000, seed 1: the intercepted fraction's "
+               "error 2 p95 / (r + delta_pw) against fluid_dt 3.125e-4 s with flight_safety 0.3)")
+        g["valve: exchange interval / relaxation time (flight_safety 3)"] = dict(
+            source=src, points=pts(at3, lambda k: runs_[k]["fluid_dt_over_tau"]),
+            budget_edge="26.7 relaxation times (yade_scripts/limits.py)")
+        fl = sorted((k for k in runs_ if k.startswith("3.125e-4:")), key=lambda k: float(k.split(":")[1]))
+        g["valve: flight step (flight_safety, fluid_dt 3.125e-4 s)"] = dict(
+            source=src, points=pts(fl, lambda k: runs_[k]["flight_safety"]), budget_edge="3 (yade_scripts/limits.py)")
+        held = {k: v for k, v in ve["runs"].items() if len(k.split(":")) == 3 and v.get("completed")}
+        g["valve: held flow (flow_hold 0.01 against solved every step)"] = dict(
+            source="bench/valve_exchange.json (held twin of fluid_dt:flight_safety, the same error reading)",
+            points=[dict(value=k, error=2 * v["held_flow_error_p95_over_range_pw"] * S["contact"]["range_pw"] / reach)
+                    for k, v in held.items()],
+            budget_edge="beyond the 10% reading at 1e-3:3 (a scatter of the unsteady laminar flow: README)")
     vp = load("valve_parcels.json")
     if vp:
         g["valve: parcel weight"] = dict(source="bench/valve_parcels.json",
@@ -161,11 +179,30 @@ def gathered():
     return g
 
 
-def plot(swept, path):
+def plot(swept, gathered, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(1, len(swept), figsize=(4.2 * len(swept), 3.6), squeeze=False)
+    # the valve's swept factors (gathered from its benches) as panels beside the DTB's
+    valve = {k: v for k, v in gathered.items() if k.startswith("valve:") and all(
+        isinstance(p.get("value"), (int, float)) for p in v["points"])}
+    n = len(swept) + len(valve)
+    fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 3.6), squeeze=False)
+    for ax, (name, v) in zip(axes[0][len(swept):], valve.items()):
+        ran = [p for p in v["points"] if p.get("error") is not None]
+        ax.plot([p["value"] for p in ran], [100 * p["error"] for p in ran], "s-", color="C1", label="error vs the finest")
+        for p in v["points"]:
+            if p.get("ended") == "unstable":
+                ax.axvline(p["value"], color="r", ls=":", lw=1)
+                ax.text(p["value"], 5, "unstable", color="r", rotation=90, va="bottom", fontsize=8)
+        within = [p["value"] for p in ran if p["error"] <= BUDGET]
+        if within:
+            ax.axvline(max(within), color="g", lw=2, alpha=0.5, label="edge")
+        ax.axhline(100 * BUDGET, color="k", ls="--", lw=1, label="10% budget")
+        ax.set_xscale("log")
+        ax.set_xlabel(name, fontsize=8)
+        ax.set_ylabel("error [%] (valve, from positions)")
+        ax.legend(fontsize=7)
     for ax, (name, s) in zip(axes[0], swept.items()):
         ran = [r for r in s["rows"] if r["ended"] == "ran" and r.get("error") is not None]
         ax.plot([r["value"] for r in ran], [100 * r["error"] for r in ran], "o-", label="error vs the finest")
@@ -191,7 +228,7 @@ rec.data.update(summary=swept, gathered=gathered(), budget=BUDGET,
                 note="one factor at a time on one scene each: edges measured so do not bound combinations (the runner "
                      "refuses a setting beyond a measured limit: yade_scripts/limits.py; combinations: limits.COMBINATIONS)")
 rec.save()
-plot(swept, os.path.join(REPO, "bench", "stability_map.png"))
+plot(swept, rec.data["gathered"], os.path.join(REPO, "bench", "stability_map.png"))
 for name, s in swept.items():
     print(f"{name}: edge {s['edge']}, beyond (or refused, unstable) from {s['first_beyond']}: " + "; ".join(
         f"{r['value']:g} {r['verdict']}" + (f" {100 * r['error']:.0f}% +- {100 * (r.get('resolution') or 0):.0f}%"

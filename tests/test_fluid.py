@@ -232,24 +232,32 @@ def test_wall_corrected_drag_is_faxen_goldman_and_brenner(tmp_path, direction):
         assert max(abs(x) for x in others) < 1e-9 * abs(F[k, i, axis]), F[k, i]
 
 
-SETTLING = {  # target Re: (fluid dt, fluid steps) so that the run lasts ~8 relaxation times
-    0.5: (2e-3, 300), 5: (2e-3, 200), 50: (1e-3, 250)}
+# target Re: (fluid dt, fluid steps) so that the run lasts ~8 relaxation times, and the sphere's d
+# and the fluid's mu where they are not 1 mm and 1e-3 Pa s (the box scaled to keep cells 10 d).
+# The ends of issue 17's particle Reynolds range, coupled: 1e-3 (a 0.1 mm sphere in a fluid 10x
+# water's viscosity, 1.18 times the fluid's density) and 1e5 (a 40 mm sphere of 6.9 times the
+# fluid's density at 2.5 m/s in a 10 m column: tanh approach, 0.33 s time constant)
+SETTLING = {0.5: (2e-3, 300), 5: (2e-3, 200), 50: (1e-3, 250),
+            1e-3: (5e-6, 200, 1e-4, 1e-2, ["lx=6e-3", "ly=3e-3", "lz=3e-3"]),
+            1e5: (1e-2, 250, 0.04, 1e-3, ["lx=10.0", "ly=1.2", "lz=1.2", "nx=25"])}
 
 
 @pytest.mark.parametrize("Re", sorted(SETTLING))
-def test_settling_sphere_reaches_morsi_alexander_terminal_velocity(tmp_path, Re):
+def test_settling_sphere_reaches_morsi_alexander_terminal_velocity(tmp_path, Re, report):
     """(rho_p - rho_f) g V = 0.5 rho_f Cd(Re) (pi d^2/4) v_t^2 with v_t = Re nu / d: the density
     giving the target Re comes from the published Cd table, not from our solver. Cells are 10 d
     wide so the particle's own wake barely moves its cell (unresolved coupling)."""
-    rho, mu, d, g = 1000.0, 1e-3, 1e-3, G
+    dt, steps, d, mu, box = (*SETTLING[Re], 1e-3, 1e-3, [])[:5]
+    rho, g = 1000.0, G
     vt = Re * mu / (rho * d)
     rho_p = rho + 0.75 * rho * cd_morsi_alexander(Re) * vt ** 2 / (g * d)
-    dt, steps = SETTLING[Re]
-    res = run_fluid_case("settling", str(tmp_path / "s"), [f"rho_p={rho_p!r}", f"fluid_dt={dt}", f"fluid_steps={steps}"])
+    res = run_fluid_case("settling", str(tmp_path / "s"), [f"rho_p={rho_p!r}", f"fluid_dt={dt}", f"fluid_steps={steps}",
+                                                           f"d_p={d!r}", f"mu_f={mu!r}", *box])
     v = -np.array(res["vel"])[:, 0]
     tail = v[int(0.9 * len(v)):]
     assert tail.std() < 0.003 * vt, "not settled: v still changes"
     err = abs(tail.mean() - vt) / vt
+    report(f"Re {Re:g}: terminal velocity {100 * err:.2f}% from Morsi-Alexander's (rho_p {rho_p:.6g})")
     assert err < 0.03, f"Re {Re}: v = {tail.mean():.5g} m/s, Morsi-Alexander terminal {vt:.5g} m/s ({100 * err:.2f}%)"
 
 
