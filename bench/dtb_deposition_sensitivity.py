@@ -58,6 +58,11 @@ for f in ("3e2", "1e3", "1e4", "1e5"):
 for f in ("2e2", "3e2", "1e3", "1e5"):
     VARIANTS[f"edges, ranges 5 / 0.5 um, f_adh {f}"] = VARIANTS[f"edges, f_adh {f}"] + ["contact.range_pw=5e-6",
                                                                                       "contact.range_pp=0.5e-6"]
+# the joins' sticking edge: at 0.5 um a pair in the wall's shear (relative speed about G d = 0.35
+# m/s) sticks below v* = 0.2 m/s (f_adh 2e2); at 0.05 um v* is 0.063 m/s and most bounce apart. The
+# swept step is then 3.7e-9 s (10x the DEM steps)
+VARIANTS["edges, ranges 5 / 0.05 um, f_adh 2e2"] = VARIANTS["edges, f_adh 2e2"] + ["contact.range_pw=5e-6",
+                                                                                  "contact.range_pp=0.05e-6"]
 # rolling resistance: G_c is proportional to mu_r (at f_adh 1e3 and mu_r 0.2, 4.3e4 1/s: nothing rolls)
 for mu in ("0.05", "0.02"):
     VARIANTS[f"edges, ranges 5 / 0.5 um, f_adh 1e3, mu_r {mu}"] = VARIANTS["edges, ranges 5 / 0.5 um, f_adh 1e3"] + [

@@ -184,7 +184,7 @@ def plot(swept, gathered, path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     # the valve's swept factors (gathered from its benches) as panels beside the DTB's
-    valve = {k: v for k, v in gathered.items() if k.startswith("valve:") and all(
+    valve = {k: v for k, v in gathered.items() if k.startswith("valve:") and isinstance(v["points"], list) and all(
         isinstance(p.get("value"), (int, float)) for p in v["points"])}
     n = len(swept) + len(valve)
     fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 3.6), squeeze=False)

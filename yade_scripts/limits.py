@@ -20,7 +20,8 @@ RELAXED_INTERVAL_OVER_TAU = 10.0
 # its criterion. The laminar valve: fluid_dt 1e-3 s = 26.7 relaxation times (flight_safety 3, the full ddt correction) kept
 # crystal positions after 1.5 s within 4.47 um (p95) of the reference's, 0.94 of the 4.77 um
 # allowed (bench/valve_exchange.json; one seed, 331 parcels): the laminar flow is slow and smooth
-# enough that the crystals' lag behind it does not grow
+# enough that the crystals' lag behind it does not grow; the next measured, 3.125e-3 s = 83 relaxation
+# times, is 13.1 um off (2.7x the allowed), so the edge lies between the two
 RELAXED_INTERVAL_MAX = {("ssv", "laminar"): 26.7}
 # held drag, per scene kind, where the kind's deposit set-up measured the interval's error: the DTB
 # (case I, capture model, wall layer, 4 ms, 3 seeds, against 1e-5 s): 2e-5 s differs by 12% +- 28%
