@@ -16,7 +16,9 @@ Gathered (measured elsewhere, one factor at a time): contact softening (full law
 morphological factor (bench/acceleration_ladder.json), the fluid Courant number
 (bench/fluid_courant.json), the held and relaxed drag's interval on a settling sphere
 (bench/drag_relaxation.json), the valve's exchange interval, flight step and parcel weight
-(bench/valve_exchange.json, bench/valve_parcels.json). Runs are kept in the JSON: it resumes."""
+(bench/valve_exchange.json, bench/valve_parcels.json); the valve's numeric sweeps are plotted beside
+the DTB's, their error read from positions as their bench's criterion (2 p95 / (r + delta_pw) of the
+intercepted fraction). Runs are kept in the JSON: it resumes."""
 import json
 import os
 import subprocess
