@@ -254,6 +254,10 @@ def test_settling_sphere_reaches_morsi_alexander_terminal_velocity(tmp_path, Re,
     res = run_fluid_case("settling", str(tmp_path / "s"), [f"rho_p={rho_p!r}", f"fluid_dt={dt}", f"fluid_steps={steps}",
                                                            f"d_p={d!r}", f"mu_f={mu!r}", *box])
     v = -np.array(res["vel"])[:, 0]
+    assert np.isfinite(v).all()
+    # every step's continuity residual at round-off (the bound of tests/test_extremes.py)
+    cont = foam_fields.read_csv(str(tmp_path / "s" / "case" / "postProcessing" / "coupling.csv"))["continuity_local"]
+    assert len(cont) == steps and np.all(cont < 1e-6), cont.max()
     tail = v[int(0.9 * len(v)):]
     assert tail.std() < 0.003 * vt, "not settled: v still changes"
     err = abs(tail.mean() - vt) / vt
