@@ -1,7 +1,6 @@
 """Small DEM scenes for the contact-law tests, run inside bin/yade:
     bin/yade -n -x tests/dem_cases.py <case> out=<file.json> key=value ...
 Each case prints nothing of interest and writes its measurements to the JSON file."""
-import json
 import math
 import os
 import sys
@@ -79,7 +78,7 @@ def pull_off():
     """Sphere resting on a facet under a normal pull of `pull` x F_adh: stays or leaves."""
     mat = material(mu_s=0.0, mu_d=0.0)
     r = P["r"]
-    f = O.bodies.append(utils.facet([(-10 * r, -10 * r, 0), (10 * r, -10 * r, 0), (0, 10 * r, 0)], material=mat, fixed=True))
+    O.bodies.append(utils.facet([(-10 * r, -10 * r, 0), (10 * r, -10 * r, 0), (0, 10 * r, 0)], material=mat, fixed=True))
     s = O.bodies.append(utils.sphere((0, 0, r), r, material=mat))
     m = O.bodies[s].state.mass
     F_adh = P["f_adh"] * G * m

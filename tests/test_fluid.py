@@ -558,7 +558,7 @@ def test_rotational_drag_spins_a_sphere_up_to_half_the_fluid_vorticity(tmp_path)
     out = tmp_path / "spin"
     res = run_fluid_case("fixed", str(out), [
         "lx=20e-3", "ly=10e-3", "lz=10e-3", "nx=20", "ny=10", "nz=10", f"d_p={d}", f"rho_p={rho_p}", "x0=0.525",
-        "y0=0.55", "z0=0.55", "U_in=0.05", f"shear={G}", "wall=slip", "gravity=0.0", "forces=rotationalDrag",
+        "y0=0.55", "z0=0.55", "U_in=0.05", f"shear={G}", "wall=slip", "gravity=0.0", "forces=rotationalDrag", f"mu_f={mu}",
         "spin_free=1", "fluid_steps=270", "dem_sub=1", "fluid_dt=1e-3"], timeout=600)
     w = np.array(res["angVel"])[-1]
     case = str(out / "case")

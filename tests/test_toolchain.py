@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from conftest import REPO, run_scene, run_yade
+from conftest import run_scene, run_yade
 from references import cd_morsi_alexander
 
 # Morsi & Alexander (1972): Re upper bound, a1, a2, a3 (SPEC.md)
