@@ -63,6 +63,15 @@ for f in ("2e2", "3e2", "1e3", "1e5"):
 # swept step is then 3.7e-9 s (10x the DEM steps)
 VARIANTS["edges, ranges 5 / 0.05 um, f_adh 2e2"] = VARIANTS["edges, f_adh 2e2"] + ["contact.range_pw=5e-6",
                                                                                   "contact.range_pp=0.05e-6"]
+# crowding: the crystal rate (and so the shear collisions, which go as its square per volume) cut
+# by 5 and 25, over 30 ms (later arguments win: the run's own t_end)
+for k in (5, 25):
+    VARIANTS[f"edges, ranges 5 / 0.5 um, f_adh 2e2, rate / {k}, 30 ms"] = VARIANTS["edges, f_adh 2e2"] + [
+        "contact.range_pw=5e-6", "contact.range_pp=0.5e-6", f"injection={1 / k:g}", "t_end=0.03"]
+# ... and with mu_r 0.05 (G_c 2.1e3 1/s, below the clean coil's least wall shear 4.9e3: no bare wall
+# stops a roller)
+VARIANTS["edges, ranges 5 / 0.5 um, f_adh 2e2, rate / 25, 30 ms, mu_r 0.05"] = VARIANTS[
+    "edges, ranges 5 / 0.5 um, f_adh 2e2, rate / 25, 30 ms"] + ["contact.mu_r=0.05"]
 # rolling resistance: G_c is proportional to mu_r (at f_adh 1e3 and mu_r 0.2, 4.3e4 1/s: nothing rolls)
 for mu in ("0.05", "0.02"):
     VARIANTS[f"edges, ranges 5 / 0.5 um, f_adh 1e3, mu_r {mu}"] = VARIANTS["edges, ranges 5 / 0.5 um, f_adh 1e3"] + [
