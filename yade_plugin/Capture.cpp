@@ -953,10 +953,9 @@ void CaptureEngine::meetWall(Body::id_t id, const Vector3r& n, Real gap, Real ad
 			inside[i] = Body::byId(i, scene)->state->pos;
 		const Vector3r dx = pullIn(id, n, gap, adhForce);
 		const Real     G  = shearOn(wall, n).norm();
-		Real           ae, ratio = 0;
-		// an agglomerate is judged where it lands (its members' heights), after the pull-in
-		if (G > criticalShear(id, wall) && ids.size() == 1) ratio = 1;
-		else if (ids.size() > 1) ratio = momentRatio(id, n, ae); // the heights do not change as all land alike
+		Real           ae;
+		// an agglomerate is judged by its members' heights where it lands (all land alike: they stay)
+		const Real ratio = ids.size() == 1 ? Real(1) : momentRatio(id, n, ae);
 		if (ratio > 0 && G > criticalShear(id, wall) / ratio) {
 			translate(ids, sweep(ids, dx, inside) * dx);
 			if (sweptOntoDeposit) { // its landing met a deposit crystal: held there
