@@ -237,7 +237,7 @@ def test_wall_corrected_drag_is_faxen_goldman_and_brenner(tmp_path, direction):
 # The ends of issue 17's particle Reynolds range, coupled: 1e-3 (a 0.1 mm sphere in a fluid 10x
 # water's viscosity, 1.18 times the fluid's density) and 1e5 (a 40 mm sphere of 6.9 times the
 # fluid's density at 2.5 m/s in a 10 m column: tanh approach, 0.33 s time constant)
-SETTLING = {0.5: (2e-3, 300), 5: (2e-3, 200), 50: (1e-3, 250),
+SETTLING = {0.5: (2e-3, 300, 1e-3, 1e-3, []), 5: (2e-3, 200, 1e-3, 1e-3, []), 50: (1e-3, 250, 1e-3, 1e-3, []),
             1e-3: (5e-6, 200, 1e-4, 1e-2, ["lx=6e-3", "ly=3e-3", "lz=3e-3"]),
             1e5: (1e-2, 250, 0.04, 1e-3, ["lx=10.0", "ly=1.2", "lz=1.2", "nx=25"])}
 
@@ -247,7 +247,7 @@ def test_settling_sphere_reaches_morsi_alexander_terminal_velocity(tmp_path, Re,
     """(rho_p - rho_f) g V = 0.5 rho_f Cd(Re) (pi d^2/4) v_t^2 with v_t = Re nu / d: the density
     giving the target Re comes from the published Cd table, not from our solver. Cells are 10 d
     wide so the particle's own wake barely moves its cell (unresolved coupling)."""
-    dt, steps, d, mu, box = (*SETTLING[Re], 1e-3, 1e-3, [])[:5]
+    dt, steps, d, mu, box = SETTLING[Re]
     rho, g = 1000.0, G
     vt = Re * mu / (rho * d)
     rho_p = rho + 0.75 * rho * cd_morsi_alexander(Re) * vt ** 2 / (g * d)

@@ -98,13 +98,11 @@ def check(kind, S, R, numerics, mean_velocity, cell_size, scale="default"):
         raise LimitError(at + f"fluid_dt = {R['fluid_dt']:.3g} s is {ratio:.3g} crystal relaxation times (Stokes, {tau:.3g} s); "
                          f"the limit with [forces] drag_coupling = \"{S['forces']['drag_coupling']}\" for '{kind}' scenes is "
                          f"{limit:g} ({source})" + ("" if relaxed else "; \"relaxed\" allows 10"))
-    if relaxed:
-        courant = 2 * mean_velocity * R["fluid_dt"] / cell_size   # the fastest crystal: twice the mean velocity
-        if courant > RELAXED_PARTICLE_COURANT:
-            raise LimitError(at + f"fluid_dt = {R['fluid_dt']:.3g} s gives a particle Courant number of {courant:.3g} (2 U dt / cell, "
-                             f"U {mean_velocity:.3g} m/s from [fluid] flow_rate, cell {cell_size:.3g} m); the limit of the relaxed drag is {RELAXED_PARTICLE_COURANT:g} "
-                             "(bench/drag_relaxation.json)")
-    courant = 2 * mean_velocity * R["fluid_dt"] / cell_size
+    courant = 2 * mean_velocity * R["fluid_dt"] / cell_size   # the fastest crystal (and flow): twice the mean velocity
+    if relaxed and courant > RELAXED_PARTICLE_COURANT:
+        raise LimitError(at + f"fluid_dt = {R['fluid_dt']:.3g} s gives a particle Courant number of {courant:.3g} (2 U dt / cell, "
+                         f"U {mean_velocity:.3g} m/s from [fluid] flow_rate, cell {cell_size:.3g} m); the limit of the relaxed drag is {RELAXED_PARTICLE_COURANT:g} "
+                         "(bench/drag_relaxation.json)")
     if courant > FLUID_COURANT_MAX:
         raise LimitError(at + f"fluid_dt = {R['fluid_dt']:.3g} s gives a fluid Courant number of {courant:.3g} (2 U dt / cell, "
                          f"U {mean_velocity:.3g} m/s from [fluid] flow_rate, cell {cell_size:.3g} m); the flow was measured stable up to {FLUID_COURANT_MAX:g} "

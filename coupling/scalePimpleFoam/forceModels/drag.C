@@ -78,6 +78,9 @@ scalar dragForce::beta(scalar ur, scalar d, scalar af) const
     const scalar mu = cloud_.rho()*nu;
     const scalar pi = constant::mathematical::pi;
     const scalar Re = ur*d/nu;
+    // Gidaspow's two branches, switched or blended
+    const auto ergun = [&]() { return pi/6*pow3(d)*(150*(1 - af)*mu/(af*sqr(d)) + 1.75*cloud_.rho()*ur/d); };
+    const auto wenYu = [&]() { return pi/8*mu*d*CdRe(af*Re)*pow(af, -2.65); };
     switch (closure_)
     {
         case voidage::none:
@@ -89,17 +92,12 @@ scalar dragForce::beta(scalar ur, scalar d, scalar af) const
             return pi/8*mu*d*CdRe(Res)*pow(af, 1 - chi);
         }
         case voidage::Gidaspow:
-            if (af < 0.8)
-            {
-                return pi/6*pow3(d)*(150*(1 - af)*mu/(af*sqr(d)) + 1.75*cloud_.rho()*ur/d);
-            }
-            return pi/8*mu*d*CdRe(af*Re)*pow(af, -2.65);
+            return af < 0.8 ? ergun() : wenYu();
         case voidage::GidaspowBlended:
         {
             // (1 - af) - 0.2 is the solid fraction past the switch
             const scalar psi = 0.5 + atan(262.5*(0.8 - af))/pi;
-            const scalar ergun = pi/6*pow3(d)*(150*(1 - af)*mu/(af*sqr(d)) + 1.75*cloud_.rho()*ur/d);
-            return psi*ergun + (1 - psi)*pi/8*mu*d*CdRe(af*Re)*pow(af, -2.65);
+            return psi*ergun() + (1 - psi)*wenYu();
         }
     }
     return 0;
