@@ -16,7 +16,7 @@ J      ?= 1
 SET    ?=
 DTB_OUT = runs/dtb_case_$(CASE)_$(SCALE)
 
-.PHONY: setup plugin solver test dtb dtb-report ssv ssv-report bench-setup clean-runs
+.PHONY: setup plugin solver test dtb dtb-report dtb-calibrate ssv ssv-report bench-setup clean-runs
 
 setup:
 	@bash toolchain/setup.sh
@@ -39,6 +39,14 @@ dtb: setup
 
 dtb-report:
 	$(CLEAN_ENV) $(PY) postproc/dtb_report.py $(DTB_OUT)
+
+# make dtb-calibrate [CASE=I] [VALUES=10,30,...] [SEEDS=1,2,3]: the scene's [calibration] (resumes; a value is
+# written to the scene only if its check meets the target) -> runs/dtb_calibrate_$(CASE)/report.md
+VALUES ?=
+SEEDS  ?=
+dtb-calibrate: setup
+	$(CLEAN_ENV) $(PY) yade_scripts/dtb_calibrate.py scene=yade_scripts/scenes/dtb_case_$(CASE).toml \
+	  out=runs/dtb_calibrate_$(CASE) values=$(VALUES) seeds=$(SEEDS)
 
 # make ssv SCALE=default|paper RESUME=0|1 [T_END=seconds] [NP=fluid ranks] [SET="fluid.flow_rate_unit=m3/h flow.model=realizableKE"]
 SSV_OUT = runs/ssv_$(SCALE)

@@ -222,10 +222,10 @@ class SweptConduit(Tube, StudyGeometry):
         return self.points.min(0), self.points.max(0)
 
     def entrance_walls(self, length):
-        """Wall triangles whose layer centre is within `length` of the inlet (arc length), and the
-        end of the last such layer [m]."""
+        """Wall triangles of the mesh layers that begin within `length` of the inlet (arc length: so
+        the wall is covered at least that far, whole layers), and the end of the last such layer [m]."""
         s = self.wall_triangles()[1]
-        mask = s < length
+        mask = self.s_layers[np.searchsorted(self.s_layers, s) - 1] < length
         end = float(self.s_layers[np.searchsorted(self.s_layers, s[mask].max())]) if mask.any() else 0.0
         return mask, end
 

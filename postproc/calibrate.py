@@ -54,3 +54,33 @@ def solve(profile, target):
     lo, hi = (upper, lower) if rising else (lower, upper)
     monotone = bool(np.all(np.diff(mean) > 0) or np.all(np.diff(mean) < 0))
     return p, (lo, hi), monotone
+
+
+def rate_as_B(c, t_fit):
+    """The B that the seed's fit with A fixed on 0..t_fit (postproc/fit.fit_B_fixed_A) gives a
+    slow linear rise at relative rate c (dp = A (1 + c t), c t_fit << 1; linear in c, so a falling
+    dp reads as a negative B): how a run too short to reach t_fit, and the seed's own B, are compared
+    as rates (B = 1.05e-3 on 27 s is c = 3.2e-3 /s)."""
+    from postproc.fit import fit_B_fixed_A
+    t = np.linspace(1e-3 * t_fit, t_fit, 2701)
+    eps = 1e-6 / t_fit
+    return c * fit_B_fixed_A(t, 1.0 + eps * t, 1.0)["B"] / eps
+
+
+def growth_B(t_dep, dp, A, t_fit, late=0.4):
+    """A run's growth read as the seed's B, with A its own clean dp: the fit of A t^(B t) on t_dep in
+    (0, t_fit] where the run reaches t_fit ("fit"); a shorter run's relative rate c (the slope of dp
+    over its last `late` fraction of t_dep, over A: past the piece's filling) as rate_as_B(c)
+    ("late rate": assumes the rise stays linear to t_fit). Returns dict(B, reading, rate_per_s)."""
+    from postproc.fit import fit_B_fixed_A
+    t, y = np.asarray(t_dep, float), np.asarray(dp, float)
+    if not A > 0 or len(t) < 3:
+        raise ValueError(f"growth_B: need A > 0 (got {A}) and at least 3 rows (got {len(t)})")
+    if t[-1] >= t_fit:
+        m = t <= t_fit
+        return dict(B=fit_B_fixed_A(t[m], y[m], A)["B"], reading="fit", rate_per_s=None)
+    m = t >= (1 - late) * t[-1]
+    if m.sum() < 3:
+        raise ValueError(f"growth_B: the last {late:g} of the run holds {m.sum()} rows (at least 3 are needed)")
+    c = float(np.polyfit(t[m], y[m], 1)[0]) / A
+    return dict(B=float(rate_as_B(c, t_fit)), reading="late rate", rate_per_s=c)

@@ -24,6 +24,14 @@ def clean_dp(S, run):
     return 32 * mu * run["mean_velocity"] / D ** 2 * run["scale"]["length"] * coil.white_factor(run["dean_number"])
 
 
+def calibrated_text(res):
+    """The scene entries a calibration set (inputs tuned to the seed's fit, not results)."""
+    if not res["calibrated"]:
+        return ""
+    rows = "\n".join(f"- `{k}`: {n}" for k, n in res["calibrated"].items())
+    return f"\nCalibrated scene entries (tuned to the seed's fit: a calibration, not a result):\n{rows}\n"
+
+
 def analyse(folder):
     run, series, regions = load_run(folder)
     S = run["scene_data"]   # the validated scene the run used (the file may have changed since)
@@ -57,7 +65,7 @@ def analyse(folder):
                                   - series["present_mass_kg"][-1]
                                   - series["removed_mass_kg"][-1] - series["lost_mass_kg"][-1]
                                   - (series["archived_mass_kg"][-1] if "archived_mass_kg" in series else 0.0))),
-        rungs=rungs_text_rows(run), accelerations=run["accelerations"], dem_dt=run["dem_dt"], dem_dt_crit=run["dem_dt_crit"],
+        rungs=rungs_text_rows(run), calibrated=S.get("calibrated", {}), accelerations=run["accelerations"], dem_dt=run["dem_dt"], dem_dt_crit=run["dem_dt_crit"],
         dean_number=run["dean_number"], wall_seconds=study_run.wall_seconds(series), clean_dp_correlation_Pa=clean_dp(S, run),
         injection_deferred=int(run.get("injection_deferred", 0)), entrance_length_m=float(run.get("entrance_length_m", 0.0)),
         entrance_wall_m=float(run.get("entrance_wall_m", 0.0)))
@@ -246,7 +254,7 @@ def report(res, folder):
 
 Run folder `{folder}`; simulated {res['t_end']:.4g} s in {res['wall_seconds']:.0f} s of wall time.
 Dean number {res['dean_number']:.0f}; DEM step {res['dem_dt']:.3g} s (critical {res['dem_dt_crit']:.3g} s).
-
+{calibrated_text(res)}
 ## Accelerations used (each changes the physics by the factor given)
 
 | acceleration | factor |

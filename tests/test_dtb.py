@@ -247,3 +247,98 @@ def test_dtb_with_the_deposit_as_a_wall_layer_balances_and_resumes(surface, tmp_
     rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"),
                           [f"scene={SCENE}", f"out={tmp_path / 'full'}", "deposit.model=wallLayer"], 120)
     assert rc != 0 and "[deposit] model" in log and "[contact] model" in log, log[-2000:]
+
+
+def _calibration_scene(tmp_path):
+    """Case I with the capture model and a [calibration] of the wall range on a short scale: 2 ms of
+    the 5 mm piece after a 3 ms precursor (about 8 s per run)."""
+    import re
+    text = open(SCENE).read()
+    text = re.sub(r"\n\[calibration\].*?\n(?=# Run scales)", """
+[calibration]
+parameter = "contact.range_pw"
+values = [90e-6, 180e-6]
+seeds = [1, 2, 3]
+scale = "tiny"
+fixed = ["contact.mu_r=0.1", "numerics.precursor=3e-3"]
+""", text, flags=re.S)
+    text = text.replace('model = "full"  ', 'model = "capture"  ', 1) + """
+[scales.tiny]
+length = 5e-3
+t_end = 2e-3
+soften = 1.0
+injection = 1.0
+freeze = 1
+fluid_dt = 2e-5
+output_dt = 1e-4
+vtk_dt = 2e-3
+checkpoint_dt = 1e-3
+"""
+    path = tmp_path / "scene.toml"
+    path.write_text(text)
+    return str(path)
+
+
+def test_calibration_recovers_a_wall_range_from_a_synthetic_target(tmp_path):
+    """make dtb-calibrate's procedure (yade_scripts/dtb_calibrate.py) on a short capture-model scene: a
+    target B is made with the wall range at 120 um (3 seeds), then the wall range is calibrated on a
+    profile at 90 and 180 um (over which the 2 ms dp slope, read as B, rises about 4x). The recovered
+    value lies between them, its 95% interval (from the seeds' spread carried through the profile)
+    holds 120 um, and the check at it meets the target within the two seed sets' 95% intervals. A
+    calibration that did not pass the parameter to the runs (a flat profile: refused), read B
+    against another A than the run's own, or inverted the profile's interpolation would miss it.
+    The scene is not written where the check is outside the tolerance; rerunning resumes (no new run)."""
+    import json
+    sys.path.insert(0, os.path.join(REPO, "yade_scripts"))
+    from postproc.calibrate import interval95
+    scene = _calibration_scene(tmp_path)
+    cal = [sys.executable, os.path.join(REPO, "yade_scripts", "dtb_calibrate.py"), f"scene={scene}"]
+    env = dict(os.environ, PYTHONPATH="")
+    p = subprocess.run(cal + [f"out={tmp_path / 'target'}", "values=120e-6,121e-6", "write=0"], capture_output=True, text=True, env=env, timeout=900)
+    rec_t = json.load(open(tmp_path / "target" / "calibration.json"))
+    assert all(r["reading"] == "late rate" for r in rec_t["evaluations"].values()), p.stdout[-3000:] + p.stderr[-3000:]
+    target_seeds = rec_t["profile"]["0.00012"]["seeds"]
+    target, t_half = interval95(target_seeds)
+    p = subprocess.run(cal + [f"out={tmp_path / 'cal'}", f"target={target!r}", "tolerance=0.01"], capture_output=True, text=True,
+                       env=env, timeout=900)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    rec = json.load(open(tmp_path / "cal" / "calibration.json"))
+    res = rec["result"]
+    assert res["found"], res
+    lo, hi = res["interval95"]
+    assert 90e-6 < res["value"] < 180e-6 and (lo or 0) <= 120e-6 <= (hi or 1), (res, rec["profile"])
+    assert abs(res["check_B"] - target) <= res["check_half95"] + t_half, (res, target, t_half)
+    mean90, mean180 = rec["profile"]["9e-05"]["mean"], rec["profile"]["0.00018"]["mean"]
+    assert mean180 > 2 * mean90 > 0, rec["profile"]   # the parameter reaches the runs
+    assert "written_to" not in res or res["within_tolerance"]
+    assert os.path.exists(tmp_path / "cal" / "report.md") and os.path.exists(tmp_path / "cal" / "profile.png")
+    n = len(rec["evaluations"])
+    p = subprocess.run(cal + [f"out={tmp_path / 'cal'}", f"target={target!r}", "tolerance=0.01"], capture_output=True, text=True,
+                       env=env, timeout=300)
+    assert p.returncode == 0 and "seed 1\n" not in p.stdout and len(json.load(open(tmp_path / "cal" / "calibration.json"))["evaluations"]) == n
+
+
+def test_a_calibrated_scene_loads_and_names_its_calibration(tmp_path):
+    """scene_file.write_calibrated: the calibrated entry and the fixed ones get their values and a
+    comment naming the calibration, [calibrated] lists them, the file loads (validated) with the
+    rest unchanged, a second calibration adds to the list, and a calibrated key that is no scene
+    entry is refused naming it."""
+    import shutil
+    from yade_scripts import scene_file
+    path = str(tmp_path / "dtb.toml")
+    shutil.copy(SCENE, path)
+    before = scene_file.load(path)
+    note = "make dtb-calibrate 2026-12-24: B = 1.04e-3 +- 5e-5 against 1.05e-3"
+    scene_file.write_calibrated(path, {"contact.range_pw": 5e-6, "crystals.f_adh": 312.5}, note)
+    S = scene_file.load(path)
+    assert S["crystals"]["f_adh"] == 312.5 and S["contact"]["range_pw"] == 5e-6
+    assert S["calibrated"] == {"contact.range_pw": note, "crystals.f_adh": note}
+    assert "f_adh = 312.5   # calibrated: make dtb-calibrate" in open(path).read()
+    for sec in ("fluid", "geometry", "scales", "seed_fit", "calibration", "numerics"):
+        assert S[sec] == before[sec], sec
+    scene_file.write_calibrated(path, {"contact.mu_r": 0.3}, "another")
+    S = scene_file.load(path)
+    assert S["contact"]["mu_r"] == 0.3 and S["calibrated"]["contact.mu_r"] == "another" and S["crystals"]["f_adh"] == 312.5
+    with pytest.raises(scene_file.SceneFileError, match="'crystals.colour' is not a numeric scene entry"):
+        scene_file.write_calibrated(path, {"crystals.colour": 1.0}, "x")
+    assert scene_file.load(path)["calibrated"]["contact.mu_r"] == "another"   # the refused write changed nothing

@@ -781,7 +781,9 @@ void CaptureEngine::action()
 	largestMassSeen = math::max(largestMassSeen, largestGroupMass);
 	if (2 * vmax * scene->dt > sweptFraction * minRange) {
 		// what drives it, for a diagnosis: its velocity, this step's force, and (relaxed drag) the fluid
-		// velocity and drag coefficient of the last exchange it relaxes towards
+		// velocity and drag coefficient of the last exchange it relaxes towards (the agglomerates'
+		// addForce above unsynced the container: reading it unsynced throws instead of this message)
+		scene->forces.sync();
 		const State* s   = Body::byId(fastest, scene)->state.get();
 		auto         vec = [](const Vector3r& v) { return "(" + fmt(v[0]) + " " + fmt(v[1]) + " " + fmt(v[2]) + ")"; };
 		std::string  why = "; its velocity " + vec(s->vel) + " m/s, force " + vec(scene->forces.getForce(fastest)) + " N, mass " + fmt(s->mass) + " kg";

@@ -129,6 +129,21 @@ SCENES = {  # each scene kind's own sections
             # could the deposit jam the sleeve (postproc/actuation.py)
             "actuation": {"gap_band": POSITIVE, "shear_strength": RANGE, "actuator_force": RANGE}},
 }
+def _numbers(n_min, integer=False):
+    what = f"a list of at least {n_min} {'integers >= 1' if integer else 'numbers > 0'}"
+    return (lambda v: isinstance(v, list) and len(v) >= n_min and all(
+        isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) and x > 0
+        and (not integer or float(x).is_integer()) for x in v), what, list)
+
+
+# make dtb-calibrate (yade_scripts/dtb_calibrate.py): the one scene entry it varies, the values and
+# seeds of its profile, the run scale of its surrogate and the scene entries that surrogate fixes
+# ("section.key=value", e.g. the ranges the calibrated value holds with); optional in a dtb scene
+CALIBRATION = {"parameter": (lambda v: isinstance(v, str) and v.count(".") == 1, "\"section.key\"", str),
+               "values": _numbers(2), "seeds": _numbers(2, integer=True), "scale": (lambda v: True, "a run scale", str),
+               "fixed": (lambda v: isinstance(v, list) and all(isinstance(x, str) and "=" in x and "." in x.split("=")[0]
+                                                               for x in v), "a list of \"section.key=value\"", list)}
+OPTIONAL_SECTIONS = {"dtb": {"calibration"}}
 SCALE = {"length": POSITIVE, "t_end": POSITIVE, "soften": (lambda v: v >= 1, ">= 1", float),
          "injection": POSITIVE, "freeze": (lambda v: v in (0, 1), "0 or 1", float), "fluid_dt": POSITIVE,
          "output_dt": POSITIVE, "vtk_dt": POSITIVE, "checkpoint_dt": POSITIVE,
@@ -141,7 +156,8 @@ SCALE_DEFAULTS = {"morph": 1.0, "morph_spinup": 0.0, "parcel_weight": 1.0}
 # both cell sizes of [geometry.valve] (a coarse mesh for the default scale)
 SCALE_KIND = {"ssv": {"mesh_factor": (lambda v: v >= 1, ">= 1", float)}}
 SCALE_KIND_DEFAULTS = {"ssv": {"mesh_factor": 1.0}}
-TOP = {"scene", "title", "gravity", "geometry", "scales"} | set(SHARED)
+# [calibrated] (any scene): "section.key" = what calibrated that entry (written by write_calibrated)
+TOP = {"scene", "title", "gravity", "geometry", "scales", "calibrated"} | set(SHARED)
 
 
 class SceneFileError(ValueError):
@@ -176,7 +192,7 @@ def validate(data, path="<scene>"):
     if not (isinstance(g, list) and len(g) == 3 and all(isinstance(x, (int, float)) and not isinstance(x, bool)
                                                       and math.isfinite(x) for x in g)):
         raise SceneFileError(f"{path}: 'gravity' must be three numbers [m/s2], got {g!r}")
-    unknown = set(data) - TOP - set(SCENES[kind])
+    unknown = set(data) - TOP - set(SCENES[kind]) - OPTIONAL_SECTIONS.get(kind, set())
     if unknown:
         raise SceneFileError(f"{path}: unknown section or key {sorted(unknown)}; known: {sorted(TOP | set(SCENES[kind]))}")
     for section, keys in {**SHARED, **SCENES[kind]}.items():
@@ -208,6 +224,7 @@ def validate(data, path="<scene>"):
     for name, sc in scales.items():
         _check_keys(sc, dict(SCALE, **SCALE_KIND.get(kind, {})), f"{path}: [scales.{name}]",
                     optional=dict(SCALE_DEFAULTS, **SCALE_KIND_DEFAULTS.get(kind, {})))
+    _check_calibration(data, path)
     c = data["contact"]
     if c["mu_d"] > c["mu_s"]:
         raise SceneFileError(f"{path}: [contact] mu_d ({c['mu_d']}) must not exceed mu_s ({c['mu_s']})")
@@ -226,6 +243,77 @@ def validate(data, path="<scene>"):
                              f"drag has one coefficient, and the wall correction's direction-dependent part would stay "
                              f"held between exchanges (explicit)")
     return data
+
+
+def _entry(data, dotted, where):
+    """The value of scene entry "section.key" (a number), or an error naming `where`."""
+    sec, _, key = dotted.partition(".")
+    if sec not in SHARED or key not in SHARED[sec] or SHARED[sec][key][2] is not float:
+        raise SceneFileError(f"{where}: {dotted!r} is not a numeric scene entry (section.key of "
+                             f"{sorted(SHARED)})")
+    return data[sec].get(key)
+
+
+def _check_calibration(data, path):
+    if "calibration" in data:
+        C = data["calibration"]
+        _check_keys(C, CALIBRATION, f"{path}: [calibration]")
+        _entry(data, C["parameter"], f"{path}: [calibration] parameter")
+        if C["scale"] not in data["scales"]:
+            raise SceneFileError(f"{path}: [calibration] scale {C['scale']!r} has no [scales.{C['scale']}]")
+        for x in C["fixed"]:
+            _entry(data, x.split("=", 1)[0], f"{path}: [calibration] fixed")
+    cal = data.get("calibrated", {})
+    if not isinstance(cal, dict):
+        raise SceneFileError(f"{path}: [calibrated] must be a section")
+    for dotted, note in cal.items():
+        _entry(data, dotted, f"{path}: [calibrated]")
+        if not isinstance(note, str) or not note:
+            raise SceneFileError(f"{path}: [calibrated] {dotted!r} must name its calibration (a string)")
+
+
+def write_calibrated(path, values, note):
+    """Writes calibrated scene entries into the scene file at path: each "section.key" of values
+    gets its value and a comment naming the calibration (note), and [calibrated] lists them with
+    the note (what a report names); the file is validated before it is replaced."""
+    import json
+    import os
+    S = load(path)
+    for dotted in values:
+        _entry(S, dotted, f"{path}: calibrated")
+    lines = open(path).read().split("\n")
+
+    def header(ln):
+        return ln.split("#")[0].strip()
+    end = next((i for i, ln in enumerate(lines) if header(ln) == "[calibrated]"), len(lines))
+    cal = {} if end == len(lines) else tomllib.loads("\n".join(lines[end:]))["calibrated"]
+    lines = lines[:end]
+    for dotted, v in values.items():
+        sec, key = dotted.split(".")
+        head = next((i for i, ln in enumerate(lines) if header(ln) == f"[{sec}]"), None)
+        if head is None:
+            raise SceneFileError(f"{path}: no section [{sec}] for the calibrated {dotted!r}")
+        stop = next((i for i in range(head + 1, len(lines)) if lines[i].startswith("[")), len(lines))
+        at = next((i for i in range(head + 1, stop) if lines[i].split("=")[0].strip() == key), None)
+        text = f"{key} = {float(v)!r}   # calibrated: {note}"
+        if at is None:
+            lines.insert(head + 1, text)
+        else:
+            lines[at] = text
+        cal[dotted] = note
+    while lines and not lines[-1].strip():
+        lines.pop()
+    lines += ["", "[calibrated]                # entries set by a calibration, and by which"]
+    lines += [f"{json.dumps(k)} = {json.dumps(n)}" for k, n in cal.items()] + [""]
+    tmp = path + ".tmp"
+    with open(tmp, "w") as fh:
+        fh.write("\n".join(lines))
+    try:
+        load(tmp)
+    except SceneFileError:
+        os.remove(tmp)
+        raise
+    os.replace(tmp, path)
 
 
 def _optional_keys(data, sections):
