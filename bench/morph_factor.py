@@ -5,8 +5,10 @@ difference over {adhered mass, mass per region, dp rise} against M = 1 at equal 
 the M = 1 signal exceeds 5 seed spreads. The criterion it is read against: the deposit may change
 by at most EPS per flow-through, M t_ft |d ln Q / d t_dep| <= EPS (Q: dp, adhered mass; t_ft = simulated
 length / mean velocity), measured on the M = 1 runs. Resumes (runs kept in the JSON).
-Writes bench/morph_factor.json.
-    /usr/bin/python3 bench/morph_factor.py [t_dep=0.03] [morphs=1,3,10,30] [seeds=1,2,3]"""
+Writes bench/morph_factor.json. setup=full: the same with the full law (softened E/1000, the 5 / 0.5 um
+ranges, f_adh=...), its deposit the wall layer of the crystals that come to rest
+(yade_scripts/rested_deposit.py), into bench/morph_factor_full.json.
+    /usr/bin/python3 bench/morph_factor.py [t_dep=0.03] [morphs=1,3,10,30] [seeds=1,2,3] [setup=capture|full] [f_adh=400]"""
 import json
 import os
 import sys
@@ -17,18 +19,24 @@ import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
-from bench.deposit_setup import dtb_capture_cmd  # noqa: E402
+from bench.deposit_setup import SCENE, dtb_capture_cmd  # noqa: E402
 from bench.resumable import Record, run_study, sig7  # noqa: E402
 from postproc import acceleration_error  # noqa: E402
 from postproc.foam_fields import read_csv, region_names  # noqa: E402
 from yade_scripts import scene_file  # noqa: E402
 from yade_scripts.scene_tools import parse_args  # noqa: E402
 
-P = parse_args(dict(t_dep=0.03, morphs="1,3,10,30", seeds="1,2,3", spinup=0.012), sys.argv[1:])
+P = parse_args(dict(t_dep=0.03, morphs="1,3,10,30", seeds="1,2,3", spinup=0.012, setup="capture", f_adh=400.0), sys.argv[1:])
+if P["setup"] not in ("capture", "full"):
+    raise SystemExit(f"morph_factor: setup = {P['setup']!r} must be capture or full")
+FULL = P["setup"] == "full"
+SETUP = (["contact.model=full", "soften=1000", f"crystals.f_adh={P['f_adh']!r}", "contact.range_pw=5e-6",
+          "contact.range_pp=0.5e-6"] if FULL else [])
 EPS = 0.1      # the deposit's largest relative change per flow-through
 BUDGET = 0.1   # the error an acceleration may have (issue 14: the studies' 10%)
 work = tempfile.mkdtemp(prefix="morph_factor_")
-rec = Record(os.path.join("bench", "morph_factor.json"), "bench/morph_factor.py", P, one_line=True)
+rec = Record(os.path.join("bench", "morph_factor_full.json" if FULL else "morph_factor.json"), "bench/morph_factor.py", P,
+             one_line=True)
 done, runs, save = rec.data, rec.runs, rec.save
 
 
@@ -36,19 +44,22 @@ def run(morph, seed):
     out = os.path.join(work, f"M{morph:g}_{seed}")
     ts = min(P["spinup"], P["t_dep"])   # flow time at M = 1 first (the crystals reach the deposit sites)
     t_end = scene_file.flow_time(dict(injection=1.0, morph=morph, morph_spinup=ts), P["t_dep"])
-    cmd = dtb_capture_cmd(out, seed, t_end, "deposit.model=wallLayer", f"morph={morph:g}",
+    cmd = dtb_capture_cmd(out, seed, t_end, *SETUP, "deposit.model=wallLayer", f"morph={morph:g}",
                           f"morph_spinup={ts:g}", "beyond_limits=1")
     t0 = time.time()
     if run_study(cmd):
         raise SystemExit(f"{' '.join(cmd)} left the capture model's validity")
     s, g = read_csv(os.path.join(out, "series.csv")), read_csv(os.path.join(out, "regions.csv"))
     info = json.load(open(os.path.join(out, "run.json")))
-    keep = ("t", "t_dep", "dp_Pa", "adhered_mass_kg", "added_mass_kg", "injected_mass_kg", "n_bodies")
+    keep = ("t", "t_dep", "dp_Pa", "adhered_mass_kg", "added_mass_kg", "injected_mass_kg", "n_bodies", "n_frozen")
+    # the full law's copies exist only in the wall layer (none owed: they need no room)
+    m = scene_file.crystal_mass(scene_file.load(SCENE))
+    cap = info.get("capture") or dict(morph_copies=round(float(s["added_mass_kg"][-1]) / m), morph_copies_owed=0,
+                                      captured=int(s["n_frozen"][-1]))
     return dict(wall_s=time.time() - t0, series={k: sig7(s[k]) for k in keep},
                 regions={k: sig7(g[k]) for k in ["t_dep"] + region_names(g)},
                 flow_through_s=info["simulated_length_m"] / info["mean_velocity"],
-                copies=info["capture"]["morph_copies"], copies_owed=info["capture"]["morph_copies_owed"],
-                captured=info["capture"]["captured"])
+                copies=cap["morph_copies"], copies_owed=cap["morph_copies_owed"], captured=cap["captured"])
 
 
 morphs = [float(m) for m in str(P["morphs"]).split(",")]

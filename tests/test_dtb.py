@@ -189,8 +189,8 @@ def test_dtb_with_the_deposit_as_a_wall_layer_balances_and_resumes(surface, tmp_
     in it again at 2 ms, and the adhered mass never falls. The resumed run is timed (timing=1):
     engines.csv splits each output interval's wall clock into YADE's engines and the study's
     outputs, so the parts add up to the interval (from 80%: a few calls between engines are not
-    timed; a double count or a cumulative column would pass 100%). With the full law the option
-    is refused, naming both keys. Held: no deposit crystal is left a YADE body after an output, and
+    timed; a double count or a cumulative column would pass 100%). With the full law a held
+    surface is refused, naming both keys (CaptureEngine holds it). Held: no deposit crystal is left a YADE body after an output, and
     crystals in flight still meet the held ones: no two deposit crystals overlap (beyond 1e-9 r;
     a crystal that flew into a held sphere unseen and was captured there would)."""
     import json
@@ -245,8 +245,67 @@ def test_dtb_with_the_deposit_as_a_wall_layer_balances_and_resumes(surface, tmp_
     run = json.load(open(os.path.join(out, "run.json")))
     assert run["capture"]["validity"]["measured"]["held_forces"] == "a priori", run["capture"]["validity"]
     rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"),
-                          [f"scene={SCENE}", f"out={tmp_path / 'full'}", "deposit.model=wallLayer"], 120)
-    assert rc != 0 and "[deposit] model" in log and "[contact] model" in log, log[-2000:]
+                          [f"scene={SCENE}", f"out={tmp_path / 'full'}", "deposit.model=wallLayer", "deposit.surface=held"], 120)
+    assert rc != 0 and "[deposit] surface" in log and "[contact] model" in log, log[-2000:]
+
+
+def test_dtb_full_law_with_a_wall_layer_adds_M_crystals_per_rest_and_resumes(tmp_path):
+    """The full law with [deposit] model = "wallLayer" (yade_scripts/rested_deposit.py) and the
+    morphological factor M = 4 (beyond the DTB's measured limit: beyond_limits=1): every crystal the
+    tracker freezes at rest joins the fluid's layer with M - 1 copies (at f_adh 1000 none thaws in
+    3 ms with or without the thaw rule, so this does not test that it is switched off), so constant/depositCrystals holds exactly M lines per frozen crystal, the
+    ledger's added mass is (M - 1) x the frozen mass, injected + added = present + removed + lost +
+    archived to round-off, the adhered mass counts the copies and regions.csv adds up to it. Each
+    copy touches its region's wall (its centre one radius inside its facet) and the copies of a
+    crystal are spread over its region, not stacked (their spread along the axis is more than 10 d
+    in a 0.5 mm segment). The solver's layer holds every line it read (its volume). A resume (2 ->
+    3 ms; crystals begin to freeze at about 1.4 ms) writes the same layer back first: the file at 2 ms
+    is the start of the file at 3 ms."""
+    out = str(tmp_path / "rest")
+    M = 4
+    args = [f"scene={SCENE}", "scale=default", f"out={out}", "soften=1000", "crystals.f_adh=1000", "injection=1",
+            "deposit.model=wallLayer", f"morph={M}", "beyond_limits=1"]
+    rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"), args + ["t_end=2e-3"], 600)
+    assert rc == 0, log[-4000:]
+    dep = os.path.join(out, "case", "constant", "depositCrystals")
+    before = open(dep).read().split("\n")[1:]
+    rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"), args + ["t_end=3e-3", "resume=1"], 600)
+    assert rc == 0, log[-4000:]
+    s = read_csv(os.path.join(out, "series.csv"))
+    n_frozen = s["n_frozen"]
+    assert n_frozen[-1] >= 5 and np.all(np.diff(n_frozen) >= 0), n_frozen
+    m = 2795.0 * math.pi / 6 * 25e-6 ** 3   # a crystal's mass [kg]
+    assert abs(s["added_mass_kg"][-1] - (M - 1) * n_frozen[-1] * m) < 1e-9 * s["added_mass_kg"][-1], (s["added_mass_kg"][-1], n_frozen[-1])
+    bal = (s["injected_mass_kg"] + s["added_mass_kg"] - s["present_mass_kg"] - s["removed_mass_kg"] - s["lost_mass_kg"]
+           - s["archived_mass_kg"])
+    assert np.abs(bal).max() < 1e-12 * s["injected_mass_kg"][-1], bal
+    g = read_csv(os.path.join(out, "regions.csv"))
+    total = sum(g[k][-1] for k in g if k not in ("t", "t_dep"))
+    assert abs(total - s["adhered_mass_kg"][-1]) < 1e-9 * total and s["adhered_mass_kg"][-1] >= M * n_frozen[-1] * m * (1 - 1e-9)
+    after = open(dep).read().split("\n")[1:]
+    n, rows = read_deposit_file(dep)
+    assert n == M * n_frozen[-1] and after[:len(before) - 1] == before[:-1], (n, n_frozen[-1], len(before))
+    a = np.array([[float(v) for v in r.split()] for r in rows])
+    copies = a[a[:, 0] >= 2e9]
+    assert len(copies) == (M - 1) * n_frozen[-1]
+    from yade_scripts.captured_deposit import WallDistance
+    tris = np.load(os.path.join(out, "walls.npz"))["triangles"]
+    gap = WallDistance(tris)(copies[:, 1:4], 12.5e-6)
+    # one radius inside its own facet: to round-off at its nearest wall, or, by a corner of the 12-gon,
+    # cos 30 deg r from the neighbouring facet
+    assert np.all(gap <= 12.5e-6 * (1 + 1e-9)) and np.all(gap >= 12.5e-6 * math.cos(math.pi / 6) * (1 - 1e-6)), (gap.min(), gap.max())
+    assert np.median(np.abs(gap - 12.5e-6)) < 1e-9 * 12.5e-6
+    blocks = a.reshape(-1, M, 5)   # each crystal's line, then its copies'
+    assert np.all(blocks[:, 0, 0] < 2e9) and np.all(blocks[:, 1:, 0] >= 2e9)
+    far = np.linalg.norm(blocks[:, 1:, 1:4] - blocks[:, :1, 1:4], axis=2).max(axis=1)
+    assert np.median(far) > 4 * 25e-6, np.sort(far)[:5]   # spread over the region: a stack would be 0
+    import re
+    flog = open(os.path.join(out, "case", "log.scalePimpleFoam")).read()
+    v_layer = [float(x) for x in re.findall(r"^deposit wallLayer: crystal volume (\S+) m3", flog, re.M)]
+    n_read = [int(x) for x in re.findall(r"^deposit crystals: (\d+)", flog, re.M)]
+    # the file only grows: what the solver last read (the last output's lines come after its last step) is its start
+    v_file = math.pi / 6 * float((a[:n_read[-1], 4] ** 3).sum())
+    assert v_layer and n_read[-1] > 0 and abs(v_layer[-1] - v_file) < 2e-5 * v_file, (v_layer[-1:], v_file, n_read[-1])
 
 
 def _calibration_scene(tmp_path):
@@ -289,16 +348,16 @@ def test_calibration_recovers_a_wall_range_from_a_synthetic_target(tmp_path):
     against another A than the run's own, or inverted the profile's interpolation would miss it.
     The scene is not written where the check is outside the tolerance; rerunning resumes (no new run)."""
     import json
-    sys.path.insert(0, os.path.join(REPO, "yade_scripts"))
     from postproc.calibrate import interval95
+    from yade_scripts import dtb_calibrate, scene_file
     scene = _calibration_scene(tmp_path)
+    S = scene_file.load(scene)
+    P = dict(dtb_calibrate.ARGS, S=S, scene=scene)
+    made = [dtb_calibrate.evaluate(P, S["calibration"], str(tmp_path / "target" / f"seed{s}"), 120e-6, s) for s in (1, 2, 3)]
+    assert all(r["reading"] == "late rate" for r in made), made
+    target, t_half = interval95([r["B"] for r in made])
     cal = [sys.executable, os.path.join(REPO, "yade_scripts", "dtb_calibrate.py"), f"scene={scene}"]
     env = dict(os.environ, PYTHONPATH="")
-    p = subprocess.run(cal + [f"out={tmp_path / 'target'}", "values=120e-6,121e-6", "write=0"], capture_output=True, text=True, env=env, timeout=900)
-    rec_t = json.load(open(tmp_path / "target" / "calibration.json"))
-    assert all(r["reading"] == "late rate" for r in rec_t["evaluations"].values()), p.stdout[-3000:] + p.stderr[-3000:]
-    target_seeds = rec_t["profile"]["0.00012"]["seeds"]
-    target, t_half = interval95(target_seeds)
     p = subprocess.run(cal + [f"out={tmp_path / 'cal'}", f"target={target!r}", "tolerance=0.01"], capture_output=True, text=True,
                        env=env, timeout=900)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]

@@ -47,8 +47,9 @@ WALK_SIGMAS = 6.0
 # "capture": entering the adhesive range is capture, agglomerates in flight, no springs
 CONTACT_MODELS = ("full", "capture")
 # how the fluid feels the deposit: "particles" (every deposit crystal stays a YADE body, coupled as a
-# particle at rest) or "wallLayer" (capture model only: deposit crystals are a porous layer on the
-# wall, taken out of the coupling, and buried ones leave YADE: yade_scripts/captured_deposit.py)
+# particle at rest) or "wallLayer" (deposit crystals are a porous layer on the wall, taken out of the
+# coupling: with the capture model buried ones leave YADE, yade_scripts/captured_deposit.py; with the
+# full law a crystal at rest is deposit for good and stays a static body, yade_scripts/rested_deposit.py)
 DEPOSIT_MODELS = ("particles", "wallLayer")
 # where the wall layer's surface crystals live: "bodies" (static YADE bodies until buried) or "held"
 # (out of YADE at the first output after their capture, held by CaptureEngine as spheres that
@@ -234,9 +235,9 @@ def validate(data, path="<scene>"):
     if c.get("sticking", "always") != "always" and c.get("model", "full") != "capture":
         raise SceneFileError(f"{path}: [contact] sticking = \"{c['sticking']}\" needs [contact] model = \"capture\" (the full law "
                              f"rolls crystals by its own rolling resistance)")
-    if data["deposit"]["model"] == "wallLayer" and c.get("model", "full") != "capture":
-        raise SceneFileError(f"{path}: [deposit] model = \"wallLayer\" needs [contact] model = \"capture\" (with the full "
-                             f"law deposit crystals can thaw and move: they stay YADE bodies)")
+    if data["deposit"]["surface"] == "held" and c.get("model", "full") != "capture":
+        raise SceneFileError(f"{path}: [deposit] surface = \"held\" needs [contact] model = \"capture\" (CaptureEngine holds "
+                             f"the deposit; with the full law deposit crystals stay YADE bodies)")
     f = data["forces"]
     if f["drag_coupling"] == "relaxed" and f["wall_correction"] != "none":
         raise SceneFileError(f"{path}: [forces] drag_coupling = \"relaxed\" needs wall_correction = \"none\": the relaxed "

@@ -33,6 +33,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from coupling import wall_shear, yadefoam  # noqa: E402
 from yade_scripts import capture_roll, capture_validity, limits, scene_file  # noqa: E402
 from yade_scripts.captured_deposit import CapturedDeposit  # noqa: E402
+from yade_scripts.rested_deposit import RestedDeposit  # noqa: E402
 from yade_scripts import scene_tools as st  # noqa: E402
 
 
@@ -271,9 +272,14 @@ class Study:
         self.fluid_dt = R["fluid_dt"]
         self.fluid_state = yadefoam.flow_state(S["flow"]["model"]) + ("alphaf",)   # what a restart needs
         self.contact_model = scene_file.contact_model(S)
-        if R["morph"] > 1 and self.contact_model != "capture":
-            raise StudyError(f"{kind}: morph = {R['morph']:g} needs [contact] model = \"capture\" (the morphological "
-                             "factor's copies land where a capture event puts a crystal; the full law has none)")
+        self.layer = S["deposit"]["model"] == "wallLayer"
+        if R["morph"] > 1 and self.contact_model != "capture" and not self.layer:
+            raise StudyError(f"{kind}: morph = {R['morph']:g} needs [contact] model = \"capture\" or [deposit] model = "
+                             "\"wallLayer\" (the factor's copies land where a capture puts a crystal, or join the wall "
+                             "layer where a full-law crystal comes to rest; as particles the full law has neither)")
+        if self.contact_model == "full" and self.layer and not R["freeze"]:
+            raise StudyError(f"{kind}: [deposit] model = \"wallLayer\" with the full law needs [scales.{P['scale']}] "
+                             "freeze = 1 (a crystal joins the layer when the tracker freezes it at rest)")
 
     # --- set-up ---------------------------------------------------------------------------------
     def _materials(self):
@@ -354,6 +360,8 @@ class Study:
         else:
             self.tracker = DepositTracker(freeze=bool(self.scale["freeze"]), iterPeriod=int(self.numerics["freeze_check"]) * self.sub,
                                           restDuration=self.numerics["rest_window"] * self.fluid_dt, label="deposits")
+            if self.layer:   # at rest is deposit for good, in the fluid's wall layer (yade_scripts/rested_deposit.py)
+                self.tracker = RestedDeposit(self.tracker, tris, region_of, self.params["seed"])
         for r in self.regions:
             ids = [wid for wid, rn in zip(self.wall_ids, region_of) if rn == r]
             if ids:
@@ -563,7 +571,7 @@ class Study:
         rest_ids, rest_t, rest_x, since_check = self.tracker.restState()
         rest = [(index[i], t, x) for i, t, x in zip(rest_ids, rest_t, rest_x) if i in index]
         anchors = cap.anchors() if cap else {}
-        deposit = self.tracker.state() if self.contact_model == "capture" else {}
+        deposit = self.tracker.state() if isinstance(self.tracker, (CapturedDeposit, RestedDeposit)) else {}
         return dict(
             anchor_index=np.array([index[i] for i in anchors if i in index], int),
             anchor_wall=np.array([w for i, w in anchors.items() if i in index], int), **deposit,
@@ -714,6 +722,8 @@ class Study:
             self.tracker.restoreFrozen([restored[i] for i in arr["frozen"]], [tuple(f) for f in arr["frozen_force"]])
             self.tracker.restoreRest([restored[i] for i in arr["rest_index"]], [float(t) for t in arr["rest_time"]],
                                      [tuple(x) for x in arr["rest_pos"]], int(arr["since_check"]))
+            if isinstance(self.tracker, RestedDeposit):
+                self.tracker.restore(arr)   # out of the coupling again, and the layer's file
             # the injector keeps, by its own rule, those still in its slab as recent insertions
             self.injector.restoreState(str(arr["injector_rng"]), restored)
             self.injector.massDebt = float(arr["injector_debt"])
@@ -769,7 +779,7 @@ class Study:
         from yade import O
         self._park(geo)
         self._engines(geo, None)
-        if self.contact_model == "capture":   # a wall layer's file goes beside, not into a fluid case
+        if self.contact_model == "capture" or self.layer:   # a wall layer's file goes beside, not into a fluid case
             self.tracker.case_dir = os.path.join(self.out_dir, "dry_run_case")
             os.makedirs(os.path.join(self.tracker.case_dir, "constant"), exist_ok=True)
         # crystals owed from the start: the injector places them in the first step (a dry run's few
@@ -779,11 +789,12 @@ class Study:
             st.run_steps(n)
         except RuntimeError as e:
             raise StudyError(f"{self.kind}: dry run: {e}")
-        if self.contact_model == "capture":
+        if self.contact_model == "capture" or self.layer:
             self.tracker.update()
         bs, L = self.crystals(), self.ledger
-        archived = self.tracker.archivedMass if self.contact_model == "capture" else 0.0
-        balance = L.injectedMass + L.addedMass - (L.presentMass() + L.removedMass + sum(L.lostMasses) + archived)
+        archived = getattr(self.tracker, "archivedMass", 0.0)
+        added = L.addedMass + getattr(self.tracker, "copiesMass", 0.0)
+        balance = L.injectedMass + added - (L.presentMass() + L.removedMass + sum(L.lostMasses) + archived)
         checks = {"finite states": bool(all(np.isfinite(bs[c]).all() for c in ("pos", "vel", "angVel"))),
                   "ledger closed": abs(balance) <= 1e-9 * max(L.injectedMass + L.addedMass, 1e-30)}
         st.write_json(os.path.join(self.out_dir, "dry_run.json"), dict(
@@ -823,7 +834,7 @@ class Study:
                                 coupling=fc, label="remover")
         O.engines = st.dem_engines(fc, gravity=self.gravity, range_factor=1 + k["range_pp"] / d, wall_range=k["range_pw"],
                                    first=seams, extra=[injector, remover] + (
-                                       [self.tracker, AdhesiveTimeStep(automatic=False, interval=10000)]
+                                       [getattr(self.tracker, "engine", self.tracker), AdhesiveTimeStep(automatic=False, interval=10000)]
                                        if self.contact_model == "full" else []),
                                    verlet_dist=N["verlet_dist"] * d, contact_model=self.contact_model)
         next(e for e in O.engines if e.label == "collider").avoidSelfInteractionMask = DEPOSIT_SELF_MASK
@@ -842,6 +853,7 @@ class Study:
             if scene_file.sticking(S) == "edges":
                 cap.bounce = True
                 self._set_wall_shear(cap, P["resume"], flow=fc is not None)
+        if self.contact_model == "capture" or self.layer:
             self.tracker.attach(fc)
             self.tracker.case_dir = self.case
         return rate
@@ -860,8 +872,9 @@ class Study:
         engine_s = {(e.label or type(e).__name__): e.execTime for e in O.engines}
         outputs_s, wall_row = 0.0, time.time()
         while n_done < n_total:
-            if cap is not None:   # the morphological factor after its spin-up (flow time)
-                cap.morphFactor = self.scale["morph"] if n_done * dt >= self.scale["morph_spinup"] - 1e-12 else 1.0
+            for e in (cap, tr if isinstance(tr, RestedDeposit) else None):   # the morphological factor after its spin-up (flow time)
+                if e is not None:
+                    e.morphFactor = self.scale["morph"] if n_done * dt >= self.scale["morph_spinup"] - 1e-12 else 1.0
             n_next = min([n_total] + [(n_done // n + 1) * n for n in self.n_of.values()])   # next output of any kind
             st.run_steps((n_next - n_done) * self.sub)
             t_out = time.time()
@@ -880,10 +893,10 @@ class Study:
                 # masses: W x the simulated ones (parcels), of the simulated domain (a sector: its share)
                 out.row("series", dict(t=t, t_dep=scene_file.deposit_time(self.scale, t), dp_Pa=self.last_dp(), adhered_mass_kg=W * tr.adheredMass,
                                        adhered_count=tr.adheredCount, injected_mass_kg=W * L.injectedMass,
-                                       added_mass_kg=W * L.addedMass,
+                                       added_mass_kg=W * (L.addedMass + getattr(tr, "copiesMass", 0.0)),
                                        present_mass_kg=W * L.presentMass(), removed_mass_kg=W * L.removedMass,
                                        lost_mass_kg=W * sum(L.lostMasses), n_frozen=tr.nFrozen,
-                                       archived_mass_kg=W * tr.archivedMass if self.contact_model == "capture" else 0.0,
+                                       archived_mass_kg=W * getattr(tr, "archivedMass", 0.0),
                                        seam_crossings=seams.nCrossed if seams else 0,
                                        n_bodies=len(O.bodies), injection_deferred=self.injector.deferred,
                                        n_particles=L.presentCount(),
