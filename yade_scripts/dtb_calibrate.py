@@ -96,8 +96,12 @@ def main(argv):
     P["S"], P["scene"] = S, os.path.abspath(P["scene"])
     rec_path = os.path.join(out, "calibration.json")
     rec = json.load(open(rec_path)) if os.path.exists(rec_path) else {}
-    if rec.get("calibration") not in (None, C) or rec.get("scene_data", S) != S:
-        raise CalibrationError(f"{rec_path} holds a calibration of other settings: remove {out} or choose another out=")
+    # more values or seeds extend a profile; another parameter, surrogate or scene is another calibration
+    same = ("parameter", "scale", "fixed")
+    old = rec.get("calibration")
+    if (old is not None and any(old[k] != C[k] for k in same)) or rec.get("scene_data", S) != S:
+        raise CalibrationError(f"{rec_path} holds a calibration of other settings ({', '.join(same)} or the scene): "
+                               f"remove {out} or choose another out=")
     rec.update(calibration=C, scene=P["scene"], scene_data=S, target_B=target, tolerance=P["tolerance"])
     runs = rec.setdefault("evaluations", {})
     key = C["parameter"]
