@@ -27,7 +27,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.deposit_setup import SCENE, dtb_capture_cmd, lengths  # noqa: E402
 from bench.resumable import Record, run_study  # noqa: E402
-from postproc.fit import fit_B_fixed_A  # noqa: E402
+from postproc.calibrate import rate_as_B  # noqa: E402
 from postproc.foam_fields import read_csv, region_names  # noqa: E402
 from yade_scripts import scene_file  # noqa: E402
 from yade_scripts.scene_tools import parse_args  # noqa: E402
@@ -182,11 +182,9 @@ for seed in (int(x) for x in str(P["seeds"]).split(",")):
             print(key, {k: v for k, v in runs[key].items() if k not in ("segments_ug", "late_rate_ug_s")}, flush=True)
             rec.save()
 
-# the seed's growth as a dp slope on this piece: B of a linear rise A (1 + c t) fitted with A fixed on
-# 0-t_fit is proportional to c (postproc/fit.fit_B_fixed_A), so the seed's B is a relative rate c*
-t_fit = np.linspace(1e-3, S["seed_fit"]["t_fit"], 2701)
-per_c = fit_B_fixed_A(t_fit, 1 + 1e-3 * t_fit, 1.0)["B"] / 1e-3
-c_seed = S["seed_fit"]["B"] / per_c
+# the seed's growth as a dp slope on this piece: B of a slow linear rise A (1 + c t) fitted with A fixed
+# on 0-t_fit is proportional to c (postproc/calibrate.rate_as_B), so the seed's B is a relative rate c*
+c_seed = S["seed_fit"]["B"] / rate_as_B(1.0, S["seed_fit"]["t_fit"])
 
 
 def clean_dp(r):

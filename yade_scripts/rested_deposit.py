@@ -34,7 +34,7 @@ class RestedDeposit:
         self.in_layer = {}    # body id -> (region index, copies, centre, radius, mass): deposit for good
         self._debt = 0.0      # the fractional copies owed
         self._n_copies = 0
-        self._lines, self._unwritten = [], []
+        self._unwritten = []   # lines not yet in the file (all of them before its first write)
         self.copiesMass = 0.0
         self._copies_region = None
         self.just_archived = ()   # (the study's interface: no deposit body leaves YADE here)
@@ -101,7 +101,6 @@ class RestedDeposit:
             first = COPY_KEY0 + self._n_copies
             self._n_copies += n
             lines += deposit_crystal_lines(range(first, first + n), self._copy_centres(i, k, n, x, r), np.full(n, 2 * r))
-        self._lines += lines
         self._unwritten += lines
 
     def _copy_centres(self, i, k, n, x, r):
@@ -123,7 +122,7 @@ class RestedDeposit:
         from coupling.yadefoam import DepositFile
         if self.file is None:
             self.file = DepositFile(self.case_dir)
-            self.file.rewrite(list(self._lines))
+            self.file.rewrite(self._unwritten)
         else:
             self.file.append(self._unwritten)
         self._unwritten = []
@@ -138,7 +137,7 @@ class RestedDeposit:
         """A checkpoint's layer back (the crystals are YADE bodies again, with their ids, frozen by
         restoreFrozen): each leaves the coupling again and its copies are drawn again, the same."""
         from yade import O
-        self.in_layer, self._lines, self._unwritten = {}, [], []
+        self.in_layer, self._unwritten = {}, []
         self.copiesMass, self._n_copies = 0.0, 0
         self._copies_region = np.zeros(len(self.engine.regionNames))
         for i, k, n in zip(arr["layer_ids"], arr["layer_region"], arr["layer_copies"]):

@@ -869,12 +869,12 @@ class Study:
         # timing=1: engines.csv, per output interval, the wall time of each YADE engine (the fluid's
         # turn is inside FoamCoupling's) and of the study's own work between DEM runs (outputs)
         O.timingEnabled = bool(self.params["timing"])
+        morphed = ([cap] if cap is not None else []) + ([tr] if isinstance(tr, RestedDeposit) else [])   # who applies M
         engine_s = {(e.label or type(e).__name__): e.execTime for e in O.engines}
         outputs_s, wall_row = 0.0, time.time()
         while n_done < n_total:
-            for e in (cap, tr if isinstance(tr, RestedDeposit) else None):   # the morphological factor after its spin-up (flow time)
-                if e is not None:
-                    e.morphFactor = self.scale["morph"] if n_done * dt >= self.scale["morph_spinup"] - 1e-12 else 1.0
+            for e in morphed:   # the morphological factor after its spin-up (flow time)
+                e.morphFactor = self.scale["morph"] if n_done * dt >= self.scale["morph_spinup"] - 1e-12 else 1.0
             n_next = min([n_total] + [(n_done // n + 1) * n for n in self.n_of.values()])   # next output of any kind
             st.run_steps((n_next - n_done) * self.sub)
             t_out = time.time()
