@@ -23,10 +23,16 @@ class Record:
         self.path = os.path.join(REPO, path)
         self.one_line = one_line
         self.data = json.load(open(self.path)) if os.path.exists(self.path) else {}
-        self.data["command"] = f"/usr/bin/python3 {script} " + " ".join(f"{k}={v}" for k, v in params.items())
+        self.command = f"/usr/bin/python3 {script} " + " ".join(f"{k}={v}" for k, v in params.items())
         self.runs = self.data.setdefault("runs", {})
 
     def save(self):
+        # every call that saved runs stays named ("commands"): an extended or resumed bench is often
+        # called with other arguments (variants=...), and the last call alone hides how earlier runs were made
+        calls = self.data.setdefault("commands", [self.data["command"]] if "command" in self.data else [])
+        if self.command not in calls:
+            calls.append(self.command)
+        self.data["command"] = self.command
         self.data["date"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
         write_json(self.path, self.data, indent=None if self.one_line else 1)
 

@@ -285,3 +285,22 @@ def test_a_resumed_runs_wall_time_is_the_sum_of_its_segments():
     from postproc.study_run import wall_seconds
     assert wall_seconds({"wall_s": np.array([1.0, 2.0, 3.0, 0.5, 1.5, 2.5])}) == 5.5
     assert wall_seconds({"wall_s": np.array([1.0, 2.0])}) == 2.0
+
+
+def test_a_bench_record_names_every_call_that_saved_runs(tmp_path):
+    """bench/resumable.Record: a bench extended with other arguments keeps the earlier call in
+    `commands` (it used to be overwritten by the last call's, losing how the earlier runs were
+    made); a call that saves nothing is not named; `command` is the latest."""
+    from bench.resumable import Record
+    path = str(tmp_path / "b.json")
+    r = Record(path, "bench/x.py", dict(variants="a"))
+    r.runs["a"] = 1
+    r.save()
+    Record(path, "bench/x.py", dict(variants="c"))        # loads, saves nothing
+    r = Record(path, "bench/x.py", dict(variants="b"))
+    r.runs["b"] = 2
+    r.save()
+    import json
+    d = json.load(open(path))
+    assert d["commands"] == ["/usr/bin/python3 bench/x.py variants=a", "/usr/bin/python3 bench/x.py variants=b"], d
+    assert d["command"].endswith("variants=b") and d["runs"] == {"a": 1, "b": 2}
