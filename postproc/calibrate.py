@@ -84,3 +84,16 @@ def growth_B(t_dep, dp, A, t_fit, late=0.4):
         raise ValueError(f"growth_B: the last {late:g} of the run holds {m.sum()} rows (at least 3 are needed)")
     c = float(np.polyfit(t[m], y[m], 1)[0]) / A
     return dict(B=float(rate_as_B(c, t_fit)), reading="late rate", rate_per_s=c)
+
+
+def events_for_interval(tolerance, seeds, confidence=0.95):
+    """Counted events per seed (each seed's count Poisson) for which the interval of the mean over
+    `seeds` (Student t, as interval95) has an expected half-width of `tolerance` of the mean: its
+    rms half-width is t sigma / sqrt(seeds) with sigma = sqrt(N) / N. An outcome that grows by
+    discrete events (crystals coming to rest) cannot be read closer than this from fewer events,
+    whatever the run's accelerations (a factor on each event's effect, as M, does not add events)."""
+    if not (tolerance > 0 and seeds >= 2 and 0 < confidence < 1):
+        raise ValueError(f"events_for_interval: tolerance > 0, seeds >= 2, 0 < confidence < 1 (got {tolerance}, "
+                         f"{seeds}, {confidence})")
+    t = stats.t.ppf(0.5 + confidence / 2, seeds - 1)
+    return float((t / tolerance) ** 2 / seeds)

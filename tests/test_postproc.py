@@ -279,6 +279,22 @@ def test_acceleration_error_finds_a_bias_and_not_the_seeds_scatter():
     assert "dp rise" not in error(ref, runs(3), skip=("dp rise",))["counted"]
 
 
+def test_events_for_an_interval_are_what_poisson_counts_need():
+    """postproc/calibrate.events_for_interval against sampling: 3 seeds of Poisson(N) counts at the
+    N it gives for 10% give interval95 half-widths (relative to the mean) whose rms is 10% (E[s^2] =
+    sigma^2; to the sampling error of 1e4 draws, 0.5%), at the Student t of 2 degrees of freedom; with
+    the normal quantile (1.96) instead, N would be 4.8x too small and the rms 22%."""
+    from postproc.calibrate import events_for_interval, interval95
+    N = events_for_interval(0.10, 3)
+    assert 600 < N < 640, N     # (4.303 / 0.1)^2 / 3
+    rng = np.random.default_rng(3)
+    k = rng.poisson(N, size=(10000, 3))
+    hw = np.array([interval95(x)[1] for x in k]) / k.mean(axis=1)
+    assert abs(np.sqrt(np.mean(hw ** 2)) - 0.10) < 0.003, np.sqrt(np.mean(hw ** 2))
+    with pytest.raises(ValueError, match="seeds >= 2"):
+        events_for_interval(0.1, 1)
+
+
 def test_a_resumed_runs_wall_time_is_the_sum_of_its_segments():
     """series.csv's wall_s restarts at each resume (yade_scripts/study.py): the reports' wall time
     is the sum of each segment's last value (the last value alone, 2.5 here, understates it)."""
