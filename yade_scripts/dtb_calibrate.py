@@ -20,7 +20,7 @@ import time
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from postproc import study_run  # noqa: E402
-from postproc.calibrate import growth_B, interval95, solve  # noqa: E402
+from postproc.calibrate import events_for_interval, growth_B, interval95, rate_as_B, solve  # noqa: E402
 from postproc.foam_fields import read_csv  # noqa: E402
 from yade_scripts import scene_file  # noqa: E402
 from yade_scripts.scene_tools import parse_args, write_json  # noqa: E402
@@ -150,6 +150,30 @@ def main(argv):
     return rec
 
 
+def resolution(rec):
+    """What counting allows the surrogate (bench/dp_per_rest.json, if it measured this scene and
+    surrogate; else None): at the target B the piece's dp grows at c A, i.e. c A / (dp per crystal at
+    rest) crystals coming to rest per second; a run of the surrogate's flow time holds that many times
+    its length, against the events per seed an interval within the tolerance needs from the seeds."""
+    path = os.path.join(REPO, "bench", "dp_per_rest.json")
+    C = rec["calibration"]
+    if not os.path.exists(path):
+        return None
+    b = json.load(open(path))
+    if (os.path.basename(b["scene"]) != os.path.basename(rec["scene"]) or b["surrogate"]["scale"] != C["scale"]
+            or b["surrogate"]["fixed"] != C["fixed"]):
+        return None
+    S, s = rec["scene_data"], b["summary"]
+    R = scene_file.scale(S, C["scale"])
+    rests = rec["target_B"] / rate_as_B(1.0, S["seed_fit"]["t_fit"]) * s["clean_dp_Pa"] / s["dp_per_crystal_Pa"]
+    need = events_for_interval(rec["tolerance"], len(C["seeds"]))
+    ev = list(rec["evaluations"].values())
+    per_flow = sorted(e["wall_s"] / float(scene_file.flow_time(R, e["t_dep_end_s"])) for e in ev)
+    return dict(rests_per_s=rests, events_in_run=rests * R["t_end"], events_needed=need, flow_needed_s=need / rests,
+                hours_needed=need / rests * per_flow[len(per_flow) // 2] / 3600 if per_flow else None,
+                dp_per_crystal_Pa=s["dp_per_crystal_Pa"])
+
+
 def report(out, rec):
     """report.md and profile.png beside calibration.json."""
     import matplotlib
@@ -182,6 +206,14 @@ def report(out, rec):
                    + (f": written to {res['written_to']}." if res.get("written_to") else ": nothing written to the scene."))
     else:
         verdict = f"**No calibration**: {res['why']}. Nothing written to the scene."
+    z = resolution(rec)
+    resolved = "" if z is None else f"""
+Resolution (`bench/dp_per_rest.json`): one crystal at rest on this piece's wall adds {z['dp_per_crystal_Pa']:.3g} Pa, so
+the target B is {z['rests_per_s']:.3g} crystals coming to rest per second here; a surrogate run holds {z['events_in_run']:.3g}
+of them, against the {z['events_needed']:.0f} per seed that a 95% interval within {100 * rec['tolerance']:g}% needs from
+{len(C['seeds'])} seeds (Poisson counts: postproc/calibrate.events_for_interval). Resolving the target needs
+{z['flow_needed_s']:.3g} s of flow per evaluation{'' if z['hours_needed'] is None else f", about {z['hours_needed']:.3g} h at the profile's median cost"}.
+"""
     text = f"""# make dtb-calibrate: {C['parameter']} against B = {target:.4g}
 
 Scene `{rec['scene']}`, surrogate `[scales.{C['scale']}]` with {', '.join(f'`{x}`' for x in C['fixed']) or 'no fixed entries'};
@@ -195,7 +227,7 @@ a result.
 {rows}
 
 {verdict}
-
+{resolved}
 Cost: {rec['cost']['evaluations']} evaluations, {rec['cost']['wall_s_total'] / 60:.1f} min of run loops, the longest
 {rec['cost']['wall_s_max'] / 60:.1f} min (issue 15's budget: 10 min each, 2 h in all).
 """

@@ -314,8 +314,8 @@ class Study:
         tris, region_of, self.regions = geo.wall_regions()
         self.wall_ids = st.add_walls(tris, self.wall_mat)
         # the wall within the entrance and the wall range beyond it is not adhesive: a crystal in the
-        # entrance (not captured) must not be pulled by a wall it may not stick to (whole mesh layers,
-        # by their centre)
+        # entrance (not captured) must not be pulled by a wall it may not stick to (the whole mesh layers
+        # that begin within it)
         entrance, self.entrance_m = geo.entrance_walls(self.numerics["entrance_length"] * d + self.scene["contact"]["range_pw"])
         for i in np.asarray(self.wall_ids)[entrance]:
             O.bodies[int(i)].mat = self.entrance_mat
