@@ -71,19 +71,22 @@ def growth_B(t_dep, dp, A, t_fit, late=0.4):
     """A run's growth read as the seed's B, with A its own clean dp: the fit of A t^(B t) on t_dep in
     (0, t_fit] where the run reaches t_fit ("fit"); a shorter run's relative rate c (the slope of dp
     over its last `late` fraction of t_dep, over A: past the piece's filling) as rate_as_B(c)
-    ("late rate": assumes the rise stays linear to t_fit). Returns dict(B, reading, rate_per_s)."""
+    ("late rate": assumes the rise stays linear to t_fit). Returns dict(B, reading, rate_per_s, R2):
+    R2 of the fit (None for a late rate), the shape's check: a dp that steps up within a transit and
+    stays meets the seed's B with an offset of about 6% and R2 about -280 (README, Calibration)."""
     from postproc.fit import fit_B_fixed_A
     t, y = np.asarray(t_dep, float), np.asarray(dp, float)
     if not A > 0 or len(t) < 3:
         raise ValueError(f"growth_B: need A > 0 (got {A}) and at least 3 rows (got {len(t)})")
     if t[-1] >= t_fit:
         m = t <= t_fit
-        return dict(B=fit_B_fixed_A(t[m], y[m], A)["B"], reading="fit", rate_per_s=None)
+        f = fit_B_fixed_A(t[m], y[m], A)
+        return dict(B=f["B"], reading="fit", rate_per_s=None, R2=f["R2"])
     m = t >= (1 - late) * t[-1]
     if m.sum() < 3:
         raise ValueError(f"growth_B: the last {late:g} of the run holds {m.sum()} rows (at least 3 are needed)")
     c = float(np.polyfit(t[m], y[m], 1)[0]) / A
-    return dict(B=float(rate_as_B(c, t_fit)), reading="late rate", rate_per_s=c)
+    return dict(B=float(rate_as_B(c, t_fit)), reading="late rate", rate_per_s=c, R2=None)
 
 
 def events_for_interval(tolerance, seeds, confidence=0.95):

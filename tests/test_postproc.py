@@ -279,6 +279,26 @@ def test_acceleration_error_finds_a_bias_and_not_the_seeds_scatter():
     assert "dp rise" not in error(ref, runs(3), skip=("dp rise",))["counted"]
 
 
+def test_growth_B_reads_the_seeds_curve_and_tells_a_step_by_its_shape():
+    """postproc/calibrate.growth_B on the seed's case-I curve, 9843 t^(1.05e-3 t) to 27 s with 0.3%
+    noise: the "fit" reading gives B within 2% and R2 > 0.9; a run too short for 27 s rising linearly
+    at the seed's rate (3.15e-3 /s, 30 ms) gives the same B as a "late rate" (within 2%); a dp that
+    steps up by 6% within 0.1 s and stays also gives about the seed's B (within 25%), but with R2 < 0:
+    B alone cannot tell growth from an offset, its R2 can."""
+    from postproc.calibrate import growth_B, rate_as_B
+    A, B, T = 9843.0, 1.05e-3, 27.0
+    rng = np.random.default_rng(5)
+    t = np.linspace(0.01, T, 2700)
+    g = growth_B(t, power_time(t, A, B) * (1 + 3e-3 * rng.standard_normal(t.size)), A, T)
+    assert g["reading"] == "fit" and abs(g["B"] / B - 1) < 0.02 and g["R2"] > 0.9, g
+    c = B / rate_as_B(1.0, T)
+    ts = np.linspace(2e-5, 0.03, 1500)
+    g = growth_B(ts, A * (1 + c * ts), A, T)
+    assert g["reading"] == "late rate" and abs(g["B"] / B - 1) < 0.02 and g["R2"] is None, g
+    g = growth_B(t, A * np.where(t < 0.1, 1 + 0.06 * t / 0.1, 1.06), A, T)
+    assert abs(g["B"] / B - 1) < 0.25 and g["R2"] < 0, g
+
+
 def test_events_for_an_interval_are_what_poisson_counts_need():
     """postproc/calibrate.events_for_interval against sampling: 3 seeds of Poisson(N) counts at the
     N it gives for 10% give interval95 half-widths (relative to the mean) whose rms is 10% (E[s^2] =

@@ -66,7 +66,7 @@ def evaluate(P, C, folder, value, seed):
     t_dep = scene_file.deposit_time(R, pd["time"])
     A = float(pd["dp_Pa"][0])   # the run's own clean dp: its first fluid step after the particle-free precursor
     g = growth_B(t_dep, pd["dp_Pa"], A, S["seed_fit"]["t_fit"])
-    return dict(B=g["B"], reading=g["reading"], rate_per_s=g["rate_per_s"], clean_dp_Pa=A, final_dp_Pa=float(pd["dp_Pa"][-1]),
+    return dict(B=g["B"], reading=g["reading"], rate_per_s=g["rate_per_s"], R2=g["R2"], clean_dp_Pa=A, final_dp_Pa=float(pd["dp_Pa"][-1]),
                 t_dep_end_s=float(t_dep[-1]), wall_s=study_run.wall_seconds(series))
 
 
@@ -206,6 +206,9 @@ def report(out, rec):
                    + (f": written to {res['written_to']}." if res.get("written_to") else ": nothing written to the scene."))
     else:
         verdict = f"**No calibration**: {res['why']}. Nothing written to the scene."
+    r2 = [(k, e["R2"]) for k, e in rec["evaluations"].items() if e.get("R2") is not None]
+    shape = "" if not r2 else ("\nR2 of each \"fit\" reading (its shape; a dp that steps up within a transit and stays "
+                               "meets a B with R2 below 0): " + ", ".join(f"{k}: {x:.3g}" for k, x in r2) + "\n")
     z = resolution(rec)
     resolved = "" if z is None else f"""
 Resolution (`bench/dp_per_rest.json`): one crystal at rest on this piece's wall adds {z['dp_per_crystal_Pa']:.3g} Pa, so
@@ -227,7 +230,7 @@ a result.
 {rows}
 
 {verdict}
-{resolved}
+{shape}{resolved}
 Cost: {rec['cost']['evaluations']} evaluations, {rec['cost']['wall_s_total'] / 60:.1f} min of run loops, the longest
 {rec['cost']['wall_s_max'] / 60:.1f} min (issue 15's budget: 10 min each, 2 h in all).
 """
