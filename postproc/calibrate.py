@@ -73,7 +73,7 @@ def growth_B(t_dep, dp, A, t_fit, late=0.4):
     over its last `late` fraction of t_dep, over A: past the piece's filling) as rate_as_B(c)
     ("late rate": assumes the rise stays linear to t_fit). Returns dict(B, reading, rate_per_s, R2):
     R2 of the fit (None for a late rate), the shape's check: a dp that steps up within a transit and
-    stays meets the seed's B with an offset of about 6% and R2 about -280 (README, Calibration)."""
+    stays meets the seed's B with an offset of about 6% and R2 about -282 (README, Calibration)."""
     from postproc.fit import fit_B_fixed_A
     t, y = np.asarray(t_dep, float), np.asarray(dp, float)
     if not A > 0 or len(t) < 3:
