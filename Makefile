@@ -3,7 +3,7 @@
 SHELL := /bin/bash
 PY    := /usr/bin/python3
 CLEAN_ENV := env PATH=/usr/sbin:/usr/bin:/sbin:/bin
-# pytest options, e.g. make test PYTEST_ARGS="-k skeleton"
+# pytest options, e.g. make test PYTEST_ARGS="-k skeleton" (the 20 slowest are listed at the end: the suite must stay well under 30 min)
 PYTEST_ARGS ?=
 # make dtb CASE=I|II SCALE=default|large RESUME=0|1 [T_END=seconds] [NP=fluid ranks] [J=YADE threads]
 #          [SET="contact.mu_r=0.1 numerics.injection_profile=flux"] (scene entries, validated)
@@ -28,7 +28,7 @@ solver:
 	@bash toolchain/build_foam.sh
 
 test: setup
-	cd tests && $(CLEAN_ENV) $(PY) -m pytest -v -p no:cacheprovider $(PYTEST_ARGS)
+	cd tests && $(CLEAN_ENV) $(PY) -m pytest -v -p no:cacheprovider --durations=20 $(PYTEST_ARGS)
 
 # The run, then the report (the report alone: make dtb-report).
 dtb: setup
