@@ -34,6 +34,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from coupling import yadefoam  # noqa: E402
 from geometry.coil import coil  # noqa: E402
+from geometry.interface import points_on_walls  # noqa: E402
 from postproc.calibrate import events_for_interval, rate_as_B  # noqa: E402
 from postproc.foam_fields import read_csv  # noqa: E402
 from yade_scripts import scene_file  # noqa: E402
@@ -71,17 +72,7 @@ def wall_points(S, R, n, seed):
     d = S["crystals"]["d"]
     tris = np.asarray(geo.wall_triangles()[0], float)
     entrance, _ = geo.entrance_walls(S["numerics"]["entrance_length"] * d + S["contact"]["range_pw"])
-    t = tris[~entrance]
-    nrm = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
-    area = 0.5 * np.linalg.norm(nrm, axis=1)
-    inward = -nrm / (2 * area[:, None])   # the mesh's wall triangles face outwards
-    g = np.random.default_rng(seed)
-    j = np.minimum(np.searchsorted(np.cumsum(area) / area.sum(), g.random(n)), len(t) - 1)
-    a, b = g.random(n), g.random(n)
-    flip = a + b > 1
-    a, b = np.where(flip, 1 - a, a), np.where(flip, 1 - b, b)
-    tj = t[j]
-    return tj[:, 0] + a[:, None] * (tj[:, 1] - tj[:, 0]) + b[:, None] * (tj[:, 2] - tj[:, 0]) + d / 2 * inward[j]
+    return points_on_walls(tris[~entrance], n, np.random.default_rng(seed), offset=d / 2)
 
 
 def replay(run_dir, S, R, counts, seed):

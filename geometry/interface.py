@@ -95,3 +95,20 @@ class StudyGeometry(ABC):
         i = self.inlet
         return Injection(i.point, i.normal, 0.0, fraction * i.radius, 2 * d, i.radius if flux else 0.0, 0.0,
                          (0.0, 0.0, 0.0), 2 * math.pi, 1.0)
+
+
+def points_on_walls(tris, n, rng, offset=0.0):
+    """n points uniform by area on outward wall triangles (T,3,3), each moved `offset` along its
+    triangle's inward normal (a crystal's radius: its centre touching the wall). rng: a numpy
+    Generator, drawn in a fixed order (triangles, then the two barycentric draws) so a seeded call
+    gives the same points (a resumed run rebuilds the same layer)."""
+    import numpy as np
+    t = np.asarray(tris, float)
+    nrm = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
+    area = 0.5 * np.linalg.norm(nrm, axis=1)
+    j = np.minimum(np.searchsorted(np.cumsum(area) / area.sum(), rng.random(n)), len(t) - 1)
+    a, b = rng.random(n), rng.random(n)
+    flip = a + b > 1   # the square's other half folded back onto the triangle
+    a, b = np.where(flip, 1 - a, a), np.where(flip, 1 - b, b)
+    tj = t[j]
+    return tj[:, 0] + a[:, None] * (tj[:, 1] - tj[:, 0]) + b[:, None] * (tj[:, 2] - tj[:, 0]) - offset * nrm[j] / (2 * area[j, None])

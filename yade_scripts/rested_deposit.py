@@ -29,7 +29,7 @@ class RestedDeposit:
         self.seed = int(seed)
         self.morphFactor = 1.0
         self._tris, self._region_of = np.asarray(wall_tris, float), np.asarray(region_of)
-        self._walls = None    # region index -> (triangles, cumulative area share, inward unit normals)
+        self._walls = None    # region index -> its wall triangles
         self.fc = self.case_dir = self.file = None
         self.in_layer = {}    # body id -> (region index, copies, centre, radius, mass): deposit for good
         self._debt = 0.0      # the fractional copies owed
@@ -48,14 +48,11 @@ class RestedDeposit:
     def _wall_table(self):
         """The regions' walls by the tracker's region index (after every setRegion)."""
         if self._walls is None:
-            t = self._tris
-            n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
-            area = 0.5 * np.linalg.norm(n, axis=1)
             self._walls = {}
             for k, r in enumerate(self.engine.regionNames):
                 m = self._region_of == r
                 if k and m.any():
-                    self._walls[k] = (t[m], np.cumsum(area[m]) / area[m].sum(), -n[m] / (2 * area[m][:, None]))
+                    self._walls[k] = self._tris[m]
             self._copies_region = np.zeros(len(self.engine.regionNames))
         return self._walls
 
@@ -106,16 +103,10 @@ class RestedDeposit:
     def _copy_centres(self, i, k, n, x, r):
         """n centres touching the wall, uniform by area over region k's wall (at the crystal itself
         where it has no region)."""
+        from geometry.interface import points_on_walls
         if k not in self._walls:
             return np.repeat(x[None, :], n, axis=0)
-        tris, cum, inward = self._walls[k]
-        g = np.random.default_rng([self.seed, i])
-        j = np.minimum(np.searchsorted(cum, g.random(n)), len(cum) - 1)
-        a, b = g.random(n), g.random(n)
-        flip = a + b > 1
-        a, b = np.where(flip, 1 - a, a), np.where(flip, 1 - b, b)
-        t = tris[j]
-        return t[:, 0] + a[:, None] * (t[:, 1] - t[:, 0]) + b[:, None] * (t[:, 2] - t[:, 0]) + r * inward[j]
+        return points_on_walls(self._walls[k], n, np.random.default_rng([self.seed, i]), offset=r)
 
     def write_layer(self):
         """constant/depositCrystals: the file only grows (appended: the solver reads only the new lines)."""
