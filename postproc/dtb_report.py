@@ -25,9 +25,12 @@ def clean_dp(S, run):
 
 
 def calibrated_text(res):
-    """The scene entries a calibration set (inputs tuned to the seed's fit, not results)."""
+    """The scene entries a calibration set (inputs tuned to the seed's fit, not results), or, for a
+    scene without any, that its growth is not a prediction."""
     if not res["calibrated"]:
-        return ""
+        return ("\n**Not calibrated**: the seed gives no contact parameters for the DTB (SPEC.md §3); this scene's are "
+                "its starting values, and no `make dtb-calibrate` has met the seed's B (README, Calibration), so the "
+                "growth below is the model's at those values, not a prediction of the lab's.\n")
     rows = "\n".join(f"- `{k}`: {n}" for k, n in res["calibrated"].items())
     return f"\nCalibrated scene entries (tuned to the seed's fit: a calibration, not a result):\n{rows}\n"
 

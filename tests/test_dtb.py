@@ -59,7 +59,8 @@ def test_dtb_smoke_run_balances_its_ledger_and_resumes(tmp_path):
     assert abs(b["tube_radius_m"] / (R * np.sqrt(np.pi / (N * np.tan(np.pi / N)))) - 1) < 1e-3, b["tube_radius_m"]
     assert abs(b["wall_area_m2"] / (2 * R * np.sqrt(np.pi * N * np.tan(np.pi / N)) * L) - 1) < 1e-3, b["wall_area_m2"]
     assert abs(sum(r["mass_kg"] for r in b["regions"].values()) - s2["adhered_mass_kg"][-1]) <= 1e-12 * s2["injected_mass_kg"][-1]
-    assert "## Mass budget" in open(os.path.join(out, "report.md")).read()
+    text = open(os.path.join(out, "report.md")).read()
+    assert "## Mass budget" in text and "**Not calibrated**" in text   # the scene has no [calibrated] entries
 
 
 def test_dtb_refuses_a_bad_scene_with_its_name(tmp_path):
@@ -380,8 +381,8 @@ def test_calibration_recovers_a_wall_range_from_a_synthetic_target(tmp_path):
 def test_a_calibrated_scene_loads_and_names_its_calibration(tmp_path):
     """scene_file.write_calibrated: the calibrated entry and the fixed ones get their values and a
     comment naming the calibration, [calibrated] lists them, the file loads (validated) with the
-    rest unchanged, a second calibration adds to the list, and a calibrated key that is no scene
-    entry is refused naming it."""
+    rest unchanged, a second calibration adds to the list, make dtb's report names them (a scene
+    without any is "Not calibrated"), and a calibrated key that is no scene entry is refused naming it."""
     import shutil
     from yade_scripts import scene_file
     path = str(tmp_path / "dtb.toml")
@@ -398,6 +399,10 @@ def test_a_calibrated_scene_loads_and_names_its_calibration(tmp_path):
     scene_file.write_calibrated(path, {"contact.mu_r": 0.3}, "another")
     S = scene_file.load(path)
     assert S["contact"]["mu_r"] == 0.3 and S["calibrated"]["contact.mu_r"] == "another" and S["crystals"]["f_adh"] == 312.5
+    from postproc.dtb_report import calibrated_text   # make dtb's report names them (and not "Not calibrated")
+    text = calibrated_text({"calibrated": S["calibrated"]})
+    assert "`crystals.f_adh`: " + note in text and "a calibration, not a result" in text and "Not calibrated" not in text
+    assert "Not calibrated" in calibrated_text({"calibrated": {}})
     with pytest.raises(scene_file.SceneFileError, match="'crystals.colour' is not a numeric scene entry"):
         scene_file.write_calibrated(path, {"crystals.colour": 1.0}, "x")
     assert scene_file.load(path)["calibrated"]["contact.mu_r"] == "another"   # the refused write changed nothing
