@@ -22,6 +22,16 @@ def run_yade(script, args=(), timeout=600, cwd=None):
         pytest.fail(f"{script} did not finish within {timeout} s:\n{out[-3000:]}")
 
 
+def side_by_side(fn, keys):
+    """{key: fn(key)}, two calls at a time: for independent single-process solver runs (the machine
+    has two cores; not for coupled runs, whose YADE and fluid processes already share them).
+    Build meshes before (gmsh's state is global)."""
+    from concurrent.futures import ThreadPoolExecutor
+    keys = list(keys)
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        return dict(zip(keys, pool.map(fn, keys)))
+
+
 def run_scene(name, out_dir, args=(), timeout=600):
     """Runs yade_scripts/<name>.py with out=<out_dir>; fails with the log on error;
     returns (result.json as dict, wall seconds)."""

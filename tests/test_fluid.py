@@ -456,8 +456,9 @@ def test_realizable_ke_pipe_matches_stock_pimplefoam(tmp_path):
         flow="realizableKE", U_ref=U, turbulence_intensity=0.05, turbulence_length=0.07 * D))
     stock = str(tmp_path / "stock")
     shutil.copytree(case, stock)
-    run_fluid_alone(case, timeout=600)
-    yadefoam.foam_run(["pimpleFoam"], stock)   # Debian OpenFOAM v1912 (/usr/bin)
+    from conftest import side_by_side
+    side_by_side(lambda run: run(), (lambda: run_fluid_alone(case, timeout=600),      # ours and stock pimpleFoam at once
+                                     lambda: yadefoam.foam_run(["pimpleFoam"], stock)))   # Debian OpenFOAM v1912 (/usr/bin)
     x = tube.cell_centres()[:, 0]
     m = (x > 0.5 * L) & (x < 0.95 * L)
 

@@ -310,10 +310,12 @@ def test_the_sector_clean_flow_is_near_the_whole_valves(tmp_path):
     within 25% of the whole valve's (measured 0.40 against 0.47 Pa, both still falling towards
     the clean loss; the two tessellations differ), the coarse check of the 8-fold symmetry: a seam
     left as a wall, or a sector carrying the whole Q, is far off."""
-    dp = {}
-    for sector in (45.0, 360.0):
-        v = Valve(dict(G, sector=sector, cell_size=0.012, port_cell_size=0.006), flow_rate=Q_PRINTED)
-        dp[sector] = _clean_flow(v, str(tmp_path / f"s{sector:g}"), 20)
+    from conftest import side_by_side
+    valves = {}
+    for sector in (360.0, 45.0):   # meshed one at a time (gmsh's state is global), solved side by side
+        valves[sector] = v = Valve(dict(G, sector=sector, cell_size=0.012, port_cell_size=0.006), flow_rate=Q_PRINTED)
+        v.cell_centres()
+    dp = side_by_side(lambda k: _clean_flow(valves[k], str(tmp_path / f"s{k:g}"), 20), valves)
     s, w = dp[45.0], dp[360.0]
     assert len(s) == len(w) == 20 and np.isfinite(s).all() and s[-1] < 0.05 * s[0], s
     assert abs(s[-1] - w[-1]) < 0.25 * w[-1], (s[-1], w[-1])
@@ -480,13 +482,17 @@ def test_clean_valve_dp_is_mesh_and_sector_independent(tmp_path):
     18/9 mm within 5%, and against the 90 deg sector (two ports per row, its own tessellation)
     within 2% (issue 16's targets; measured 3.9% and 0.3%, bench/valve_clean_flow.json). A sector
     carrying the whole Q, or a seam left a wall, is far off."""
+    from conftest import side_by_side
+    runs = ((90.0, 2.0), (45.0, 2.0), (45.0, 3.0))   # the longest first: the two cores share them
+    valves = {}
+    for sector, f in runs:   # meshed one at a time (gmsh's state is global), then three solver processes on two cores
+        valves[(sector, f)] = v = Valve(coarsened(G, f, sector=sector), flow_rate=Q_PRINTED)
+        v.cell_centres()
+    series = side_by_side(lambda k: _clean_flow(valves[k], str(tmp_path / f"s{k[0]:g}x{k[1]:g}"), 400, dt=0.1), runs)
     dp = {}
-    for sector, f in ((45.0, 2.0), (45.0, 3.0), (90.0, 2.0)):
-        v = Valve(coarsened(G, f, sector=sector),
-                  flow_rate=Q_PRINTED)
-        d = _clean_flow(v, str(tmp_path / f"s{sector:g}x{f:g}"), 400, dt=0.1)
+    for k, d in series.items():
         assert np.isfinite(d).all()
-        dp[(sector, f)] = d[300:].mean()
+        dp[k] = d[300:].mean()
     assert abs(dp[(45.0, 3.0)] / dp[(45.0, 2.0)] - 1) < 0.05, dp
     assert abs(dp[(45.0, 2.0)] / dp[(90.0, 2.0)] - 1) < 0.02, dp
 
@@ -500,11 +506,17 @@ def test_the_full_ddt_correction_keeps_the_steady_valve_flow_when_the_step_chang
     0.99 of it); with OpenFOAM's limited coefficient it is 107 ranges off (it jumps to -18 dp and
     takes 0.24 s to come back within the range: bench/valve_ddt_correction.json): the contrast is
     the test's break-check."""
+    from conftest import side_by_side
     v = Valve(coarsened(G, 3.0), flow_rate=Q_PRINTED)
+    v.cell_centres()   # meshed once, before the two solver processes share the two cores
+
+    def flow(name):
+        return yadefoam.clean_flow_with_settle(str(tmp_path / name), v, SSV["fluid"]["rho"], SSV["fluid"]["mu"], 0.1, 400,
+                                               (3.125e-4, 20), tol=SSV["numerics"]["solver_tol"],
+                                               ddt_corr=scene_file.DDT_CORRECTIONS[name])
+    series = side_by_side(flow, scene_file.DDT_CORRECTIONS)
     off = {}
-    for name, c in scene_file.DDT_CORRECTIONS.items():
-        dp = yadefoam.clean_flow_with_settle(str(tmp_path / name), v, SSV["fluid"]["rho"], SSV["fluid"]["mu"], 0.1, 400,
-                                             (3.125e-4, 20), tol=SSV["numerics"]["solver_tol"], ddt_corr=c)
+    for name, dp in series.items():
         assert len(dp) == 420 and np.isfinite(dp).all()
         pre, after = dp[300:400], dp[400:]
         off[name] = np.abs(after[5:] - pre.mean()).max() / np.ptp(pre)
