@@ -104,6 +104,7 @@ def main(argv):
                                f"remove {out} or choose another out=")
     rec.update(calibration=C, scene=P["scene"], scene_data=S, target_B=target, tolerance=P["tolerance"])
     runs = rec.setdefault("evaluations", {})
+    n_before = len(runs)
     key = C["parameter"]
     t0 = time.time()
 
@@ -134,8 +135,10 @@ def main(argv):
         rec["result"] = dict(found=True, value=p, interval95=[lo, hi], monotone=monotone, check_B=mean, check_half95=half,
                              check_seeds=check, within_tolerance=bool(ok))
     ev = list(runs.values())
+    ran = len(ev) - n_before   # a call that only reads what is kept leaves the last measuring call's time
     rec["cost"] = dict(evaluations=len(ev), wall_s_total=float(sum(r["wall_s"] for r in ev)),
-                       wall_s_max=float(max(r["wall_s"] for r in ev)), wall_s_this_command=time.time() - t0)
+                       wall_s_max=float(max(r["wall_s"] for r in ev)),
+                       wall_s_this_command=time.time() - t0 if ran else rec.get("cost", {}).get("wall_s_this_command"))
     rec["readings"] = readings
     res = rec["result"]
     if res.get("within_tolerance") and P["write"]:
