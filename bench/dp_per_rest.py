@@ -43,7 +43,6 @@ from yade_scripts.scene_tools import parse_args  # noqa: E402
 P = parse_args(dict(case="I", batches="100,100,200,200", steps=60, seeds="1,2,3"), sys.argv[1:])
 SCENE = os.path.join(REPO, "yade_scripts", "scenes", f"dtb_case_{P['case']}.toml")
 OUT = os.path.join(REPO, "bench", "dp_per_rest.json")
-work = tempfile.mkdtemp(prefix="dp_per_rest_")
 
 
 def surrogate():
@@ -105,9 +104,19 @@ def replay(run_dir, S, R, counts, seed):
                 plateau_sd_Pa=[float(dp[b * steps + steps // 2:(b + 1) * steps].std()) for b in range(len(counts) + 1)])
 
 
+try:
+    counts = [int(c) for c in str(P["batches"]).split(",")]
+    seeds = [int(s) for s in str(P["seeds"]).split(",")]
+except ValueError:
+    raise SystemExit(f"dp_per_rest: batches and seeds are comma-separated integers (got batches={P['batches']}, "
+                     f"seeds={P['seeds']})")
+if min(counts) < 1 or len(counts) < 2 or P["steps"] < 4:
+    raise SystemExit(f"dp_per_rest: batches needs at least 2 counts >= 1 (got {P['batches']}) and steps >= 4 "
+                     f"(got {P['steps']}): the slope is read over the plateaus")
+if not os.path.exists(SCENE):
+    raise SystemExit(f"dp_per_rest: case={P['case']}: no scene file {SCENE}")
+work = tempfile.mkdtemp(prefix="dp_per_rest_")
 S, C, R, run_dir = surrogate()
-counts = [int(c) for c in str(P["batches"]).split(",")]
-seeds = [int(s) for s in str(P["seeds"]).split(",")]
 res = {"command": "/usr/bin/python3 bench/dp_per_rest.py " + " ".join(f"{k}={v}" for k, v in P.items()),
        "scene": os.path.relpath(SCENE, REPO), "surrogate": dict(scale=C["scale"], fixed=C["fixed"], length_m=R["length"]),
        "replays": {}}
