@@ -70,7 +70,7 @@ def wall_points(S, R, n, seed):
     geo = coil(S["geometry"]["coil"], scene_file.flow_rate(S), length=R["length"])
     d = S["crystals"]["d"]
     tris = np.asarray(geo.wall_triangles()[0], float)
-    entrance, _ = geo.entrance_walls(S["numerics"]["entrance_length"] * d + S["contact"]["range_pw"])
+    entrance, _ = geo.entrance_walls(scene_file.entrance_wall_length(S))
     return points_on_walls(tris[~entrance], n, np.random.default_rng(seed), offset=d / 2)
 
 

@@ -295,6 +295,18 @@ def _clean_flow(v, case, steps, dt=0.05, u_solver=None):
                                u_solver=u_solver or v.u_solver)
 
 
+def _clean_flows(tmp_path, geoms, steps, dt=0.05):
+    """{key: dp per step} of the printed reading's clean flow on each valve geometry (key: name ->
+    its [geometry.valve] dict): meshed one at a time (gmsh's state is global), solved two at a time."""
+    import re
+    from conftest import side_by_side
+    valves = {}
+    for k, g in geoms.items():
+        valves[k] = Valve(g, flow_rate=Q_PRINTED)
+        valves[k].cell_centres()
+    return side_by_side(lambda k: _clean_flow(valves[k], str(tmp_path / re.sub(r"[^0-9A-Za-z.]+", "_", f"s{k}")), steps, dt=dt), valves)
+
+
 def test_the_sector_clean_flow_is_stable_with_its_u_solver(sector, tmp_path):
     """The study's 45 deg sector (6/3 mm tets), 4 steps of 0.05 s from the annular inlet profile:
     with the valve's U solver (PBiCGStab) the pressure drop falls from the start-up transient
@@ -310,12 +322,7 @@ def test_the_sector_clean_flow_is_near_the_whole_valves(tmp_path):
     within 25% of the whole valve's (measured 0.40 against 0.47 Pa, both still falling towards
     the clean loss; the two tessellations differ), the coarse check of the 8-fold symmetry: a seam
     left as a wall, or a sector carrying the whole Q, is far off."""
-    from conftest import side_by_side
-    valves = {}
-    for sector in (360.0, 45.0):   # meshed one at a time (gmsh's state is global), solved side by side
-        valves[sector] = v = Valve(dict(G, sector=sector, cell_size=0.012, port_cell_size=0.006), flow_rate=Q_PRINTED)
-        v.cell_centres()
-    dp = side_by_side(lambda k: _clean_flow(valves[k], str(tmp_path / f"s{k:g}"), 20), valves)
+    dp = _clean_flows(tmp_path, {s: dict(G, sector=s, cell_size=0.012, port_cell_size=0.006) for s in (360.0, 45.0)}, 20)
     s, w = dp[45.0], dp[360.0]
     assert len(s) == len(w) == 20 and np.isfinite(s).all() and s[-1] < 0.05 * s[0], s
     assert abs(s[-1] - w[-1]) < 0.25 * w[-1], (s[-1], w[-1])
@@ -482,13 +489,8 @@ def test_clean_valve_dp_is_mesh_and_sector_independent(tmp_path):
     18/9 mm within 5%, and against the 90 deg sector (two ports per row, its own tessellation)
     within 2% (issue 16's targets; measured 3.9% and 0.3%, bench/valve_clean_flow.json). A sector
     carrying the whole Q, or a seam left a wall, is far off."""
-    from conftest import side_by_side
     runs = ((90.0, 2.0), (45.0, 2.0), (45.0, 3.0))   # the longest first: the two cores share them
-    valves = {}
-    for sector, f in runs:   # meshed one at a time (gmsh's state is global), then three solver processes on two cores
-        valves[(sector, f)] = v = Valve(coarsened(G, f, sector=sector), flow_rate=Q_PRINTED)
-        v.cell_centres()
-    series = side_by_side(lambda k: _clean_flow(valves[k], str(tmp_path / f"s{k[0]:g}x{k[1]:g}"), 400, dt=0.1), runs)
+    series = _clean_flows(tmp_path, {k: coarsened(G, k[1], sector=k[0]) for k in runs}, 400, dt=0.1)
     dp = {}
     for k, d in series.items():
         assert np.isfinite(d).all()

@@ -380,6 +380,13 @@ def sticking(S):
     return S["contact"].get("sticking", "always")
 
 
+def entrance_wall_length(S):
+    """How far from the inlet the wall is not adhesive [m]: the entrance ([numerics] entrance_length
+    crystal diameters, where crystals are neither captured nor joined) and the wall range beyond it
+    (a crystal there must not be pulled by a wall it may not stick to)."""
+    return S["numerics"]["entrance_length"] * S["crystals"]["d"] + S["contact"]["range_pw"]
+
+
 def crystal_mass(S):
     c = S["crystals"]
     return c["rho"] * math.pi / 6 * c["d"] ** 3

@@ -316,7 +316,7 @@ class Study:
         # the wall within the entrance and the wall range beyond it is not adhesive: a crystal in the
         # entrance (not captured) must not be pulled by a wall it may not stick to (the whole mesh layers
         # that begin within it)
-        entrance, self.entrance_m = geo.entrance_walls(self.numerics["entrance_length"] * d + self.scene["contact"]["range_pw"])
+        entrance, self.entrance_m = geo.entrance_walls(scene_file.entrance_wall_length(self.scene))
         for i in np.asarray(self.wall_ids)[entrance]:
             O.bodies[int(i)].mat = self.entrance_mat
         self.wall_tris = t = np.asarray(tris, float)
