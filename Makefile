@@ -2,7 +2,8 @@
 # both build what is missing first (`make setup`, cached outside the work tree).
 SHELL := /bin/bash
 PY    := /usr/bin/python3
-CLEAN_ENV := env PATH=/usr/sbin:/usr/bin:/sbin:/bin
+# Debian's python3 (not a pyenv shim), the package importable from the repository root
+CLEAN_ENV := env PATH=/usr/sbin:/usr/bin:/sbin:/bin PYTHONPATH=$(CURDIR)
 # pytest options, e.g. make test PYTEST_ARGS="-k skeleton" (the 20 slowest are listed at the end: the suite must stay well under 30 min)
 PYTEST_ARGS ?=
 # make dtb CASE=I|II SCALE=default|large RESUME=0|1 [T_END=seconds] [NP=fluid ranks] [J=YADE threads]

@@ -10,7 +10,7 @@ Two windows of deposit time t_dep:
 - long (t_long): the capture-model rungs against "deposits out" (capture + wall layer), the
   cheapest rung validated on the short window, over a window where the deposit develops.
   error_bound_vs_direct adds the short-window error of "deposits out" (triangle inequality).
-Error: postproc/acceleration_error.py (largest relative difference over adhered mass, mass per
+Error: scaledem/analysis/acceleration_error.py (largest relative difference over adhered mass, mass per
 region and dp rise at equal t_dep, counted where the reference exceeds 5 seed spreads). Wall
 time: the run loop's (run.json wall_seconds_this_run). Speed-up: the reference's wall time per
 second of t_dep over the rung's, seed by seed (median, min, max). Runs are kept in the JSON and
@@ -32,17 +32,17 @@ sys.path.insert(0, REPO)
 from bench.deposit_setup import SCENE, dtb_capture_cmd, lengths  # noqa: E402
 from bench.resumable import Record, run_study, sig7  # noqa: E402
 from bench.stats import spread  # noqa: E402
-from postproc import acceleration_error  # noqa: E402
-from postproc.foam_fields import read_csv, region_names  # noqa: E402
-from yade_scripts import scene_file  # noqa: E402
-from yade_scripts.scene_tools import parse_args  # noqa: E402
+from scaledem.analysis import acceleration_error  # noqa: E402
+from scaledem.foamio.foam_fields import read_csv, region_names  # noqa: E402
+from scaledem.study import scene_file  # noqa: E402
+from scaledem.study.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(t_short=0.004, t_long=0.02, seeds="1,2,3", spinup_short=0.001, spinup_long=0.008,
                     windows="short,long", out=os.path.join("bench", "acceleration_ladder.json"), set=""),
                sys.argv[1:])
 BUDGET = 0.1   # the studies' error budget (issue 14)
 # the relaxed drag's exchange interval: at the limit of a particle Courant number 2 U dt / cell of
-# 0.8 with the 84 um cells of the O-grid (yade_scripts/limits.py), about twice the held default 2e-5 s
+# 0.8 with the 84 um cells of the O-grid (scaledem/study/limits.py), about twice the held default 2e-5 s
 RELAXED_DT = 3.9e-5
 CAPTURE = ["contact.model=capture"]
 # deposits out: the wall layer with every deposit crystal out of YADE, held by CaptureEngine (the

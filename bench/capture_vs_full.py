@@ -7,7 +7,7 @@ bench/capture_vs_full.json; resumes from it if interrupted (finished parts are k
 sticking: the full law (DTB case I crystals and contacts, softening 1, no fluid, no gravity):
   chains of n = 1, 2, 4, 8 touching crystals moving at speed v towards a wall from the wall
   range's edge, along the normal and at 60 degrees; sticking = all n adhered at the end. Speeds
-  in units of the energy criterion's edge for the chain (yade_scripts/capture_validity.py
+  in units of the energy criterion's edge for the chain (scaledem/study/capture_validity.py
   sticking_edge with the wall range and the chain's mass): capture is valid where all stick.
 dtb: the validation set-up: the DTB case I scene (yade_scripts/scenes/dtb_case_I.toml, scale
   default but the crystal rate unscaled (injection 1: at the default 5x, crystals in flight
@@ -18,7 +18,7 @@ dtb: the validation set-up: the DTB case I scene (yade_scripts/scenes/dtb_case_I
   landing positions along the coil (two-sample Kolmogorov-Smirnov on the pooled landings),
   pressure rise per adhered mass, captured agglomerate sizes, loop wall time.
 softening: the reference's own softening: the full law at 1 and 4 over 1 ms, same set-up.
-roll: the full law's roll along the wall after landing (yade_scripts/capture_roll.py, one DTB
+roll: the full law's roll along the wall after landing (scaledem/study/capture_roll.py, one DTB
   case I crystal on a flat wall): roll time at v_t 0.1 and 1 m/s, with the normal speed 0.2 and
   1 x v_t, mu_r 0.05/0.1/0.2, softening 1 and 4."""
 import json
@@ -34,9 +34,9 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.stats import spread  # noqa: E402
-from postproc.foam_fields import read_csv, region_names  # noqa: E402
-from yade_scripts import capture_validity, scene_file  # noqa: E402
-from yade_scripts.scene_tools import parse_args, write_json  # noqa: E402
+from scaledem.foamio.foam_fields import read_csv, region_names  # noqa: E402
+from scaledem.study import capture_validity, scene_file  # noqa: E402
+from scaledem.study.scene_tools import parse_args, write_json  # noqa: E402
 
 P = parse_args(dict(parts="sticking,dtb,softening", seeds="1,2,3", t_end=4e-3, injection=1.0, work="", runs="full,full1,capture"),
                sys.argv[1:])
@@ -122,8 +122,8 @@ def dtb_run(name, seed, soften=None, t_end=None):
 
 def structure(out, run):
     """Wall-gap classes of the adhered crystals and overlapping pairs at the end (postproc/deposit_structure)."""
-    from geometry.coil import coil
-    from postproc.deposit_structure import structure as measure
+    from scaledem.geometry.coil import coil
+    from scaledem.analysis.deposit_structure import structure as measure
     arr = np.load(os.path.join(out, "checkpoint.npz"))
     tube = coil(S["geometry"]["coil"], scene_file.flow_rate(S), length=run["simulated_length_m"])
     return measure(arr["pos"][arr["capture_index"]], arr["pos"], S["crystals"]["d"], tube.wall_triangles()[0])
@@ -132,7 +132,7 @@ def structure(out, run):
 def landings(out, run):
     """Arc length of every capture position [m], on a 2.5 um grid (the default 25 um grid ties
     half the landings, which a Kolmogorov-Smirnov test cannot take)."""
-    from geometry.coil import coil
+    from scaledem.geometry.coil import coil
     arr = np.load(os.path.join(out, "checkpoint.npz"))
     tube = coil(S["geometry"]["coil"], scene_file.flow_rate(S), length=run["simulated_length_m"])
     if not len(arr["capture_index"]):
@@ -153,7 +153,7 @@ def flight_clusters(out):
     """Sizes of the clusters in flight at the end of a run, one rule for both models: crystals
     joined by particle pairs within the particle range (connected components), in flight when no
     member is within the wall range of the (polygonal) wall."""
-    from geometry.coil import coil
+    from scaledem.geometry.coil import coil
     run = json.load(open(os.path.join(out, "run.json")))
     arr = np.load(os.path.join(out, "checkpoint.npz"))
     g, k = S["geometry"]["coil"], S["contact"]
@@ -250,7 +250,7 @@ def softening():
 
 
 def roll():
-    from yade_scripts import capture_roll
+    from scaledem.study import capture_roll
     rows = done.setdefault("roll", {}).setdefault("rows", [])
     seen = {(r["mu_r"], r["softening"], r["normal_ratio"]) for r in rows}
     base = capture_roll.parameters(dict(S, contact=dict(S["contact"], mu_r=0.1)))
@@ -262,7 +262,7 @@ def roll():
                 p = dict(base, mu_r=mu_r, E=base["E"] / soften)
                 out = os.path.join(work, f"roll_{mu_r}_{soften}_{ratio}.json")
                 try:
-                    yade("yade_scripts/capture_roll.py", [f"out={out}", f"normal_ratio={ratio}"] + [f"{k}={v}" for k, v in p.items()])
+                    yade("scaledem/study/capture_roll.py", [f"out={out}", f"normal_ratio={ratio}"] + [f"{k}={v}" for k, v in p.items()])
                 except SystemExit as e:   # it never stops (the full law at softening 4 and mu_r 0.05)
                     rows.append(dict(mu_r=mu_r, softening=soften, normal_ratio=ratio, roll_time_s=None,
                                      error=[ln for ln in str(e).splitlines() if "capture_roll:" in ln][-1:]))

@@ -12,7 +12,7 @@ import time
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
-from yade_scripts.scene_tools import parse_args  # noqa: E402
+from scaledem.study.scene_tools import parse_args  # noqa: E402
 from bench.stats import spread  # noqa: E402
 from bench.yade_json import run_yade_json  # noqa: E402
 

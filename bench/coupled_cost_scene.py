@@ -10,10 +10,10 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from coupling import yadefoam  # noqa: E402
-from geometry.box import Box  # noqa: E402
-from postproc import foam_fields  # noqa: E402
-from yade_scripts import scene_tools as st  # noqa: E402
+from scaledem.coupling import yadefoam  # noqa: E402
+from scaledem.geometry.box import Box  # noqa: E402
+from scaledem.foamio import foam_fields  # noqa: E402
+from scaledem.study import scene_tools as st  # noqa: E402
 from yade import O  # noqa: E402
 
 P = st.parse_args(dict(out="coupled.json", n=10000, d_p=1e-4, sub=50, exchanges=20, warmup=3,

@@ -19,8 +19,8 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.deposit_setup import dtb_capture_cmd  # noqa: E402
 from bench.resumable import Record, run_study  # noqa: E402
-from postproc.foam_fields import read_csv, region_names  # noqa: E402
-from yade_scripts.scene_tools import parse_args  # noqa: E402
+from scaledem.foamio.foam_fields import read_csv, region_names  # noqa: E402
+from scaledem.study.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(t_end=0.03, seeds="1", models="particles,wallLayer,held", out="bench/deposit_cost.json"), sys.argv[1:])
 MODELS = {"particles": ["deposit.model=particles"], "wallLayer": ["deposit.model=wallLayer", "deposit.surface=bodies"],

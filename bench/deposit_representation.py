@@ -4,7 +4,7 @@ ratio 2; the fluid step shrinks with the cell size squared, so nu dt / dx^2 stay
   lined:  clean tube and layers of 2 and 4 crystal diameters, the fluid feeling them as
           particles (dense drag in the cells) and as a wall layer (deposit model wallLayer):
           dp ratio against Brinkman's lined tube (Kozeny-Carman permeability at the layer's
-          porosity) and its grid convergence index (postproc/convergence.py);
+          porosity) and its grid convergence index (scaledem/analysis/convergence.py);
   sparse: 5% of the wall covered by resting crystals: mean drag and torque over Goldman, Cox &
           Brenner (1967)'s, for the cell-centre velocity, the interpolated velocity, and the
           interpolated velocity with the wall correction, one-way and two-way.
@@ -21,9 +21,9 @@ import time
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 sys.path.insert(0, os.path.join(REPO, "tests"))
-from postproc.convergence import gci  # noqa: E402
+from scaledem.analysis.convergence import gci  # noqa: E402
 from references import brinkman_lined_tube_dp_ratio, kozeny_carman_permeability, sphere_on_wall_in_shear  # noqa: E402
-from yade_scripts.scene_tools import parse_args  # noqa: E402
+from scaledem.study.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(meshes="3,6,12"))
 MESH = {3: ["n_core=3", "n_ring=2", "fluid_dt=1e-4", "fluid_steps=75"],

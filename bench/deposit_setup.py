@@ -11,7 +11,7 @@ def lengths():
     """(simulated piece, whole coil) lengths [m] of the set-up, from the scene file."""
     import sys
     sys.path.insert(0, REPO)
-    from yade_scripts import scene_file
+    from scaledem.study import scene_file
     S = scene_file.load(SCENE)
     return scene_file.scale(S, "default")["length"], S["geometry"]["coil"]["length"]
 

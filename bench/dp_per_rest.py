@@ -32,13 +32,14 @@ import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
-from coupling import yadefoam  # noqa: E402
-from geometry.coil import coil  # noqa: E402
-from geometry.interface import points_on_walls  # noqa: E402
-from postproc.calibrate import events_for_interval, rate_as_B  # noqa: E402
-from postproc.foam_fields import read_csv  # noqa: E402
-from yade_scripts import scene_file  # noqa: E402
-from yade_scripts.scene_tools import parse_args  # noqa: E402
+from scaledem.coupling import yadefoam  # noqa: E402
+from scaledem.coupling import deposit_file  # noqa: E402
+from scaledem.geometry.coil import coil  # noqa: E402
+from scaledem.geometry.interface import points_on_walls  # noqa: E402
+from scaledem.analysis.calibrate import events_for_interval, rate_as_B  # noqa: E402
+from scaledem.foamio.foam_fields import read_csv  # noqa: E402
+from scaledem.study import scene_file  # noqa: E402
+from scaledem.study.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(case="I", batches="100,100,200,200", steps=60, seeds="1,2,3"), sys.argv[1:])
 SCENE = os.path.join(REPO, "yade_scripts", "scenes", f"dtb_case_{P['case']}.toml")
@@ -89,7 +90,7 @@ def replay(run_dir, S, R, counts, seed):
     x = wall_points(S, R, n, seed)
     joins = np.repeat([(b + 1) * steps * dt + 0.5 * dt for b in range(len(counts))], counts)
     # ids from 1: the solver keeps per-particle history (virtual mass) in arrays by id
-    yadefoam.write_deposit_crystals(case, np.arange(n) + 1, x, np.full(n, d), times=joins)
+    deposit_file.write_deposit_crystals(case, np.arange(n) + 1, x, np.full(n, d), times=joins)
     yadefoam.set_control(case, endTime=(len(counts) + 1) * steps * dt, writeInterval=10 ** 9)
     t0 = time.time()
     with open(os.path.join(case, "log"), "w") as fh:

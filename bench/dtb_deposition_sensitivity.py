@@ -27,10 +27,10 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.deposit_setup import SCENE, dtb_capture_cmd, lengths  # noqa: E402
 from bench.resumable import Record, run_study  # noqa: E402
-from postproc.calibrate import rate_as_B  # noqa: E402
-from postproc.foam_fields import read_csv, region_names  # noqa: E402
-from yade_scripts import scene_file  # noqa: E402
-from yade_scripts.scene_tools import parse_args  # noqa: E402
+from scaledem.analysis.calibrate import rate_as_B  # noqa: E402
+from scaledem.foamio.foam_fields import read_csv, region_names  # noqa: E402
+from scaledem.study import scene_file  # noqa: E402
+from scaledem.study.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(t_end=0.01, seeds="1", variants="all"), sys.argv[1:])
 LENGTH, COIL = lengths()   # the set-up's piece and the whole coil [m]

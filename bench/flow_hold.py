@@ -26,10 +26,11 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.deposit_setup import SCENE, dtb_capture_cmd  # noqa: E402
-from coupling import yadefoam  # noqa: E402
-from yade_scripts import scene_file  # noqa: E402
-from postproc.foam_fields import read_csv  # noqa: E402
-from yade_scripts.scene_tools import parse_args  # noqa: E402
+from scaledem.coupling import yadefoam  # noqa: E402
+from scaledem.coupling import deposit_file  # noqa: E402
+from scaledem.study import scene_file  # noqa: E402
+from scaledem.foamio.foam_fields import read_csv  # noqa: E402
+from scaledem.study.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(t_end=0.02, holds="0.04,0.02,0.01,0.005", settle=1e-4), sys.argv[1:])
 OUT = os.path.join(REPO, "bench", "flow_hold.json")
@@ -66,7 +67,7 @@ def replay(run_dir, rows, hold):
         if os.path.exists(os.path.join(case, "constant", f)):
             os.remove(os.path.join(case, "constant", f))
     # ids from 1: the solver keeps per-particle history (virtual mass) in arrays by id
-    yadefoam.write_deposit_crystals(case, np.arange(len(rows)) + 1, [r[1] for r in rows], [2 * r[2] for r in rows],
+    deposit_file.write_deposit_crystals(case, np.arange(len(rows)) + 1, [r[1] for r in rows], [2 * r[2] for r in rows],
                                     times=[r[0] for r in rows])
     cp = os.path.join(case, "constant", "couplingProperties")
     text, n = re.subn(r"^flowHold\s.*$", f"flowHold {{ dpChange {hold!r}; settle {P['settle']!r}; }};",

@@ -1,7 +1,7 @@
 """The fluid step's stability edge (issue 17, items 1-2): the pipe study (yade_scripts/pipe.py: the
 DTB's capillary O-grid, case-I fluid and crystals, laminar PIMPLE with one outer corrector, the
 held drag) at fluid steps of increasing fluid Courant number Co = 2 U dt / cell (U the mean
-velocity, cell = (volume / cells)^(1/3): the a priori number yade_scripts/limits.py checks),
+velocity, cell = (volume / cells)^(1/3): the a priori number scaledem/study/limits.py checks),
 each for 2 ms of flow after the particle-free precursor at the same step. Per step: whether the
 run survived (the solver's floating-point exception ends it), the clean dp at the end of the
 precursor against Hagen-Poiseuille's (the O-grid's own error is about 2%) and against the smallest
@@ -20,10 +20,10 @@ import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
-from geometry.pipe import pipe  # noqa: E402
-from postproc.foam_fields import read_csv  # noqa: E402
-from yade_scripts import scene_file  # noqa: E402
-from yade_scripts.scene_tools import parse_args, write_json  # noqa: E402
+from scaledem.geometry.pipe import pipe  # noqa: E402
+from scaledem.foamio.foam_fields import read_csv  # noqa: E402
+from scaledem.study import scene_file  # noqa: E402
+from scaledem.study.scene_tools import parse_args, write_json  # noqa: E402
 
 P = parse_args(dict(dts="2e-5,5e-5,1e-4,2e-4,2.5e-4,3e-4"), sys.argv[1:])
 S = scene_file.load(os.path.join(REPO, "yade_scripts", "scenes", "pipe.toml"))

@@ -13,9 +13,9 @@ import time
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
-from coupling import yadefoam  # noqa: E402
-from geometry.tube import Straight, Tube  # noqa: E402
-from yade_scripts.scene_tools import parse_args  # noqa: E402
+from scaledem.coupling import yadefoam  # noqa: E402
+from scaledem.geometry.tube import Straight, Tube  # noqa: E402
+from scaledem.study.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(reps=3, steps=100, dt=2e-5))
 rho, mu, U, D, L = 934.8, 2.13e-4, 0.849, 0.5e-3, 20e-3

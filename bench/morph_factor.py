@@ -1,13 +1,13 @@
 """The morphological factor M against M = 1 (issue 14, item 1): the deposit set-up of
 bench/deposit_setup.py with the wall layer, over the same deposit time T (t_dep = M t), for
-M = 1, 3, 10, 30 and seeds 1-3. Error (postproc/acceleration_error.py): the largest relative
+M = 1, 3, 10, 30 and seeds 1-3. Error (scaledem/analysis/acceleration_error.py): the largest relative
 difference over {adhered mass, mass per region, dp rise} against M = 1 at equal t_dep, counted where
 the M = 1 signal exceeds 5 seed spreads. The criterion it is read against: the deposit may change
 by at most EPS per flow-through, M t_ft |d ln Q / d t_dep| <= EPS (Q: dp, adhered mass; t_ft = simulated
 length / mean velocity), measured on the M = 1 runs. Resumes (runs kept in the JSON).
 Writes bench/morph_factor.json. setup=full: the same with the full law (softened E/1000, the 5 / 0.5 um
 ranges, f_adh=...), its deposit the wall layer of the crystals that come to rest
-(yade_scripts/rested_deposit.py), into bench/morph_factor_full.json.
+(scaledem/study/rested_deposit.py), into bench/morph_factor_full.json.
     /usr/bin/python3 bench/morph_factor.py [t_dep=0.03] [morphs=1,3,10,30] [seeds=1,2,3] [setup=capture|full] [f_adh=400]"""
 import json
 import os
@@ -21,10 +21,10 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.deposit_setup import SCENE, dtb_capture_cmd  # noqa: E402
 from bench.resumable import Record, run_study, sig7  # noqa: E402
-from postproc import acceleration_error  # noqa: E402
-from postproc.foam_fields import read_csv, region_names  # noqa: E402
-from yade_scripts import scene_file  # noqa: E402
-from yade_scripts.scene_tools import parse_args  # noqa: E402
+from scaledem.analysis import acceleration_error  # noqa: E402
+from scaledem.foamio.foam_fields import read_csv, region_names  # noqa: E402
+from scaledem.study import scene_file  # noqa: E402
+from scaledem.study.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(t_dep=0.03, morphs="1,3,10,30", seeds="1,2,3", spinup=0.012, setup="capture", f_adh=400.0), sys.argv[1:])
 if P["setup"] not in ("capture", "full"):

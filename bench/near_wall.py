@@ -13,7 +13,7 @@ import time
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.study_variants import compare  # noqa: E402
-from yade_scripts.scene_tools import parse_args  # noqa: E402
+from scaledem.study.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(t_end=6e-4, seeds="1,2"))
 VARIANTS = [("cell-centre velocity, free drag", ["forces.fluid_velocity=cell", "forces.wall_correction=none"]),

@@ -117,7 +117,7 @@ def make(path, n, **kw):
 
 if __name__ == "__main__":
     sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    from yade_scripts.scene_tools import parse_args
+    from scaledem.study.scene_tools import parse_args
     P = parse_args(dict(n=1000, out="packed.txt", r=1e-3, overlap=0.01, jitter=0.1, seed=1))
     _, sc, st = make(P["out"], P["n"], r=P["r"], overlap=P["overlap"], jitter=P["jitter"], seed=P["seed"])
     print(json.dumps(dict(scene=sc, stats=st)))

@@ -11,7 +11,7 @@ import re
 import subprocess
 import time
 
-from yade_scripts.scene_tools import write_json
+from scaledem.study.scene_tools import write_json
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 

@@ -19,8 +19,8 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.deposit_setup import dtb_capture_cmd  # noqa: E402
-from postproc.foam_fields import read_csv, region_names  # noqa: E402
-from yade_scripts.scene_tools import parse_args  # noqa: E402
+from scaledem.foamio.foam_fields import read_csv, region_names  # noqa: E402
+from scaledem.study.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(t_end=0.02, t_kill=0.0105, model="wallLayer"), sys.argv[1:])
 OUT = os.path.join(REPO, "bench", "resume_match.json")

@@ -1,6 +1,6 @@
 """The stability map (issue 17, item 2): each acceleration factor the studies use, one at a time, to
 the edge where a run becomes unstable or is refused, or where its error against the sweep's finest
-setting passes 10% by more than its resolution (an error above 10% within it is "not resolved") (postproc/acceleration_error.py: adhered mass, mass per region, dp rise, counted
+setting passes 10% by more than its resolution (an error above 10% within it is "not resolved") (scaledem/analysis/acceleration_error.py: adhered mass, mass per region, dp rise, counted
 above 5 seed spreads, each mass's spread at least its counting noise: one crystal's mass times the
 square root of the crystals it holds). Edges that other benches measured are gathered with their source, so the
 map is one table and one figure. Writes bench/stability_map.json and bench/stability_map.png.
@@ -31,10 +31,10 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.deposit_setup import SCENE, dtb_capture_cmd  # noqa: E402
 from bench.resumable import Record, sig7  # noqa: E402
-from postproc import acceleration_error  # noqa: E402
-from postproc.foam_fields import read_csv, region_names  # noqa: E402
-from yade_scripts import scene_file  # noqa: E402
-from yade_scripts.scene_tools import parse_args  # noqa: E402
+from scaledem.analysis import acceleration_error  # noqa: E402
+from scaledem.foamio.foam_fields import read_csv, region_names  # noqa: E402
+from scaledem.study import scene_file  # noqa: E402
+from scaledem.study.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(seeds="1,2,3", t_end=0.004, sweeps="safety,fluid_dt,relaxed_dt",
                     out=os.path.join("bench", "stability_map.json")), sys.argv[1:])
@@ -167,10 +167,10 @@ def gathered():
                "error 2 p95 / (r + delta_pw) against fluid_dt 3.125e-4 s with flight_safety 0.3)")
         g["valve: exchange interval / relaxation time (flight_safety 3)"] = dict(
             source=src, points=pts(at3, lambda k: runs_[k]["fluid_dt_over_tau"]),
-            budget_edge="26.7 relaxation times (yade_scripts/limits.py)")
+            budget_edge="26.7 relaxation times (scaledem/study/limits.py)")
         fl = sorted((k for k in runs_ if k.startswith("3.125e-4:")), key=lambda k: float(k.split(":")[1]))
         g["valve: flight step (flight_safety, fluid_dt 3.125e-4 s)"] = dict(
-            source=src, points=pts(fl, lambda k: runs_[k]["flight_safety"]), budget_edge="3 (yade_scripts/limits.py)")
+            source=src, points=pts(fl, lambda k: runs_[k]["flight_safety"]), budget_edge="3 (scaledem/study/limits.py)")
         held = {k: v for k, v in ve["runs"].items() if len(k.split(":")) == 3 and v.get("completed")}
         g["valve: held flow (flow_hold 0.01 against solved every step)"] = dict(
             source="bench/valve_exchange.json (held twin of fluid_dt:flight_safety, the same error reading)",
@@ -231,7 +231,7 @@ def plot(swept, gathered, path):
 
 rec.data.update(summary=swept, gathered=gathered(), budget=BUDGET,
                 note="one factor at a time on one scene each: edges measured so do not bound combinations (the runner "
-                     "refuses a setting beyond a measured limit: yade_scripts/limits.py; combinations: limits.COMBINATIONS)")
+                     "refuses a setting beyond a measured limit: scaledem/study/limits.py; combinations: limits.COMBINATIONS)")
 rec.save()
 plot(swept, rec.data["gathered"], os.path.join(REPO, "bench", "stability_map.png"))
 for name, s in swept.items():

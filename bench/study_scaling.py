@@ -17,7 +17,7 @@ import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
-from yade_scripts.scene_tools import parse_args  # noqa: E402
+from scaledem.study.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(part="dtb", t_end=4e-4, reps=3))
 JSON = os.path.join(REPO, "bench", "study_scaling.json")

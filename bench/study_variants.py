@@ -11,7 +11,7 @@ import subprocess
 import tempfile
 
 from bench.stats import spread
-from postproc.foam_fields import read_csv
+from scaledem.foamio.foam_fields import read_csv
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 

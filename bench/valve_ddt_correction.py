@@ -17,10 +17,10 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.resumable import Record, sig7  # noqa: E402
-from coupling import yadefoam  # noqa: E402
-from geometry.valve import Valve, coarsened  # noqa: E402
-from yade_scripts import scene_file  # noqa: E402
-from yade_scripts.scene_tools import parse_args  # noqa: E402
+from scaledem.coupling import yadefoam  # noqa: E402
+from scaledem.geometry.valve import Valve, coarsened  # noqa: E402
+from scaledem.study import scene_file  # noqa: E402
+from scaledem.study.scene_tools import parse_args  # noqa: E402
 
 SCENE = os.path.join(REPO, "yade_scripts", "scenes", "ssv.toml")
 

@@ -31,8 +31,8 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.resumable import Record  # noqa: E402
-from yade_scripts import scene_file  # noqa: E402
-from yade_scripts.scene_tools import parse_args  # noqa: E402
+from scaledem.study import scene_file  # noqa: E402
+from scaledem.study.scene_tools import parse_args  # noqa: E402
 
 SCENE = os.path.join(REPO, "yade_scripts", "scenes", "ssv.toml")
 REFERENCE = "3.125e-4:0.3"

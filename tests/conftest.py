@@ -8,6 +8,8 @@ import pytest
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 YADE = os.path.join(REPO, "bin", "yade")
+# the scripts the tests start (postproc/, yade_scripts/, bench/) import the package from the root
+os.environ["PYTHONPATH"] = REPO + (os.pathsep + os.environ["PYTHONPATH"] if os.environ.get("PYTHONPATH") else "")
 
 
 def run_yade(script, args=(), timeout=600, cwd=None):

@@ -6,9 +6,9 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from yade_scripts import scene_tools as st  # noqa: E402
-from yade_scripts.scene_file import STANDARD_GRAVITY as G  # noqa: E402
-from coupling.yadefoam import read_deposit_file  # noqa: E402
+from scaledem.study import scene_tools as st  # noqa: E402
+from scaledem.study.scene_file import STANDARD_GRAVITY as G  # noqa: E402
+from scaledem.coupling.deposit_file import read_deposit_file  # noqa: E402
 from yade import O, utils  # noqa: E402
 import yade  # noqa: E402
 
@@ -322,7 +322,7 @@ def bury():
     (and takes out of YADE), and the deposit's mass before and after."""
     import tempfile
     import numpy as np
-    from yade_scripts.captured_deposit import CapturedDeposit
+    from scaledem.study.captured_deposit import CapturedDeposit
     mat = material()
     r, n = P["r"], max(2, int(P["n"]))
     L = 1e3 * r

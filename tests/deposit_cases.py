@@ -17,13 +17,15 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from coupling import yadefoam  # noqa: E402
+from scaledem.coupling import yadefoam  # noqa: E402
+from scaledem.foamio import case as foam_case  # noqa: E402
+from scaledem.coupling import deposit_file  # noqa: E402
 # under bin/yade __file__ is YADE's own launcher: find tests/ from a package of the repository
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(yadefoam.__file__))), "tests"))
 from linings import shell_lining  # noqa: E402
-from geometry.tube import Straight, SweptConduit  # noqa: E402
-from postproc import foam_fields  # noqa: E402
-from yade_scripts import scene_tools as st  # noqa: E402
+from scaledem.geometry.tube import Straight, SweptConduit  # noqa: E402
+from scaledem.foamio import foam_fields  # noqa: E402
+from scaledem.study import scene_tools as st  # noqa: E402
 from yade import O, utils  # noqa: E402
 
 case_name = sys.argv[1]
@@ -86,7 +88,7 @@ O.materials.append(mat)
 ids = [O.bodies.append(utils.sphere((-10 * L, 0, 0), a, material=mat))]
 if P["deposit_file"]:
     # the same crystals, with the ids YADE would have given them, as the fluid's deposit list
-    yadefoam.write_deposit_crystals(case, range(1, len(centres) + 1), centres, [d] * len(centres))
+    deposit_file.write_deposit_crystals(case, range(1, len(centres) + 1), centres, [d] * len(centres))
 else:
     ids += [O.bodies.append(utils.sphere(c, a, material=mat)) for c in centres]
 for i in ids:
@@ -104,7 +106,7 @@ dp_end = float(foam_fields.read_csv(os.path.join(case, "postProcessing", "pressu
 c = tube.cell_centres()
 grad, last = float("nan"), None
 if int(P["n_procs"]) == 1:   # axial pressure gradient in the core (r < R/2) over the middle third (serial fields)
-    p_path = yadefoam.written_field(case, "p")
+    p_path = foam_case.written_field(case, "p")
     last = os.path.basename(os.path.dirname(p_path))
     p = foam_fields.read_internal_field(p_path)
     sel = (np.hypot(c[:, 1], c[:, 2]) < R / 2) & (c[:, 0] > L / 3) & (c[:, 0] < 2 * L / 3)
@@ -116,7 +118,7 @@ if P["deposit_model"] == "wallLayer":
     # the layer the solver built: the crystal volume it holds (its log) and the thickness of the
     # cells' wall faces over the middle third
     vols = re.findall(r"deposit wallLayer: crystal volume (\S+) m3", open(os.path.join(case, "log.scalePimpleFoam")).read())
-    h = foam_fields.read_internal_field(yadefoam.written_field(case, "depositThickness"))
+    h = foam_fields.read_internal_field(foam_case.written_field(case, "depositThickness"))
     mid = (c[:, 0] > L / 3) & (c[:, 0] < 2 * L / 3)
     res.update(layer_volume=float(vols[-1]), crystal_volume=len(centres) * math.pi / 6 * d ** 3,
                layer_thickness=float(h[mid].mean()), porosity=deposit["porosity"])

@@ -10,11 +10,12 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from coupling import yadefoam  # noqa: E402
-from geometry.box import Box  # noqa: E402
-from postproc.foam_fields import read_csv  # noqa: E402
-from yade_scripts import scene_tools as st  # noqa: E402
-from yade_scripts.scene_file import STANDARD_GRAVITY  # noqa: E402
+from scaledem.coupling import yadefoam  # noqa: E402
+from scaledem.coupling import deposit_file  # noqa: E402
+from scaledem.geometry.box import Box  # noqa: E402
+from scaledem.foamio.foam_fields import read_csv  # noqa: E402
+from scaledem.study import scene_tools as st  # noqa: E402
+from scaledem.study.scene_file import STANDARD_GRAVITY  # noqa: E402
 from yade import O  # noqa: E402
 
 case_name = sys.argv[1]
@@ -177,7 +178,7 @@ else:
     centres = np.asarray(centres, float).reshape(-1, 3)
     dep = centres[:, 0] > (1 - P["deposit_part"]) * P["lx"] if case_name == "packed_bed" else np.zeros(len(centres), bool)
     if dep.any():
-        yadefoam.write_deposit_crystals(case, np.arange(dep.sum()) + len(centres) + 10, centres[dep], [P["d_p"]] * int(dep.sum()))
+        deposit_file.write_deposit_crystals(case, np.arange(dep.sum()) + len(centres) + 10, centres[dep], [P["d_p"]] * int(dep.sum()))
     ids = st.add_spheres([tuple(c) for c in centres[~dep]], r, mat)
 if case_name == "dispersion":
     for i in ids:   # tracers: the collider pairs them with the fluid's domain (mask 1), never with each other

@@ -29,9 +29,9 @@ import tomllib
 
 import numpy as np
 
-from yade_scripts import scene_file  # noqa: E402 (bin/yade puts the repository on the path)
-from yade_scripts.scene_tools import parse_args  # noqa: E402
-from yade_scripts.study import StudyError, Study  # noqa: E402
+from scaledem.study import scene_file  # noqa: E402 (bin/yade puts the repository on the path)
+from scaledem.study.scene_tools import parse_args  # noqa: E402
+from scaledem.study.study import StudyError, Study  # noqa: E402
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(scene_file.__file__)))   # under yade -x, __file__ is YADE's
 P = parse_args(dict(cases=500, seed=1, steps=10, out="/tmp/scene_fuzz"), sys.argv[1:])

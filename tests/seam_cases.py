@@ -12,10 +12,10 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from coupling import yadefoam  # noqa: E402
-from geometry.valve import Valve, coarsened  # noqa: E402
-from postproc.foam_fields import read_csv  # noqa: E402
-from yade_scripts import scene_file, scene_tools as st  # noqa: E402
+from scaledem.coupling import yadefoam  # noqa: E402
+from scaledem.geometry.valve import Valve, coarsened  # noqa: E402
+from scaledem.foamio.foam_fields import read_csv  # noqa: E402
+from scaledem.study import scene_file, scene_tools as st  # noqa: E402
 from yade import O  # noqa: E402
 
 P = st.parse_args(dict(out="runs/seam_case", images=1, steps=3), sys.argv[1:])

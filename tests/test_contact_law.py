@@ -276,7 +276,7 @@ def test_injector_brings_crystals_as_the_annulus_flux_does_over_an_arc(tmp_path)
     from scipy import stats
     from scipy.integrate import quad
     sys.path.insert(0, REPO)
-    from geometry.valve import annular_profile
+    from scaledem.geometry.valve import annular_profile
     r = case("inject_profile", tmp_path, v=20, steps=100, r=10e-6, vx=0.8, flux_inner=0.8, arc=45.0)
     R, k, U = r["R"], r["R_inner"] / r["R"], r["U"]
     x = np.array(r["radial"]) / R
@@ -368,7 +368,7 @@ def test_capture_pair_joins_moves_as_one_and_is_captured_together(tmp_path):
 
 def test_capture_rolls_after_landing_by_v_t_times_roll_time(tmp_path):
     """With CaptureEngine.rollTime the crystal that lands on the wall rolls on along it by
-    vx rollTime (the full law's roll, yade_scripts/capture_roll.py) beyond the pull-in landing
+    vx rollTime (the full law's roll, scaledem/study/capture_roll.py) beyond the pull-in landing
     x_enter + vx t (within one step's path); without the roll it would stop 2 radii short."""
     import math
     rng, f_adh, vx, vz, roll = 20e-6, 1e3, 0.1, 0.2, 2e-4
@@ -429,7 +429,7 @@ def test_full_law_sticks_below_the_energy_edge_and_bounces_out_above(ratio, stic
     import math
     import sys
     sys.path.insert(0, REPO)
-    from yade_scripts.capture_validity import sticking_edge
+    from scaledem.study.capture_validity import sticking_edge
     r, rho, E, e, f_adh, rpw = 12.5e-6, 2795.0, 1e8, 0.3, 1e5, 86.8e-6
     m = rho * 4 / 3 * math.pi * r ** 3
     F = f_adh * 9.81 * m

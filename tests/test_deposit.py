@@ -128,9 +128,10 @@ def test_held_flow_follows_the_transient_solve_on_a_growing_deposit(tmp_path):
     import subprocess
     import sys
     sys.path.insert(0, REPO)
-    from coupling import yadefoam
-    from geometry.tube import Straight, SweptConduit
-    from postproc.foam_fields import read_csv
+    from scaledem.coupling import yadefoam
+    from scaledem.coupling import deposit_file
+    from scaledem.geometry.tube import Straight, SweptConduit
+    from scaledem.foamio.foam_fields import read_csv
     R, L, d, U, mu, dt, steps = 250e-6, 3e-3, 25e-6, 1e-3, 0.01, 3e-5, 250
     from linings import shell_lining
     tube = SweptConduit(Straight(L), 2 * R, U * math.pi * R * R, 6, 4, 0.1e-3, 1)
@@ -143,7 +144,7 @@ def test_held_flow_follows_the_transient_solve_on_a_growing_deposit(tmp_path):
             rho=1000.0, mu=mu, initial_U=tube.initial_velocity(tube.cell_centres()), inlet_U=lambda m: m.inlet_velocity(),
             end_time=steps * dt, fluid_dt=dt, tol=1e-12, displacement=False, flow_hold=hold,
             force_models={"MorsiAlexanderDrag": yadefoam.drag_coeffs("Gidaspow", "none", 0.1)}))
-        yadefoam.write_deposit_crystals(case, order + 1, np.array(centres)[order], [d] * len(centres),
+        deposit_file.write_deposit_crystals(case, order + 1, np.array(centres)[order], [d] * len(centres),
                                         times=np.array(times)[order])
         p = subprocess.run([os.path.join(REPO, "bin", "scalePimpleFoam"), "-case", case], stdout=subprocess.PIPE,
                            stderr=subprocess.STDOUT, text=True, timeout=600)
@@ -166,7 +167,7 @@ def test_a_growing_deposit_file_is_appended_in_place(tmp_path):
     with the count, or a rewrite under the old generation, fails it."""
     import sys
     sys.path.insert(0, REPO)
-    from coupling.yadefoam import DepositFile, deposit_crystal_lines, read_deposit_file
+    from scaledem.coupling.deposit_file import DepositFile, deposit_crystal_lines, read_deposit_file
     (tmp_path / "constant").mkdir()
     f = DepositFile(str(tmp_path))
     lines = deposit_crystal_lines(range(12), [(k * 1e-5, 0.0, 1e-4) for k in range(12)], [1.7e-5] * 12)

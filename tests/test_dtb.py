@@ -10,8 +10,8 @@ import pytest
 from conftest import REPO, run_yade
 
 sys.path.insert(0, REPO)
-from postproc.foam_fields import read_csv  # noqa: E402
-from coupling.yadefoam import read_deposit_file  # noqa: E402
+from scaledem.foamio.foam_fields import read_csv  # noqa: E402
+from scaledem.coupling.deposit_file import read_deposit_file  # noqa: E402
 
 SCENE = os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml")
 
@@ -107,9 +107,9 @@ def test_dtb_with_the_capture_model_balances_resumes_and_keeps_its_deposits(tmp_
     # facet rings (2e-3 rad per 0.1 mm) moves a facet's plane over a crystal's landing (before the
     # landing took the planes of the wall elements near it, oriented from the crystal's side in
     # flight, crystals were pushed through a polygon's corner: 3 of 72 outside the wall at 1 ms)
-    from geometry.coil import coil
-    from yade_scripts import scene_file
-    from yade_scripts.captured_deposit import WallDistance
+    from scaledem.geometry.coil import coil
+    from scaledem.study import scene_file
+    from scaledem.study.captured_deposit import WallDistance
     S = scene_file.load(SCENE)
     tube = coil(S["geometry"]["coil"], scene_file.flow_rate(S), length=r1["simulated_length_m"])
     wall = WallDistance(tube.wall_triangles()[0])
@@ -251,7 +251,7 @@ def test_dtb_with_the_deposit_as_a_wall_layer_balances_and_resumes(surface, tmp_
 
 
 def test_dtb_full_law_with_a_wall_layer_adds_M_crystals_per_rest_and_resumes(tmp_path):
-    """The full law with [deposit] model = "wallLayer" (yade_scripts/rested_deposit.py) and the
+    """The full law with [deposit] model = "wallLayer" (scaledem/study/rested_deposit.py) and the
     morphological factor M = 4 (beyond the DTB's measured limit: beyond_limits=1): every crystal the
     tracker freezes at rest joins the fluid's layer with M - 1 copies (at f_adh 1000 none thaws in
     3 ms with or without the thaw rule, so this does not test that it is switched off), so constant/depositCrystals holds exactly M lines per frozen crystal, the
@@ -289,7 +289,7 @@ def test_dtb_full_law_with_a_wall_layer_adds_M_crystals_per_rest_and_resumes(tmp
     a = np.array([[float(v) for v in r.split()] for r in rows])
     copies = a[a[:, 0] >= 2e9]
     assert len(copies) == (M - 1) * n_frozen[-1]
-    from yade_scripts.captured_deposit import WallDistance
+    from scaledem.study.captured_deposit import WallDistance
     tris = np.load(os.path.join(out, "walls.npz"))["triangles"]
     gap = WallDistance(tris)(copies[:, 1:4], 12.5e-6)
     # one radius inside its own facet: to round-off at its nearest wall, or, by a corner of the 12-gon,
@@ -349,8 +349,9 @@ def test_calibration_recovers_a_wall_range_from_a_synthetic_target(tmp_path):
     against another A than the run's own, or inverted the profile's interpolation would miss it.
     The scene is not written where the check is outside the tolerance; rerunning resumes (no new run)."""
     import json
-    from postproc.calibrate import interval95
-    from yade_scripts import dtb_calibrate, scene_file
+    from scaledem.analysis.calibrate import interval95
+    from yade_scripts import dtb_calibrate
+    from scaledem.study import scene_file
     scene = _calibration_scene(tmp_path)
     S = scene_file.load(scene)
     P = dict(dtb_calibrate.ARGS, S=S, scene=scene)
@@ -384,7 +385,7 @@ def test_a_calibrated_scene_loads_and_names_its_calibration(tmp_path):
     rest unchanged, a second calibration adds to the list, make dtb's report names them (a scene
     without any is "Not calibrated"), and a calibrated key that is no scene entry is refused naming it."""
     import shutil
-    from yade_scripts import scene_file
+    from scaledem.study import scene_file
     path = str(tmp_path / "dtb.toml")
     shutil.copy(SCENE, path)
     before = scene_file.load(path)
@@ -399,7 +400,7 @@ def test_a_calibrated_scene_loads_and_names_its_calibration(tmp_path):
     scene_file.write_calibrated(path, {"contact.mu_r": 0.3}, "another")
     S = scene_file.load(path)
     assert S["contact"]["mu_r"] == 0.3 and S["calibrated"]["contact.mu_r"] == "another" and S["crystals"]["f_adh"] == 312.5
-    from postproc.dtb_report import calibrated_text   # make dtb's report names them (and not "Not calibrated")
+    from scaledem.analysis.dtb_report import calibrated_text   # make dtb's report names them (and not "Not calibrated")
     text = calibrated_text({"calibrated": S["calibrated"]})
     assert "`crystals.f_adh`: " + note in text and "a calibration, not a result" in text and "Not calibrated" not in text
     assert "Not calibrated" in calibrated_text({"calibrated": {}})

@@ -16,7 +16,7 @@ import pytest
 from conftest import REPO, run_yade
 
 sys.path.insert(0, REPO)
-from postproc.foam_fields import read_csv  # noqa: E402
+from scaledem.foamio.foam_fields import read_csv  # noqa: E402
 
 PIPE = os.path.join(REPO, "yade_scripts", "pipe.py")
 # the pressure solve's residual bound (solver_tol 1e-12 on a 0.5 mm pipe's fluxes) keeps the step's

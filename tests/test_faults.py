@@ -15,7 +15,7 @@ import pytest
 from conftest import REPO, YADE
 
 sys.path.insert(0, REPO)
-from postproc.foam_fields import read_csv  # noqa: E402
+from scaledem.foamio.foam_fields import read_csv  # noqa: E402
 
 PIPE = os.path.join(REPO, "yade_scripts", "pipe.py")
 T_END = 6e-4
@@ -114,8 +114,7 @@ def test_a_real_small_folder_fills_up(tmp_path, reference, report):
         report(next(line for line in log.splitlines()[::-1] if "No space" in line or "died" in line)[:300])
         ck = os.path.join(str(mnt / "run"), "checkpoint.json")
         if os.path.exists(ck):   # a checkpoint written before the disk filled is whole
-            sys.path.insert(0, os.path.join(REPO, "yade_scripts"))
-            from yade_scripts.study import StudyOutputs
+            from scaledem.study.study import StudyOutputs
             meta, arr = StudyOutputs(str(mnt / "run"), resume=True).load_checkpoint()
             assert meta["t"] > 0 and len(arr["ids"]) == len(arr["radius"])
     finally:

@@ -14,10 +14,11 @@ from conftest import REPO
 from references import BRENNER_1961, cd_morsi_alexander, drag_on_held_sphere, ergun_gradient, faxen_parallel
 
 sys.path.insert(0, REPO)
-from coupling import yadefoam  # noqa: E402
-from geometry.tube import Straight, Tube  # noqa: E402
-from postproc import foam_fields  # noqa: E402
-from yade_scripts.scene_file import STANDARD_GRAVITY as G  # noqa: E402
+from scaledem.coupling import yadefoam  # noqa: E402
+from scaledem.foamio import case as foam_case  # noqa: E402
+from scaledem.geometry.tube import Straight, Tube  # noqa: E402
+from scaledem.foamio import foam_fields  # noqa: E402
+from scaledem.study.scene_file import STANDARD_GRAVITY as G  # noqa: E402
 
 
 def read_dp(case):
@@ -50,19 +51,19 @@ def test_clean_pipe_pressure_drop_is_hagen_poiseuille(tmp_path):
 
 
 def test_wall_shear_rate_of_the_developed_pipe_flow_is_poiseuilles(tmp_path):
-    """coupling/wall_shear.py (what the capture model's rolling criterion reads) on the developed
+    """scaledem/coupling/wall_shear.py (what the capture model's rolling criterion reads) on the developed
     laminar pipe flow: the wall shear rate 4 U / R (U = Q / (pi R^2), Q the flow the mesh carries),
     along the axis. Its first-cell estimate is low by y / (2 R) for the parabola (y the wall cell
     centre's distance): each face within that plus 2% (the solved flow's own error, as the dp
     test above). Every wall element (triangles of the same wall) takes its nearest face's value."""
-    from coupling import wall_shear
+    from scaledem.coupling import wall_shear
     rho, mu, U, D, L = 934.8, 2.13e-4, 0.3, 0.5e-3, 6e-3
     tube = Tube(Straight(L), D / 2, n_core=8, n_ring=6, cell_length=0.1e-3)
     case = yadefoam.prepare_case("conduit", str(tmp_path / "ws"), tube, yadefoam.case_values(
         rho=rho, mu=mu, initial_U=tube.poiseuille(tube.cell_centres(), U), inlet_U=lambda t: t.inlet_profile(U),
         end_time=4e-3, fluid_dt=1e-4, write_interval=40, tol=1e-10, force_models={"MorsiAlexanderDrag": {}}))
     run_fluid_alone(case)
-    x, g = wall_shear.face_shear(case, yadefoam.latest_time(case), mu / rho)
+    x, g = wall_shear.face_shear(case, foam_case.latest_time(case), mu / rho)
     R = D / 2
     Q = float((tube.inlet_profile(U)[:, 0] * tube.inlet_face_areas).sum())
     G_wall = 4 * Q / (np.pi * R ** 2) / R
@@ -79,7 +80,7 @@ def test_wall_shear_rate_of_the_developed_pipe_flow_is_poiseuilles(tmp_path):
     print("wall shear: error", err.max(), "first-cell bias", bias.max())
     assert np.all(err < bias + 0.02), (err.max(), bias.max(), G_wall)
     tris = np.array([[p, p + (0, 1e-6, 0), p + (0, 0, 1e-6)] for p in x[developed][:5]])
-    assert np.allclose(wall_shear.element_shear(case, yadefoam.latest_time(case), mu / rho, tris), g[developed][:5])
+    assert np.allclose(wall_shear.element_shear(case, foam_case.latest_time(case), mu / rho, tris), g[developed][:5])
 
 
 def test_spinning_particle_decays_as_stokes_rotational_drag(tmp_path):
@@ -402,7 +403,7 @@ def _kernel_run(tmp_path, name, n, pos, extra=(), h=1e-3):
         f"x0={pos[0]}", f"y0={pos[1]}", f"z0={pos[2]}", "gravity=0.0", "forces=MorsiAlexanderDrag",
         "fluid_steps=2", "dem_sub=1", *extra])
     case = out / "case"
-    alpha = foam_fields.read_internal_field(str(case / yadefoam.latest_time(str(case)) / "alphap"))
+    alpha = foam_fields.read_internal_field(str(case / foam_case.latest_time(str(case)) / "alphap"))
     return res, np.asarray(alpha)
 
 
@@ -436,7 +437,7 @@ def test_over_packed_cells_are_floored_and_reported(tmp_path):
     assert abs(a.max() - 200 * res["V_p"] / 1e-9) < 1e-9
     rows = foam_fields.read_csv(str(tmp_path / "packed" / "case" / "postProcessing" / "coupling.csv"))
     assert rows["n_overpacked"][-1] == 1
-    alphaf = foam_fields.read_internal_field(str(tmp_path / "packed" / "case" / yadefoam.latest_time(
+    alphaf = foam_fields.read_internal_field(str(tmp_path / "packed" / "case" / foam_case.latest_time(
         str(tmp_path / "packed" / "case")) / "alphaf"))
     assert abs(np.min(alphaf) - 0.2) < 1e-12
 
@@ -458,12 +459,12 @@ def test_realizable_ke_pipe_matches_stock_pimplefoam(tmp_path):
     shutil.copytree(case, stock)
     from conftest import side_by_side
     side_by_side(lambda run: run(), (lambda: run_fluid_alone(case, timeout=600),      # ours and stock pimpleFoam at once
-                                     lambda: yadefoam.foam_run(["pimpleFoam"], stock)))   # Debian OpenFOAM v1912 (/usr/bin)
+                                     lambda: foam_case.foam_run(["pimpleFoam"], stock)))   # Debian OpenFOAM v1912 (/usr/bin)
     x = tube.cell_centres()[:, 0]
     m = (x > 0.5 * L) & (x < 0.95 * L)
 
     def gradient(c):
-        p = rho * foam_fields.read_internal_field(os.path.join(c, yadefoam.latest_time(c), "p"))
+        p = rho * foam_fields.read_internal_field(os.path.join(c, foam_case.latest_time(c), "p"))
         return -np.polyfit(x[m], p[m], 1)[0]
 
     ours, ref = gradient(case), gradient(stock)
@@ -563,7 +564,7 @@ def test_rotational_drag_spins_a_sphere_up_to_half_the_fluid_vorticity(tmp_path)
         "spin_free=1", "fluid_steps=270", "dem_sub=1", "fluid_dt=1e-3"], timeout=600)
     w = np.array(res["angVel"])[-1]
     case = str(out / "case")
-    U = foam_fields.read_internal_field(os.path.join(case, yadefoam.latest_time(case), "U"))
+    U = foam_fields.read_internal_field(os.path.join(case, foam_case.latest_time(case), "U"))
     c = np.array(res["cell_centres"])
 
     def u(i, j, k):

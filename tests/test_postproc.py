@@ -8,8 +8,8 @@ import pytest
 from conftest import REPO
 
 sys.path.insert(0, REPO)
-from postproc.fit import fit_power_time, power_time  # noqa: E402
-from yade_scripts import scene_file  # noqa: E402
+from scaledem.analysis.fit import fit_power_time, power_time  # noqa: E402
+from scaledem.study import scene_file  # noqa: E402
 
 
 @pytest.mark.parametrize("A,B,T", [(9843.0, 1.05e-3, 27.0), (15339.0, 5.93e-4, 21.0)])
@@ -127,9 +127,10 @@ def test_clean_coil_pressure_drop_matches_curved_pipe_correlation(tmp_path):
     inflow: the developed pressure gradient over Poiseuille's equals White's (1929) curved-pipe
     factor at the case's Dean number (about 130) within 5%."""
     import subprocess
-    from coupling import yadefoam
-    from geometry import coil
-    from postproc import foam_fields
+    from scaledem.coupling import yadefoam
+    from scaledem.foamio import case as foam_case
+    from scaledem.geometry import coil
+    from scaledem.foamio import foam_fields
     S = scene_file.load(os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml"))
     L = 20e-3
     g = S["geometry"]["coil"]
@@ -142,7 +143,7 @@ def test_clean_coil_pressure_drop_matches_curved_pipe_correlation(tmp_path):
     p = subprocess.run([os.path.join(REPO, "bin", "scalePimpleFoam"), "-case", case], stdout=subprocess.PIPE,
                        stderr=subprocess.STDOUT, text=True, timeout=600)
     assert p.returncode == 0, p.stdout[-3000:]
-    pk = rho * foam_fields.read_internal_field(os.path.join(case, yadefoam.latest_time(case), "p"))
+    pk = rho * foam_fields.read_internal_field(os.path.join(case, foam_case.latest_time(case), "p"))
     s = np.repeat(0.5 * (tube.s_layers[1:] + tube.s_layers[:-1]), tube.n_cells // tube.n_axial)
     m = (s > 0.5 * L) & (s < 0.95 * L)
     grad = -np.polyfit(s[m], pk[m], 1)[0]
@@ -157,7 +158,7 @@ def test_grid_convergence_index_recovers_a_second_order_sequence():
     """f(h) = 1 + 0.3 h^2 on h = 1, 2, 4: observed order 2, extrapolation 1 to round-off,
     GCI_fine = 1.25 |f2 - f1| / f1 / (2^2 - 1) (Roache 1994); a sequence that changes direction
     is reported as not monotone and gets the cautious p = 1."""
-    from postproc.convergence import gci
+    from scaledem.analysis.convergence import gci
     f = [1 + 0.3 * h * h for h in (1, 2, 4)]
     g = gci(*f, 2.0)
     assert abs(g["order"] - 2) < 1e-12 and abs(g["extrapolated"] - 1) < 1e-12
@@ -179,7 +180,7 @@ def test_brinkman_lined_tube_reaches_its_limits():
 
 
 def test_landing_bins_widen_downstream_and_cover_the_length():
-    from postproc.landing import edges_along
+    from scaledem.analysis.landing import edges_along
     e = edges_along(5e-3, 0.1e-3)
     assert list(e) == pytest.approx([0, 1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3])
 
@@ -190,7 +191,7 @@ def test_report_names_the_rungs_a_run_used_with_the_ladders_error(tmp_path):
     both is reported with the window where the deposit developed). Catches a rung left out of a
     report (e.g. the morphological factor), or the error of the wrong window."""
     import json
-    from postproc import acceleration_error as ae
+    from scaledem.analysis import acceleration_error as ae
     scene = os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml")
 
     def run(overrides, model, **scale):
@@ -223,7 +224,7 @@ def test_fit_with_the_clean_dp_fixed_recovers_B():
     """postproc.fit.fit_B_fixed_A (issue 15: A is the run's own clean dp): the seed's case-I curve
     with 1% noise on 0-27 s gives B within 3% (2.3 standard errors of B at this noise; the fit
     with A free is 3.5% off here, and one against t instead of t ln t is off by a factor ln t)."""
-    from postproc.fit import fit_B_fixed_A
+    from scaledem.analysis.fit import fit_B_fixed_A
     rng = np.random.default_rng(3)
     t = np.linspace(0.1, 27.0, 200)
     y = power_time(t, 9843.0, 1.05e-3) * (1 + 0.01 * rng.standard_normal(t.size))
@@ -235,7 +236,7 @@ def test_calibration_finds_where_a_profile_meets_its_target():
     """postproc.calibrate.solve on a synthetic profile B(p) = 1e-3 (p / 50)^0.5 measured with 3
     noisy seeds at 4 values: the value for a target made with p = 20 is recovered within its own
     95% interval, the interval holds p = 20, and a target outside the profile is refused."""
-    from postproc.calibrate import interval95, solve
+    from scaledem.analysis.calibrate import interval95, solve
     rng = np.random.default_rng(7)
     ps = [5.0, 10.0, 40.0, 80.0]
     truth = 20.0
@@ -256,7 +257,7 @@ def test_acceleration_error_finds_a_bias_and_not_the_seeds_scatter():
     there (within its resolution) and resolved; a set drawn from the reference's own distribution
     stays within its resolution; a region whose signal is below 5 seed spreads is not counted, and
     "dp rise" can be left out."""
-    from postproc.acceleration_error import error
+    from scaledem.analysis.acceleration_error import error
     rng = np.random.default_rng(11)
     t = np.linspace(0, 0.01, 21)
 
@@ -285,7 +286,7 @@ def test_growth_B_reads_the_seeds_curve_and_tells_a_step_by_its_shape():
     at the seed's rate (3.15e-3 /s, 30 ms) gives the same B as a "late rate" (within 2%); a dp that
     steps up by 6% within 0.1 s and stays also gives about the seed's B (within 25%), but with R2 < 0:
     B alone cannot tell growth from an offset, its R2 can."""
-    from postproc.calibrate import growth_B, rate_as_B
+    from scaledem.analysis.calibrate import growth_B, rate_as_B
     A, B, T = 9843.0, 1.05e-3, 27.0
     rng = np.random.default_rng(5)
     t = np.linspace(0.01, T, 2700)
@@ -304,7 +305,7 @@ def test_events_for_an_interval_are_what_poisson_counts_need():
     N it gives for 10% give interval95 half-widths (relative to the mean) whose rms is 10% (E[s^2] =
     sigma^2; to the sampling error of 1e4 draws, 0.5%), at the Student t of 2 degrees of freedom; with
     the normal quantile (1.96) instead, N would be 4.8x too small and the rms 22%."""
-    from postproc.calibrate import events_for_interval, interval95
+    from scaledem.analysis.calibrate import events_for_interval, interval95
     N = events_for_interval(0.10, 3)
     assert 600 < N < 640, N     # (4.303 / 0.1)^2 / 3
     rng = np.random.default_rng(3)
@@ -316,9 +317,9 @@ def test_events_for_an_interval_are_what_poisson_counts_need():
 
 
 def test_a_resumed_runs_wall_time_is_the_sum_of_its_segments():
-    """series.csv's wall_s restarts at each resume (yade_scripts/study.py): the reports' wall time
+    """series.csv's wall_s restarts at each resume (scaledem/study/study.py): the reports' wall time
     is the sum of each segment's last value (the last value alone, 2.5 here, understates it)."""
-    from postproc.study_run import wall_seconds
+    from scaledem.analysis.study_run import wall_seconds
     assert wall_seconds({"wall_s": np.array([1.0, 2.0, 3.0, 0.5, 1.5, 2.5])}) == 5.5
     assert wall_seconds({"wall_s": np.array([1.0, 2.0])}) == 2.0
 

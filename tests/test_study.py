@@ -10,7 +10,7 @@ import pytest
 from conftest import REPO, run_yade
 
 sys.path.insert(0, REPO)
-from postproc.foam_fields import read_csv, region_names  # noqa: E402
+from scaledem.foamio.foam_fields import read_csv, region_names  # noqa: E402
 
 PIPE = os.path.join(REPO, "yade_scripts", "pipe.py")
 SCENE = os.path.join(REPO, "yade_scripts", "scenes", "pipe.toml")
@@ -149,13 +149,13 @@ def test_realizable_ke_study_starts_from_the_precursor_and_resumes(tmp_path):
 
 
 def test_limits_refuse_what_was_not_measured_and_cite_their_source():
-    """yade_scripts/limits.py, the one table of limits: each constant is the number its bench
+    """scaledem/study/limits.py, the one table of limits: each constant is the number its bench
     measured (read back from the JSON, so neither can drift), the DTB's Stokes relaxation time is
     rho_p d^2 / (18 mu) = 4.56e-4 s (case I: 2795 kg/m3, 25 um, 2.13e-4 Pa s), and a fluid step
     beyond the held drag's measured edge (1 relaxation time; it diverged at 2) is refused naming
     fluid_dt, the drag coupling and the bench, while the relaxed drag takes it (its edge: 10)."""
     import json
-    from yade_scripts import limits, scene_file
+    from scaledem.study import limits, scene_file
     dr = json.load(open(os.path.join(REPO, "bench", "drag_relaxation.json")))
     assert limits.HELD_INTERVAL_OVER_TAU == dr["largest_interval_held_over_tau"]
     assert limits.RELAXED_INTERVAL_OVER_TAU == dr["largest_interval_relaxed_over_tau"]

@@ -1,4 +1,4 @@
-"""Issue 16, item 1: the valve mock-up's geometry (geometry/valve.py, SPEC.md section 3b), meshed
+"""Issue 16, item 1: the valve mock-up's geometry (scaledem/geometry/valve.py, SPEC.md section 3b), meshed
 by gmsh for OpenFOAM (gmshToFoam, the seams a rotational cyclic pair) and as YADE facets from the
 same wall faces, against the dimensions of the SPEC's table."""
 import math
@@ -11,9 +11,10 @@ import pytest
 from conftest import REPO
 
 sys.path.insert(0, REPO)
-from coupling import yadefoam  # noqa: E402
-from geometry.valve import Valve, coarsened  # noqa: E402
-from yade_scripts import scene_file  # noqa: E402
+from scaledem.coupling import yadefoam  # noqa: E402
+from scaledem.foamio import case as foam_case  # noqa: E402
+from scaledem.geometry.valve import Valve, coarsened  # noqa: E402
+from scaledem.study import scene_file  # noqa: E402
 
 pytest.importorskip("gmsh", reason="python3-gmsh (toolchain/packages.txt) is not installed")
 
@@ -29,7 +30,7 @@ def sector(tmp_path_factory):
     case = str(tmp_path_factory.mktemp("valve_sector"))
     v = Valve(G, flow_rate=Q_PRINTED)
     v.write_polymesh(os.path.join(case, "constant", "polyMesh"))
-    return v, case, yadefoam.check_mesh(case)
+    return v, case, foam_case.check_mesh(case)
 
 
 def test_valve_sector_mesh_passes_checkmesh_with_rotational_cyclic_seams(sector):
@@ -108,7 +109,7 @@ def test_the_whole_valve_is_eight_sectors(tmp_path):
     case = str(tmp_path / "whole")
     v = Valve(dict(G, sector=360.0, cell_size=0.012, port_cell_size=0.006))
     v.write_polymesh(os.path.join(case, "constant", "polyMesh"))
-    log = yadefoam.check_mesh(case)
+    log = foam_case.check_mesh(case)
     assert "cyclic" not in open(os.path.join(case, "constant", "polyMesh", "boundary")).read()
     total = float(log.split("Total volume = ")[1].split(".  ")[0].rstrip("."))
     assert abs(total - 8 * Valve(G).nominal_volume()) < 0.01 * total, (total, 8 * Valve(G).nominal_volume())
@@ -140,7 +141,7 @@ def test_annular_inlet_profile_is_the_developed_laminar_one(sector):
     zero on both walls, the mean over the ring the flow rate's, the maximum at r_max =
     R sqrt((1 - k^2) / (2 ln(1/k))); on the mesh's inlet faces it carries the sector's share of
     Q within 1% (faceting of the ring). A Poiseuille pipe profile, or a plug, fails one of them."""
-    from geometry.valve import annular_profile
+    from scaledem.geometry.valve import annular_profile
     U = 0.0125
     r = np.linspace(R_HOUSING, R_CASING, 200001)
     u = annular_profile(r, R_HOUSING, R_CASING, U)
@@ -230,8 +231,8 @@ def test_a_crystal_beyond_a_seam_is_coupled_at_its_image(tmp_path):
     # the void-fraction kernel crosses the seams (OpenFOAM makes alpha_p's patches on the cyclic pair
     # cyclic): both crystals sit 0.35 mm inside the 45 deg seam of 9-18 mm cells, so a good part of
     # their volume lands in the cells beyond it, at theta < 22.5 deg, and none is lost
-    from geometry.polymesh import cell_centres_and_volumes, read_polymesh
-    from postproc.foam_fields import read_internal_field
+    from scaledem.foamio.polymesh import cell_centres_and_volumes, read_polymesh
+    from scaledem.foamio.foam_fields import read_internal_field
     case = tmp_path / "img" / "case"
     last = max((d for d in os.listdir(case) if d.replace(".", "", 1).isdigit() and float(d) > 0), key=float)
     ap = read_internal_field(str(case / last / "alphap"))
@@ -348,7 +349,7 @@ def test_ssv_smoke_run_balances_its_ledger_keeps_crystals_in_the_sector_and_resu
     the injection band; seam crossings counted in the rows and run.json alike; the resumed rows
     continue the first run's without loss or repeat; the report writes its files."""
     import json
-    from postproc.foam_fields import read_csv
+    from scaledem.foamio.foam_fields import read_csv
     out = str(tmp_path / "ssv")
     W = 200.0
     rc, log, _ = _ssv(out, 0.5, f"parcel_weight={W:g}", settle=0.05)
@@ -428,7 +429,7 @@ def test_ssv_turbulent_run_with_its_walk_resumes_without_loss_or_repeat(tmp_path
     fluid starts from the saved turbulence (a non-uniform k at the restart time, not the inlet's
     uniform initial value: a restart from 0/ would fail it)."""
     import glob
-    from postproc.foam_fields import read_csv, read_internal_field
+    from scaledem.foamio.foam_fields import read_csv, read_internal_field
     out = str(tmp_path / "turb")
     args = ["fluid.flow_rate_unit=m3/h", "flow.model=realizableKE", "flow.dispersion=LangevinRAS",
             "numerics.precursor_dt=0.005", "numerics.precursor=0.5", "scales.default.output_dt=0.025",

@@ -4,19 +4,15 @@ of a scene file, laminar coupled flow, deposits per wall region, pressure drop o
     bin/yade -n -x yade_scripts/dtb.py scene=yade_scripts/scenes/dtb_case_I.toml scale=default out=runs/dtb_I
     ... resume=1        continues from the last checkpoint (outputs written so far are kept)
     ... t_end=, soften=, injection=, morph=, morph_spinup=, fluid_dt=   override the scale's values (bench/acceleration_ladder.py)
-    ... n_procs=2       the fluid on 2 ranks; seed=, safety= (see yade_scripts/study.py)
+    ... n_procs=2       the fluid on 2 ranks; seed=, safety= (see scaledem/study/study.py)
     ... timing=1        engines.csv: per output interval, each YADE engine's wall time and the study's own
 
 Writes in <out>: series.csv, regions.csv, vtk/, case/, checkpoint.{json,npz}, run.json (the
-study machinery, yade_scripts/study.py); the report: postproc/dtb_report.py <out>.
+study machinery, scaledem/study/study.py); the report: postproc/dtb_report.py <out>.
 """
-import os
-import sys
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from geometry.coil import coil, dean_number  # noqa: E402
-from yade_scripts.study import Study  # noqa: E402
-
+from scaledem.geometry.coil import coil, dean_number
+from scaledem.study.study import Study
 
 
 def geometry(study):

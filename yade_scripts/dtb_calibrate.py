@@ -17,13 +17,12 @@ import subprocess
 import sys
 import time
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, REPO)
-from postproc import study_run  # noqa: E402
-from postproc.calibrate import events_for_interval, growth_B, interval95, rate_as_B, solve  # noqa: E402
-from postproc.foam_fields import read_csv  # noqa: E402
-from yade_scripts import scene_file  # noqa: E402
-from yade_scripts.scene_tools import parse_args, write_json  # noqa: E402
+from scaledem import REPO
+from scaledem.analysis import study_run
+from scaledem.analysis.calibrate import events_for_interval, growth_B, interval95, rate_as_B, solve
+from scaledem.foamio.foam_fields import read_csv
+from scaledem.study import scene_file
+from scaledem.study.scene_tools import parse_args, write_json
 
 ARGS = dict(scene="", out="", values="", seeds="", tolerance=0.1, write=1, target=0.0, yade=os.path.join(REPO, "bin", "yade"))
 

@@ -3,13 +3,9 @@ yade_scripts/scenes/pipe.toml), on the shared study machinery.
 
     bin/yade -n -x yade_scripts/pipe.py scene=yade_scripts/scenes/pipe.toml out=runs/pipe n_procs=2
 """
-import os
-import sys
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from geometry.pipe import pipe  # noqa: E402
-from yade_scripts.study import Study  # noqa: E402
-
+from scaledem.geometry.pipe import pipe
+from scaledem.study.study import Study
 
 
 def geometry(study):

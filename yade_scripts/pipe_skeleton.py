@@ -14,13 +14,11 @@ particle leaves the coupling's list at fluid step K and comes back at K + 5 (Foa
 exchanges with no particle in the fluid's box: YADE patch 0005).
 """
 import os
-import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from coupling import yadefoam  # noqa: E402
-from geometry.tube import Straight, Tube  # noqa: E402
-from yade_scripts import scene_tools as st  # noqa: E402
+from scaledem.coupling import yadefoam
+from scaledem.geometry.tube import Straight, Tube
+from scaledem.study import scene_tools as st
 
 P = st.parse_args(dict(
     out="runs/skeleton", n_procs=1,
@@ -34,7 +32,7 @@ P = st.parse_args(dict(
 out = os.path.abspath(P["out"])
 case = os.path.join(out, "case")
 
-from yade import O  # noqa: E402
+from yade import O
 
 tube = Tube(Straight(P["length"]), P["diameter"] / 2, n_core=P["n_core"], n_ring=P["n_ring"],
             cell_length=P["cell_length"], core_fraction=0.6)

@@ -4,22 +4,17 @@ duct; adhered mass per wall region (trim, ledge, sump, annulus, bore, duct), pre
 time. A 45 deg sector with rotational periodic seams (fluid: cyclic patches; DEM: SectorSeams).
 
     bin/yade -n -x yade_scripts/ssv.py scene=yade_scripts/scenes/ssv.toml scale=default out=runs/ssv
-    ... resume=1, t_end=, parcel_weight=, fluid_dt=, n_procs=, seed=   (yade_scripts/study.py)
+    ... resume=1, t_end=, parcel_weight=, fluid_dt=, n_procs=, seed=   (scaledem/study/study.py)
 
 Writes in <out> what every study writes (series.csv, regions.csv, vtk/, case/, checkpoint, run.json
 with the valve's Reynolds numbers and time scales); the report: postproc/ssv_report.py <out>.
 """
-import os
-import sys
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from geometry.valve import Valve, coarsened  # noqa: E402
-from yade_scripts.study import Study, StudyError  # noqa: E402
+from scaledem.geometry.valve import Valve, coarsened
+from scaledem.study.study import Study, StudyError
 
 # pipe-flow transition: above it a laminar model of the passage is wrong
 RE_LAMINAR_MAX = 2300.0
-
-
 
 
 def geometry(study):

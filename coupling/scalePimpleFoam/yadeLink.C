@@ -60,7 +60,7 @@ yadeLink::yadeLink(const fvMesh& mesh, bool relaxDrag)
 
 void yadeLink::startWatchdog()
 {
-    // A dead YADE leaves us blocked in MPI_Recv: watch its pid (written by coupling/yadefoam.py)
+    // A dead YADE leaves us blocked in MPI_Recv: watch its pid (written by scaledem/coupling/yadefoam.py)
     // and leave within a second. Our own pid lets YADE watch us the same way.
     {
         std::ofstream(".fluid." + std::to_string(fluidRank_) + ".pid") << ::getpid() << std::endl;

@@ -25,7 +25,7 @@
     sigma and varying T_L (the state's mean at x is b - dt (sigma' g + sigma a' g_a)/(1 - e);
     the flux sigma g mu + (1-g) D' - (dt/2) (sigma^2 V(a))' cancels, V the interval mean's
     variance): what breaks it is a step comparable with k's length of variation (limit in
-    yade_scripts/limits.py). Gradients: fvc::grad of the cell fields each exchange
+    scaledem/study/limits.py). Gradients: fvc::grad of the cell fields each exchange
     (tests/test_fluid.py checks uniform tracers stay uniform). "seed": the random
     generator's seed (each rank adds its number). "maxSigmas" c (default 6): the fluctuation given
     is clipped to c sigma in magnitude (the process itself is not), so a crystal's speed has a

@@ -1,9 +1,0 @@
-"""A straight pipe along +x (scene section [geometry.pipe]): the smallest study geometry."""
-from geometry.tube import Straight, SweptConduit
-
-
-def pipe(g, flow_rate, length=None):
-    """The pipe of section g ([geometry.pipe]) carrying flow_rate [m3/s]."""
-    L = length if length is not None else g["length"]
-    return SweptConduit(Straight(L), g["diameter"], flow_rate, g["n_core"], g["n_ring"], g["cell_length"],
-                        g["segments"])

@@ -1,0 +1,544 @@
+"""The sliding-sleeve valve mock-up (scene section [geometry.valve], SPEC.md section 3b): the
+annulus with entrance 1 (z = 0) and entrance 2 (z = annulus_length, a wall at Q = 0), the sleeve
+wall with its 2 rows of ports, the sleeve bore closed by the sump, the ledge and the duct up to the
+outlet. Built with gmsh's OpenCASCADE kernel (python3-gmsh) and meshed in tetrahedra; the fluid
+mesh goes to OpenFOAM through gmshToFoam, and the YADE facets are the same mesh's wall triangles,
+so fluid and DEM walls coincide.
+
+A sector of `sector` degrees (default 45: 8-fold symmetry, one port per row, seams halfway
+between ports) has its two seams meshed as rotated copies of each other (gmsh periodic meshing),
+so OpenFOAM joins them as a cyclic pair with a rotational transform; sector = 360 is the whole
+valve (no seams).
+
+    v = Valve(S["geometry"]["valve"], flow_rate)    (S: yade_scripts/scenes/ssv.toml, loaded)
+    v.mesh()                          gmsh model and mesh (done once)
+    v.write_msh(path)                 gmsh 2.2 mesh with physical groups
+    v.write_polymesh(folder)          constant/polyMesh through gmshToFoam (+ createPatch)
+    tris, region, names = v.wall_regions()
+"""
+import itertools
+import math
+import os
+import shutil
+import tempfile
+import weakref
+
+import numpy as np
+
+from scaledem.geometry.interface import MAX_CELLS, Frame, Injection, MeshTooLarge, StudyGeometry
+from scaledem.foamio.polymesh import cell_centres_and_volumes, read_polymesh
+
+# the keys of [geometry.valve] (their values and meaning: yade_scripts/scenes/ssv.toml, SPEC.md 3b)
+KEYS = ("casing_id", "housing_od", "bore_diameter", "duct_id", "port_diameter", "ports_per_row", "row_z",
+        "port_angle0", "annulus_length", "sump_z", "ledge_z", "duct_top", "trim_margin", "ledge_band", "sump_band",
+        "sector", "cell_size", "port_cell_size", "injection_z", "sleeve_od")
+REGIONS = ("trim", "ledge", "sump", "annulus", "bore", "duct")
+_GMSH_UP = False
+_MODELS = itertools.count()
+
+
+def _check(g):
+    for k in ("casing_id", "housing_od", "bore_diameter", "duct_id", "port_diameter", "annulus_length", "sump_z",
+              "ledge_z", "duct_top", "cell_size", "port_cell_size"):
+        if not g[k] > 0:
+            raise ValueError(f"[geometry.valve] {k} must be > 0, got {g[k]}")
+    if not g["casing_id"] > g["housing_od"] > g["bore_diameter"]:
+        raise ValueError("[geometry.valve] needs casing_id > housing_od > bore_diameter (annulus outside the sleeve wall)")
+    if not g["housing_od"] > g["sleeve_od"] > g["bore_diameter"]:
+        raise ValueError("[geometry.valve] needs housing_od > sleeve_od > bore_diameter (the sliding gap lies in the port wall)")
+    if not g["housing_od"] > g["duct_id"] > g["bore_diameter"]:
+        raise ValueError("[geometry.valve] needs housing_od > duct_id > bore_diameter (the ledge is the step from the bore to the duct)")
+    if not 0 < g["sump_z"] < min(g["row_z"]) - g["port_diameter"] / 2:
+        raise ValueError("[geometry.valve] sump_z must be above 0 and below the lower ports")
+    if not max(g["row_z"]) + g["port_diameter"] / 2 < g["ledge_z"] < g["annulus_length"] < g["duct_top"]:
+        raise ValueError("[geometry.valve] needs the ports below ledge_z < annulus_length < duct_top")
+    z0, z1 = g["injection_z"]
+    if not 0 <= z0 < z1 < min(g["row_z"]) - g["port_diameter"] / 2:
+        raise ValueError(f"[geometry.valve] injection_z = {list(g['injection_z'])} must be a band z0 < z1 of the annulus "
+                         "between entrance 1 (z = 0) and the lower ports")
+    n = int(g["ports_per_row"])
+    if n < 1:
+        raise ValueError(f"[geometry.valve] ports_per_row must be >= 1, got {n}")
+    if not 360.0 % g["sector"] == 0 or (360.0 / g["sector"]) > n or n % round(360.0 / g["sector"]):
+        raise ValueError(f"[geometry.valve] sector must divide 360 degrees into a whole number of parts that each "
+                         f"hold the same ports ({n} per row), got {g['sector']}")
+    half_gap = math.radians(180.0 / n) * g["bore_diameter"] / 2
+    if g["port_diameter"] / 2 >= half_gap:
+        raise ValueError(f"[geometry.valve] ports of {g['port_diameter']} m overlap at the bore ({n} per row)")
+    if g["sector"] < 360.0 - 1e-9:   # a port across a seam has no rotated partner at the other
+        w = math.degrees(math.asin(min(1.0, g["port_diameter"] / g["bore_diameter"])))   # half-width at the bore
+        for k in range(n):
+            a = (g["port_angle0"] + 360.0 * k / n) % g["sector"]
+            if not w < a < g["sector"] - w:
+                raise ValueError(f"[geometry.valve] port_angle0 = {g['port_angle0']:g} deg puts a port across the sector's "
+                                 f"seam (its axis {a:.3g} deg into a {g['sector']:g} deg sector, half-width {w:.3g} deg "
+                                 f"at the bore)")
+
+
+def coarsened(g, factor, **changes):
+    """[geometry.valve] keys g with both cell sizes times factor (a scale's mesh_factor), and changes."""
+    return dict(g, cell_size=factor * g["cell_size"], port_cell_size=factor * g["port_cell_size"], **changes)
+
+
+def annular_profile(r, r_in, r_out, mean_velocity):
+    """Developed laminar axial velocity in the annulus r_in < r < r_out with mean
+    mean_velocity (Bird, Stewart & Lightfoot, Transport Phenomena, section 2.4); 0 outside."""
+    k = r_in / r_out
+    rho = np.clip(np.asarray(r, float) / r_out, k, 1.0)
+    L = math.log(1 / k)
+    shape = 1 - rho ** 2 + (1 - k ** 2) * np.log(rho) / L
+    mean = 0.5 * ((1 - k ** 4) / (1 - k ** 2) - (1 - k ** 2) / L)
+    return mean_velocity * shape / mean
+
+
+class Valve(StudyGeometry):
+    def __init__(self, g, flow_rate=0.0):
+        """g: the [geometry.valve] keys (KEYS); flow_rate [m3/s] through the whole
+        valve at entrance 1 (a sector carries its share)."""
+        unknown, missing = set(g) - set(KEYS), [k for k in KEYS if k not in g]
+        if unknown:
+            raise ValueError(f"[geometry.valve] unknown keys: {', '.join(sorted(unknown))}; known: {', '.join(KEYS)}")
+        if missing:
+            raise ValueError(f"[geometry.valve] missing keys: {', '.join(missing)}")
+        self.g = dict(g)
+        self.g["row_z"] = tuple(float(z) for z in self.g["row_z"])
+        if len(self.g["injection_z"]) != 2:
+            raise ValueError(f"[geometry.valve] injection_z must be [z0, z1], got {self.g['injection_z']}")
+        self.g["injection_z"] = tuple(float(z) for z in self.g["injection_z"])
+        _check(self.g)
+        if not flow_rate >= 0:
+            raise ValueError(f"Valve: flow_rate must be >= 0, got {flow_rate}")
+        self._meshed = False
+        r = self.r
+        self.flow_rate = float(flow_rate) * self.g["sector"] / 360.0
+        self.mean_velocity = self.flow_rate / self.flow_area
+        self.volume = self.nominal_volume()
+        # a lower bound of gmsh's cell count before meshing (regular tetrahedra of the largest size,
+        # 8.5 per cube; the ports at their size): 5.0e3 and 4.0e4 against 16.5k and 115k at mesh factor 2 and 1
+        g = self.g
+        ports = int(g["ports_per_row"]) * len(g["row_z"]) * g["sector"] / 360 * math.pi * r["port"] ** 2 * (
+            r["housing"] - r["bore"])
+        low = 8.5 * (self.volume / g["cell_size"] ** 3 + ports / g["port_cell_size"] ** 3)
+        if low > MAX_CELLS:
+            raise MeshTooLarge(f"[geometry.valve] the mesh would have at least {low:.3g} cells (cell_size {g['cell_size']:g} m, "
+                               f"port_cell_size {g['port_cell_size']:g} m, mesh factor included), more than {MAX_CELLS:.0e}")
+        a = math.radians(self.g["sector"] / 2)
+        r_m = 0.5 * (r["housing"] + r["casing"])
+        self.inlet = Frame(np.array([r_m * math.cos(a), r_m * math.sin(a), 0.0]), np.array([0, 0, 1.0]), r["casing"])
+        self.outlet = Frame(np.array([0, 0, self.g["duct_top"]]), np.array([0, 0, 1.0]), r["duct"])
+        self._cells = None
+        # symGaussSeidel diverges across the rotational cyclic seams (coupling/yadefoam.U_SOLVERS)
+        whole = self.g["sector"] >= 360.0 - 1e-9
+        self.u_solver = "smooth" if whole else "krylov"
+        self.seams = None if whole else dict(axisPoint=(0.0, 0.0, 0.0), axis=(0.0, 0.0, 1.0), seam0=(1.0, 0.0, 0.0),
+                                              angle=math.radians(self.g["sector"]))
+
+    @property
+    def hydraulic_diameter(self):
+        """The narrower of the annulus (2 x its gap) and a port, for wall-shear estimates."""
+        r = self.r
+        return min(2 * (r["casing"] - r["housing"]), 2 * r["port"])
+
+    def injection(self, d, fraction, flux):
+        """SPEC 3b: the annulus band injection_z "near the trim entrance", over the sector's arc at
+        its share of the rate; centres kept (1 - fraction)/2 of the gap from either wall."""
+        r, (z0, z1) = self.r, self.g["injection_z"]
+        gap = r["casing"] - r["housing"]
+        return Injection(np.array([0.0, 0.0, z0]), np.array([0.0, 0.0, 1.0]), r["housing"] + 0.5 * (1 - fraction) * gap,
+                         r["casing"] - 0.5 * (1 - fraction) * gap, z1 - z0, r["casing"] if flux else 0.0,
+                         r["housing"] if flux else 0.0, (1.0, 0.0, 0.0), math.radians(self.g["sector"]),
+                         self.g["sector"] / 360.0)
+
+    # --- dimensions ------------------------------------------------------------------------------
+    @property
+    def r(self):
+        g = self.g
+        return dict(casing=g["casing_id"] / 2, housing=g["housing_od"] / 2, bore=g["bore_diameter"] / 2,
+                    duct=g["duct_id"] / 2, port=g["port_diameter"] / 2)
+
+    def port_angles(self):
+        """Port axis angles [rad] within the sector."""
+        g = self.g
+        n = int(g["ports_per_row"])
+        angles = [math.radians(g["port_angle0"] + 360.0 * k / n) for k in range(n)]
+        return [a for a in angles if a < math.radians(g["sector"]) - 1e-9]
+
+    def nominal_volume(self):
+        """Fluid volume of the sector from the dimensions (cylinders; the ports as straight
+        cylinders between the bore and housing radii, which the curved walls cut slightly
+        differently) [m3]."""
+        g, r = self.g, self.r
+        f = g["sector"] / 360.0
+        annulus = math.pi * (r["casing"] ** 2 - r["housing"] ** 2) * g["annulus_length"]
+        bore = math.pi * r["bore"] ** 2 * (g["ledge_z"] - g["sump_z"])
+        duct = math.pi * r["duct"] ** 2 * (g["duct_top"] - g["ledge_z"])
+        ports = len(self.port_angles()) * len(g["row_z"]) * math.pi * r["port"] ** 2 * (r["housing"] - r["bore"])
+        return f * (annulus + bore + duct) + ports
+
+    @property
+    def flow_area(self):
+        """Entrance 1 (the annulus ring at z = 0) of the sector [m2]."""
+        r = self.r
+        return self.g["sector"] / 360.0 * math.pi * (r["casing"] ** 2 - r["housing"] ** 2)
+
+    def passage_numbers(self, rho, mu, gravity_z):
+        """Reynolds numbers of the passages and the crystals' time scales at the whole valve's
+        flow rate (SPEC.md 3b's derived numbers; the run writes them to run.json)."""
+        g, r = self.g, self.r
+        Q = self.flow_rate * 360.0 / g["sector"]
+        n_ports = int(g["ports_per_row"]) * len(g["row_z"])
+        u = dict(annulus=Q / (math.pi * (r["casing"] ** 2 - r["housing"] ** 2)), ports=Q / (n_ports * math.pi * r["port"] ** 2),
+                 bore=Q / (math.pi * r["bore"] ** 2), duct=Q / (math.pi * r["duct"] ** 2))
+        D = dict(annulus=2 * (r["casing"] - r["housing"]), ports=2 * r["port"], bore=2 * r["bore"], duct=2 * r["duct"])
+        Re = {k: rho * u[k] * D[k] / mu for k in u}
+        z_port = min(g["row_z"]) - r["port"]
+        whole = self.volume * 360.0 / g["sector"]
+        # plug-flow estimates at the passages' mean velocities, leg by leg
+        to_ports = (z_port - g["injection_z"][1]) / u["annulus"]
+        to_ledge = to_ports + (g["ledge_z"] - z_port) / u["bore"]
+        return dict(
+            reynolds=Re, mean_velocity_m_s=u, hydraulic_diameter_m=D,
+            transit_to_ports_s=to_ports, transit_to_ledge_s=to_ledge,
+            transit_to_outlet_s=to_ledge + (g["duct_top"] - g["ledge_z"]) / u["duct"],
+            residence_s=whole / Q if Q > 0 else math.inf, valve_volume_m3=whole,
+            hydrostatic_head_Pa=rho * abs(gravity_z) * g["duct_top"],
+            geometry="assumed (SPEC.md 3b): the seed gives only the 16 x 32 mm ports")
+
+    # --- the gmsh model -------------------------------------------------------------------------
+    def mesh(self):
+        """Builds and meshes the gmsh model (once). Physical groups: volume 'fluid'; surfaces
+        'inlet', 'outlet', 'wall', and with a sector 'seam0' (theta = 0) and 'seam1' (theta =
+        sector), the latter meshed as seam0 rotated by the sector angle."""
+        if self._meshed:
+            return
+        import gmsh
+        g, r = self.g, self.r
+        global _GMSH_UP
+        if not _GMSH_UP:   # gmsh 4.8 (Debian 12) has no isInitialized()
+            gmsh.initialize(["-noenv"])
+            _GMSH_UP = True
+        gmsh.option.setNumber("General.Terminal", 0)
+        # a model of its own: gmsh has one current model per process, and another Valve's would
+        # otherwise be what this one's wall triangles and .msh are read from
+        self._model = f"valve{next(_MODELS)}"
+        gmsh.model.add(self._model)
+        occ = gmsh.model.occ
+        sector = math.radians(g["sector"])
+        whole = g["sector"] >= 360.0 - 1e-9
+        ang = dict() if whole else dict(angle=sector)
+        outer = occ.addCylinder(0, 0, 0, 0, 0, g["annulus_length"], r["casing"], **ang)
+        inner = occ.addCylinder(0, 0, -1e-3, 0, 0, g["annulus_length"] + 2e-3, r["housing"], **ang)
+        annulus, _ = occ.cut([(3, outer)], [(3, inner)])
+        bore = occ.addCylinder(0, 0, g["sump_z"], 0, 0, g["ledge_z"] - g["sump_z"], r["bore"], **ang)
+        duct = occ.addCylinder(0, 0, g["ledge_z"], 0, 0, g["duct_top"] - g["ledge_z"], r["duct"], **ang)
+        # ports from inside the bore to inside the annulus: the union trims them to the walls
+        # (each end disk wholly inside the bore or the annulus, so the union leaves no pocket)
+        r0 = 0.98 * math.sqrt(r["bore"] ** 2 - r["port"] ** 2)
+        r1 = 0.5 * (r["housing"] + math.sqrt(r["casing"] ** 2 - r["port"] ** 2))
+        ports = []
+        for z in g["row_z"]:
+            for a in self.port_angles():
+                c, s = math.cos(a), math.sin(a)
+                ports.append((3, occ.addCylinder(r0 * c, r0 * s, z, (r1 - r0) * c, (r1 - r0) * s, 0, r["port"])))
+        fluid, _ = occ.fuse(annulus, [(3, bore), (3, duct)] + ports)
+        occ.synchronize()
+        if len(fluid) != 1:
+            raise RuntimeError(f"Valve: the fluid is {len(fluid)} pieces, expected one (check the dimensions)")
+        vol = fluid[0][1]
+        surfs = [t for _, t in gmsh.model.getBoundary(fluid, oriented=False)]
+        inlet, outlet, seam0, seam1, wall = [], [], [], [], []
+        for t in surfs:
+            x0, y0, z0, x1, y1, z1 = gmsh.model.getBoundingBox(2, t)
+            cx, cy, cz = occ.getCenterOfMass(2, t)
+            tol = 1e-6   # OpenCASCADE's boxes are enlarged by its tolerance
+            if z1 - z0 < tol and abs(cz) < tol:
+                inlet.append(t)
+            elif z1 - z0 < tol and abs(cz - g["duct_top"]) < tol:
+                outlet.append(t)
+            elif not whole and y1 - y0 < tol and abs(cy) < tol:
+                seam0.append(t)
+            elif not whole and abs(cy * math.cos(sector) - cx * math.sin(sector)) < tol and self._planar(t, sector):
+                seam1.append(t)
+            else:
+                wall.append(t)
+        if not (inlet and outlet) or (not whole and len(seam0) != len(seam1)):
+            raise RuntimeError(f"Valve: boundary not recognised (inlet {inlet}, outlet {outlet}, seams {seam0} / {seam1})")
+        # mesh size: finer around the ports (where the flow accelerates)
+        gmsh.option.setNumber("Mesh.MeshSizeMax", g["cell_size"])
+        gmsh.option.setNumber("Mesh.MeshSizeMin", g["port_cell_size"])
+        gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 12)
+        field = gmsh.model.mesh.field
+        d = field.add("Distance")
+        port_surfs = [t for t in wall if self._on_port(t)]
+        field.setNumbers(d, "FacesList", port_surfs)   # gmsh 4.8's name (later: SurfacesList)
+        th = field.add("Threshold")
+        field.setNumber(th, "InField", d)
+        field.setNumber(th, "SizeMin", g["port_cell_size"])
+        field.setNumber(th, "SizeMax", g["cell_size"])
+        field.setNumber(th, "DistMin", 0.5 * r["port"])
+        field.setNumber(th, "DistMax", 2.5 * r["port"])
+        field.setAsBackgroundMesh(th)
+        if not whole:
+            c, s = math.cos(sector), math.sin(sector)
+            rot = [c, -s, 0, 0, s, c, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]   # theta -> theta + sector
+            for t1 in seam1:
+                t0 = self._rotated_partner(t1, seam0, -sector)
+                gmsh.model.mesh.setPeriodic(2, [t1], [t0], rot)
+        gmsh.model.setPhysicalName(3, gmsh.model.addPhysicalGroup(3, [vol]), "fluid")
+        for name, ts in (("inlet", inlet), ("outlet", outlet), ("wall", wall), ("seam0", seam0), ("seam1", seam1)):
+            if ts:
+                gmsh.model.setPhysicalName(2, gmsh.model.addPhysicalGroup(2, ts), name)
+        gmsh.option.setNumber("Mesh.Algorithm3D", 1)   # Delaunay
+        gmsh.model.mesh.generate(3)
+        self._wall_surfaces = wall
+        self._meshed = True
+
+    def _planar(self, t, angle):
+        """Surface t lies in the half-plane theta = angle through the axis."""
+        import gmsh
+        n = np.array([-math.sin(angle), math.cos(angle), 0.0])
+        pts = np.array(gmsh.model.getValue(2, t, self._params(t))).reshape(-1, 3)
+        return np.abs(pts @ n).max() < 1e-6
+
+    @staticmethod
+    def _params(t):
+        import gmsh
+        lo, hi = gmsh.model.getParametrizationBounds(2, t)
+        u = np.linspace(lo[0], hi[0], 4)
+        v = np.linspace(lo[1], hi[1], 4)
+        return np.array([[a, b] for a in u for b in v]).ravel().tolist()
+
+    def _on_port(self, t):
+        """Surface t is a port's wall (its centre between the bore and the housing radii)."""
+        import gmsh
+        cx, cy, _ = gmsh.model.occ.getCenterOfMass(2, t)
+        rc = math.hypot(cx, cy)
+        return self.r["bore"] + 1e-6 < rc < self.r["housing"] - 1e-6
+
+    @staticmethod
+    def _rotated_partner(t1, candidates, angle):
+        """The surface of candidates whose centre of mass is that of t1 rotated by angle."""
+        import gmsh
+        c1 = np.array(gmsh.model.occ.getCenterOfMass(2, t1))
+        c, s = math.cos(angle), math.sin(angle)
+        want = np.array([c * c1[0] - s * c1[1], s * c1[0] + c * c1[1], c1[2]])
+        d = [np.linalg.norm(np.array(gmsh.model.occ.getCenterOfMass(2, t)) - want) for t in candidates]
+        k = int(np.argmin(d))
+        if d[k] > 1e-6:
+            raise RuntimeError(f"Valve: no seam surface matches surface {t1} rotated by {math.degrees(angle):g} deg")
+        return candidates[k]
+
+    # --- outputs ----------------------------------------------------------------------------------
+    def write_msh(self, path):
+        import gmsh
+        self.mesh()
+        gmsh.option.setNumber("Mesh.MshFileVersion", 2.2)
+        gmsh.model.setCurrent(self._model)
+        gmsh.write(path)
+
+    def wall_triangles(self):
+        """(T,3,3) wall triangles of the mesh, oriented with their normals out of the fluid."""
+        import gmsh
+        self.mesh()
+        gmsh.model.setCurrent(self._model)
+        tags, xyz, _ = gmsh.model.mesh.getNodes()
+        where = np.zeros(int(tags.max()) + 1, int)
+        where[tags] = np.arange(len(tags))
+        xyz = np.asarray(xyz).reshape(-1, 3)
+        tris, walls = [], []
+        for t in self._wall_surfaces:
+            types, _, nodes = gmsh.model.mesh.getElements(2, t)
+            for ty, nd in zip(types, nodes):
+                if ty != 2:
+                    raise RuntimeError(f"Valve: wall surface {t} has elements of gmsh type {ty}, expected triangles")
+                walls.append(np.asarray(nd, int).reshape(-1, 3))
+                tris.append(xyz[where[walls[-1]]])
+        tris = np.concatenate(tris)
+        # out of the fluid, away from the tetrahedron each wall triangle bounds (gmsh's surface
+        # orientation follows the CAD faces, not the fluid)
+        _, _, tets = gmsh.model.mesh.getElements(3)
+        tets = np.concatenate([np.asarray(t, int) for t in tets]).reshape(-1, 4)
+        faces = np.concatenate([tets[:, [1, 2, 3]], tets[:, [0, 2, 3]], tets[:, [0, 1, 3]], tets[:, [0, 1, 2]]])
+        opposite = np.concatenate([tets[:, 0], tets[:, 1], tets[:, 2], tets[:, 3]])
+        key = _face_keys(faces)
+        order = np.argsort(key)
+        wall_nodes = np.concatenate(walls)
+        k = np.searchsorted(key[order], _face_keys(wall_nodes))
+        if not np.array_equal(key[order][np.minimum(k, len(key) - 1)], _face_keys(wall_nodes)):
+            raise RuntimeError("Valve: a wall triangle bounds no tetrahedron of the mesh")
+        inward = xyz[where[opposite[order][k]]] - tris.mean(axis=1)
+        n = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
+        flip = (n * inward).sum(axis=1) > 0
+        tris[flip] = tris[flip][:, [0, 2, 1]]
+        return tris
+
+    def _inside(self, pts):
+        """Points inside the fluid, from the dimensions (cylinders and port cylinders)."""
+        g, r = self.g, self.r
+        x, y, z = pts[:, 0], pts[:, 1], pts[:, 2]
+        rr = np.hypot(x, y)
+        ann = (rr > r["housing"]) & (rr < r["casing"]) & (z > 0) & (z < g["annulus_length"])
+        bore = (rr < r["bore"]) & (z > g["sump_z"]) & (z < g["ledge_z"])
+        duct = (rr < r["duct"]) & (z > g["ledge_z"]) & (z < g["duct_top"])
+        return ann | bore | duct | self._near_port(pts, r["port"], r["housing"])
+
+    def _near_port(self, pts, radius, reach=math.inf):
+        """Points within `radius` of a port's axis, on its side of the axis of the valve and less
+        than `reach` from it."""
+        out = np.zeros(len(pts), bool)
+        for zc in self.g["row_z"]:
+            for a in self.port_angles():
+                axis = np.array([math.cos(a), math.sin(a), 0.0])
+                along = pts[:, :2] @ axis[:2]
+                off = pts - np.outer(along, axis) - np.array([0, 0, zc])
+                out |= (np.linalg.norm(off, axis=1) < radius) & (along > 0) & (along < reach)
+        return out
+
+    def sliding_gap_facets(self, tris, band):
+        """Facets of the port walls whose centres lie within `band` of the sliding gap, the cylinder
+        r = sleeve_od/2 where the sleeve's port edge slides past the housing's (the clearance itself
+        is not meshed): the deposit that must be sheared to move the sleeve."""
+        g, r = self.g, self.r
+        c = tris.mean(axis=1)
+        rr = np.hypot(c[:, 0], c[:, 1])
+        sag = g["port_cell_size"] ** 2 / (4 * r["port"])
+        on_wall = self._near_port(c, r["port"] + sag) & ~self._near_port(c, r["port"] - sag)
+        return on_wall & (np.abs(rr - g["sleeve_od"] / 2) < band)
+
+    def wall_regions(self):
+        """(triangles (T,3,3), region name per triangle, region names in order), SPEC.md 3b:
+        trim (port walls and walls within trim_margin of a port's edge), ledge (the ledge face and
+        the duct wall up to ledge_band above it), sump (the bore's bottom and its wall below
+        sump_band), annulus (its walls and entrance 2), bore (the rest of the sleeve bore), duct."""
+        g, r = self.g, self.r
+        tris = self.wall_triangles()
+        c = tris.mean(axis=1)
+        rr, z = np.hypot(c[:, 0], c[:, 1]), c[:, 2]
+        near_port = self._near_port(c, r["port"] + g["trim_margin"])
+        # a facet's centre is off the curved wall by up to its sagitta, h^2 / (8 R): radii are
+        # compared within twice the largest (cells of cell_size on the bore)
+        tol = 1e-6
+        sag = g["cell_size"] ** 2 / (4 * r["bore"])
+        trim = near_port & (rr > r["bore"] - sag) & (rr < r["housing"] + sag)
+        ledge = ~trim & (((np.abs(z - g["ledge_z"]) < tol) & (rr > r["bore"] - sag) & (rr < r["duct"] + sag))
+                         | ((np.abs(rr - r["duct"]) < sag) & (z < g["ledge_z"] + g["ledge_band"])))
+        sump = ~trim & ~ledge & (rr < r["bore"] + sag) & (z < g["sump_band"])
+        annulus = ~trim & ~ledge & ~sump & (rr > r["housing"] - sag)
+        bore = ~trim & ~ledge & ~sump & ~annulus & (z < g["ledge_z"] + tol)
+        region = np.full(len(c), "duct", dtype=object)
+        for name, m in (("trim", trim), ("ledge", ledge), ("sump", sump), ("annulus", annulus), ("bore", bore)):
+            region[m] = name
+        return tris, list(region), list(REGIONS)
+
+    def write_polymesh(self, folder):
+        """constant/polyMesh at folder: gmshToFoam of the mesh, the seams joined as a cyclic pair
+        with the sector's rotational transform (createPatch), walls in one patch 'wall'. Converted
+        once per Valve (the cells' order, which cell_centres() gives, is the written mesh's)."""
+        self._convert()
+        if os.path.exists(folder):
+            shutil.rmtree(folder)
+        shutil.copytree(self._polymesh, folder)
+
+    def _convert(self):
+        """The OpenFOAM polyMesh of the gmsh mesh, in a folder of its own, and what the study
+        asks of it (points, cells, inlet faces)."""
+        if self._cells is not None:
+            return
+        from scaledem.foamio.case import foam_run, minimal_system, write_foam_dict
+        self.mesh()
+        work = tempfile.mkdtemp(prefix="valve_mesh_")
+        weakref.finalize(self, shutil.rmtree, work, True)   # removed with the object
+        minimal_system(work, "gmshToFoam")
+        msh = os.path.join(work, "valve.msh")
+        self.write_msh(msh)
+        foam_run(["gmshToFoam", msh], work)
+        if self.g["sector"] < 360.0 - 1e-9:
+            write_foam_dict(os.path.join(work, "system", "createPatchDict"), _cyclic_dict(self.g["sector"]))
+            foam_run(["createPatch", "-overwrite"], work)
+        self._polymesh = os.path.join(work, "constant", "polyMesh")
+        _set_wall_types(os.path.join(self._polymesh, "boundary"))
+        pts, faces, owner, neighbour, patches = read_polymesh(self._polymesh)
+        self.points = pts
+        cen, vol = cell_centres_and_volumes(pts, faces, owner, neighbour)
+        self._cells = dict(centres=cen, volumes=vol)
+        start, n = patches["inlet"]
+        tri = np.array([pts[f] for f in faces[start:start + n]])   # gmshToFoam's inlet faces are triangles
+        self.inlet_face_centres = tri.mean(1)
+        self.inlet_face_areas = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+
+    # --- the study geometry interface (scaledem/geometry/interface.py) -------------------------------------
+    def _written(self):
+        self._convert()
+        return self._cells
+
+    def cell_centres(self):
+        return self._written()["centres"]
+
+    @property
+    def n_cells(self):
+        return len(self._written()["volumes"])
+
+    def min_cell_width(self):
+        """Edge of the regular tetrahedron with the smallest cell's volume [m]."""
+        return float((6 * math.sqrt(2) * self._written()["volumes"].min()) ** (1 / 3))
+
+    def bounds(self):
+        self._convert()
+        return self.points.min(0), self.points.max(0)
+
+    def initial_velocity(self, x):
+        """The developed annular profile in the annulus below the lower ports, at rest elsewhere
+        (the precursor develops the rest)."""
+        x = np.asarray(x, float).reshape(-1, 3)
+        r, g = np.hypot(x[:, 0], x[:, 1]), self.g
+        u = np.zeros_like(x)
+        below = (r > self.r["housing"]) & (x[:, 2] < min(g["row_z"]) - g["port_diameter"])
+        u[below, 2] = annular_profile(r[below], self.r["housing"], self.r["casing"], self.mean_velocity)
+        return u
+
+    def entrance_walls(self, length):
+        """Wall triangles whose centre is within `length` of entrance 1 (z), and how far up the
+        farthest of them reaches [m]."""
+        tris = self.wall_triangles()
+        mask = tris.mean(axis=1)[:, 2] < length
+        return mask, float(tris[mask][:, :, 2].max()) if mask.any() else 0.0
+
+    def inlet_velocity(self):
+        """Entrance 1: the developed laminar annular profile at the inlet face centres, axial."""
+        self._convert()
+        c = self.inlet_face_centres
+        u = np.zeros_like(c)
+        u[:, 2] = annular_profile(np.hypot(c[:, 0], c[:, 1]), self.r["housing"], self.r["casing"], self.mean_velocity)
+        return u
+
+
+def _face_keys(f):
+    """One integer per triangle of node tags (F,3), whatever their order."""
+    f = np.sort(np.asarray(f, np.int64), axis=1)
+    if f.max() >= 1 << 21:
+        raise RuntimeError("Valve: more than 2 million mesh nodes")
+    return (f[:, 0] << 42) | (f[:, 1] << 21) | f[:, 2]
+
+
+
+def _cyclic_dict(sector):
+    """createPatchDict: seam1 (theta = sector) and seam0 (theta = 0) as one cyclic pair, the
+    transform a rotation about z."""
+    pair = ("    {{\n        name {me};\n        patchInfo\n        {{\n            type cyclic;\n"
+            "            neighbourPatch {other};\n            transform rotational;\n"
+            "            rotationAxis (0 0 1);\n            rotationCentre (0 0 0);\n"
+            "            rotationAngle {angle:g};\n        }}\n        constructFrom patches;\n"
+            "        patches ({src});\n    }}\n")
+    return ("pointSync false;\npatches\n(\n"
+            + pair.format(me="cyclic0", other="cyclic1", angle=sector, src="seam0")
+            + pair.format(me="cyclic1", other="cyclic0", angle=-sector, src="seam1") + ");\n")
+
+
+def _set_wall_types(boundary):
+    """gmshToFoam makes every patch a 'patch': the walls are walls."""
+    text = open(boundary).read()
+    head, sep, rest = text.partition("wall\n")
+    if not sep:
+        raise RuntimeError(f"Valve: no 'wall' patch in {boundary}")
+    rest = rest.replace("type            patch;", "type            wall;", 1).replace("type patch;", "type wall;", 1)
+    open(boundary, "w").write(head + sep + rest)
