@@ -35,6 +35,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.stats import spread  # noqa: E402
 from scaledem.foamio.foam_fields import read_csv, region_names  # noqa: E402
+from scaledem.physics import sticking_edge  # noqa: E402
 from scaledem.study import capture_validity, scene_file  # noqa: E402
 from scaledem.study.scene_tools import parse_args, write_json  # noqa: E402
 
@@ -67,7 +68,7 @@ def sticking():
     rows = done.setdefault("sticking", {}).setdefault("rows", [])
     seen = {(r["n"], r["angle"], r["v_over_edge"]) for r in rows}
     for n in (1, 2, 4, 8):
-        edge = capture_validity.sticking_edge(F, k["range_pw"], n * m, e)
+        edge = sticking_edge(F, k["range_pw"], n * m, e)
         for angle in (0, 60):
             for ratio in (0.1, 0.3, 0.5, 0.7, 1.0, 1.4, 2.0):
                 if (n, angle, ratio) in seen:

@@ -9,7 +9,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from scaledem.study import scene_tools as st  # noqa: E402
-from scaledem.study.scene_file import STANDARD_GRAVITY  # noqa: E402
+from scaledem.physics import STANDARD_GRAVITY  # noqa: E402
 from yade import O, utils  # noqa: E402
 import yade  # noqa: E402
 

@@ -38,6 +38,7 @@ from scaledem.geometry.coil import coil  # noqa: E402
 from scaledem.geometry.interface import points_on_walls  # noqa: E402
 from scaledem.analysis.calibrate import events_for_interval, rate_as_B  # noqa: E402
 from scaledem.foamio.foam_fields import read_csv  # noqa: E402
+from scaledem.physics import wall_drag  # noqa: E402
 from scaledem.study import scene_file  # noqa: E402
 from scaledem.study.scene_tools import parse_args  # noqa: E402
 
@@ -135,7 +136,7 @@ rho, mu = S["fluid"]["rho"], S["fluid"]["mu"]
 D, d = S["geometry"]["coil"]["inner_diameter"], S["crystals"]["d"]
 U = scene_file.flow_rate(S) / (np.pi / 4 * D ** 2)
 G = 8 * U / D
-F_gcb = 1.7005 * 6 * np.pi * mu * (d / 2) ** 2 * G
+F_gcb = wall_drag(mu, d / 2, G)[0]
 dp_gcb = F_gcb / (np.pi / 4 * D ** 2)
 Re_a = rho * G * d / 2 * d / mu        # the crystal's Reynolds number at its centre's velocity G a: not creeping flow
 A_piece = float(np.mean([r["dp_Pa"][0] for r in res["replays"].values()]))

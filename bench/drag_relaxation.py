@@ -22,7 +22,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 sys.path.insert(0, os.path.join(REPO, "tests"))
 from references import cd_morsi_alexander  # noqa: E402
-from scaledem.study.scene_file import STANDARD_GRAVITY as G  # noqa: E402
+from scaledem.physics import STANDARD_GRAVITY as G  # noqa: E402
 from scaledem.study.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(ratios="0.1,0.3,1,2,3,10,30"), sys.argv[1:])

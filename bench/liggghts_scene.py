@@ -24,7 +24,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from bench import packed_positions as pp  # noqa: E402
-from scaledem.study.scene_file import STANDARD_GRAVITY  # noqa: E402
+from scaledem.physics import STANDARD_GRAVITY  # noqa: E402
 from scaledem.study.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(pos="", n=1000, warmup=100, steps=500, E=1e7, rho=2500.0, mu=0.7, e=1.0, skin=0.1, out="", log=""))

@@ -31,6 +31,7 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.resumable import Record  # noqa: E402
+from scaledem.physics import relaxation_time  # noqa: E402
 from scaledem.study import scene_file  # noqa: E402
 from scaledem.study.scene_tools import parse_args  # noqa: E402
 
@@ -82,7 +83,7 @@ def main():
     P = parse_args(dict(t_end=1.5, weight=1000.0,
                         variants="3.125e-4:0.3,3.125e-4:1,3.125e-4:3,1e-3:3,3.125e-3:3,1e-2:3,1e-3:3:0"), sys.argv[1:])
     S = scene_file.load(SCENE)
-    g, tau = S["geometry"]["valve"], S["crystals"]["rho"] * S["crystals"]["d"] ** 2 / (18 * S["fluid"]["mu"])
+    g, tau = S["geometry"]["valve"], relaxation_time(S["crystals"]["rho"], S["crystals"]["d"], S["fluid"]["mu"])
     rec = Record("bench/valve_exchange.json", "bench/valve_exchange.py", P, one_line=True)
     allowed = S["crystals"]["d"] / 2 + S["contact"]["range_pw"]
     rec.data.update(relaxation_time_s=tau, range_pw_m=S["contact"]["range_pw"], reference=REFERENCE,

@@ -15,7 +15,7 @@ from scaledem.coupling import deposit_file  # noqa: E402
 from scaledem.geometry.box import Box  # noqa: E402
 from scaledem.foamio.foam_fields import read_csv  # noqa: E402
 from scaledem.study import scene_tools as st  # noqa: E402
-from scaledem.study.scene_file import STANDARD_GRAVITY  # noqa: E402
+from scaledem.physics import STANDARD_GRAVITY  # noqa: E402
 from yade import O  # noqa: E402
 
 case_name = sys.argv[1]

@@ -429,7 +429,7 @@ def test_full_law_sticks_below_the_energy_edge_and_bounces_out_above(ratio, stic
     import math
     import sys
     sys.path.insert(0, REPO)
-    from scaledem.study.capture_validity import sticking_edge
+    from scaledem.physics import sticking_edge
     r, rho, E, e, f_adh, rpw = 12.5e-6, 2795.0, 1e8, 0.3, 1e5, 86.8e-6
     m = rho * 4 / 3 * math.pi * r ** 3
     F = f_adh * 9.81 * m

@@ -18,7 +18,7 @@ from scaledem.coupling import yadefoam  # noqa: E402
 from scaledem.foamio import case as foam_case  # noqa: E402
 from scaledem.geometry.tube import Straight, Tube  # noqa: E402
 from scaledem.foamio import foam_fields  # noqa: E402
-from scaledem.study.scene_file import STANDARD_GRAVITY as G  # noqa: E402
+from scaledem.physics import STANDARD_GRAVITY as G  # noqa: E402
 
 
 def read_dp(case):

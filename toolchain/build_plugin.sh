@@ -5,7 +5,8 @@
 . "$(dirname "$0")/common.sh"
 [ -f "$YADE_BUILD/CMakeFiles/pkg_dem.dir/flags.make" ] || die "YADE build tree missing ($YADE_BUILD); run toolchain/build_yade.sh"
 # YADE patches can change headers the plugin includes (FoamCoupling.hpp): they are part of the key
-h=$(files_hash "$REPO"/yade_plugin/*.cpp "$REPO"/yade_plugin/*.hpp "$REPO"/yade_plugin/Makefile "$REPO"/toolchain/patches/yade/*.patch)
+# scaledem/physics.py: the constants the plugin shares with Python are generated from it
+h=$(files_hash "$REPO"/yade_plugin/*.cpp "$REPO"/yade_plugin/*.hpp "$REPO"/yade_plugin/Makefile "$REPO"/toolchain/patches/yade/*.patch "$REPO"/scaledem/physics.py)
 out=$SCALEDEM_CACHE/plugin-$YADE_KEY-$h
 link=$YADE_LIBDIR/scaledem/libscaledem.so
 if [ ! -f "$out/libscaledem.so" ]; then

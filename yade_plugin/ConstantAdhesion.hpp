@@ -10,12 +10,13 @@
 #include <pkg/dem/FrictPhys.hpp>
 #include <pkg/dem/ScGeom.hpp>
 
+#include "ScaledemPhysics.hpp"
+
 namespace yade {
 
-// g in F_adh = f_adh*g*min(m_i,m_j): the seed gives f_adh as adhesion over weight, so this is
-// the standard g as a unit, whatever the scene's gravity (the one definition in the plugin;
-// Python's is yade_scripts/scene_file.STANDARD_GRAVITY).
-constexpr Real standardGravity = 9.81;
+// standardGravity, g in F_adh = f_adh*g*min(m_i,m_j): the seed gives f_adh as adhesion over weight,
+// so g is the standard g as a unit, whatever the scene's gravity. Generated at build time from
+// scaledem/physics.py (STANDARD_GRAVITY), the one definition of it.
 
 class AdhesiveFrictMat : public FrictMat {
 public:

@@ -13,6 +13,12 @@ $(OUT)/libscaledem.so: $(OBJS)
 	$(CXX) -shared -fopenmp -o $@.tmp $^ -L$(YADE_LIBDIR) -lyade -lpkg_common -lpkg_dem -lpkg_openfoam -Wl,-rpath,$(YADE_LIBDIR)
 	mv $@.tmp $@
 
-$(OUT)/%.o: %.cpp $(wildcard *.hpp)
+# constants shared with Python, generated from their one home
+GEN := $(OUT)/gen/ScaledemPhysics.hpp
+$(GEN): ../scaledem/physics.py
+	@mkdir -p $(OUT)/gen
+	cd .. && /usr/bin/python3 -m scaledem.physics > $@.tmp && mv $@.tmp $@
+
+$(OUT)/%.o: %.cpp $(wildcard *.hpp) $(GEN)
 	@mkdir -p $(OUT)
-	$(CXX) $(CXX_DEFINES) $(CXX_INCLUDES) $(CXX_FLAGS) -I. -c $< -o $@
+	$(CXX) $(CXX_DEFINES) $(CXX_INCLUDES) $(CXX_FLAGS) -I. -I$(OUT)/gen -c $< -o $@

@@ -2,7 +2,6 @@
 plots (pressure, adhered mass, hotspots along the coil) and report.md, from a run folder.
     /usr/bin/python3 postproc/dtb_report.py runs/dtb_case_I_default"""
 import os
-import sys
 
 import numpy as np
 

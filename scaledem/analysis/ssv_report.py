@@ -5,7 +5,6 @@ a run folder of yade_scripts/ssv.py. Masses are of the whole valve (a sector's t
     /usr/bin/python3 postproc/ssv_report.py runs/ssv_default"""
 import json
 import os
-import sys
 
 import numpy as np
 
@@ -13,6 +12,7 @@ from scaledem import REPO
 from scaledem.analysis import acceleration_error, actuation, study_run
 from scaledem.study import limits
 from scaledem.foamio.foam_fields import read_csv, region_names
+from scaledem.physics import relaxation_time, settling_velocity
 from scaledem.study.scene_file import crystal_mass, flow_rate
 
 # the outflow of crystals counts as steady when, over the last STEADY_WINDOW of the run, the mass
@@ -308,8 +308,8 @@ def valve_physics(S, run):
     """Why crystals do or do not reach walls: Stokes number in the ports, settling speed and the
     distance it covers within the run."""
     c, f = S["crystals"], S["fluid"]
-    tau = c["rho"] * c["d"] ** 2 / (18 * f["mu"])
-    w_s = (c["rho"] - f["rho"]) * 9.81 * c["d"] ** 2 / (18 * f["mu"])
+    tau = relaxation_time(c["rho"], c["d"], f["mu"])
+    w_s = settling_velocity(c["rho"], f["rho"], c["d"], f["mu"])
     v = run["valve"]
     return dict(relaxation_time_s=tau, stokes_ports=tau * v["mean_velocity_m_s"]["ports"] / v["hydraulic_diameter_m"]["ports"],
                 settling_m_s=w_s, settling_distance_m=w_s * run["scale"]["t_end"])

@@ -16,6 +16,7 @@ import subprocess
 import sys
 
 from scaledem import REPO
+from scaledem.physics import STANDARD_GRAVITY
 
 SPEEDS = (0.1, 1.0)    # v_t [m/s]: the travel is checked linear between them
 NORMAL_OVER_TANGENTIAL = 0.2
@@ -75,7 +76,7 @@ def measure(p, v_t, normal_ratio=NORMAL_OVER_TANGENTIAL):
     b = O.bodies[s].state
     m, K1 = b.mass, p["E"] * r
     O.dt = 0.02 * math.pi / 2 * (math.sqrt(m / K1) + math.sqrt(m * p["e"] ** 2 / K1))
-    a = p["f_adh"] * 9.81
+    a = p["f_adh"] * STANDARD_GRAVITY
     t_pull = (math.sqrt(v_n * v_n + 2 * a * 0.999 * rpw) - v_n) / a
     t_max = 0.05
     while True:   # until it stops along the wall (a softened contact keeps vibrating along the normal)

@@ -22,22 +22,11 @@ sticking in every case measured, rounded up to 4. Force and moment: 2, the facto
 uncertainty of the estimates (drag in dense cells, moment arm)."""
 import math
 
+from scaledem.physics import sticking_edge, wall_drag
 from scaledem.study import scene_file
 
 THRESHOLD = {"energy": 4.0, "force": 2.0, "moment": 2.0}
 MARGINS = tuple(THRESHOLD)
-
-
-def sticking_edge(F_adh, delta, M, e):
-    """Approach speed at the range's edge above which a body of mass M bounces out [m/s]."""
-    return math.sqrt(2 * F_adh * delta / M) * math.sqrt(1 - e * e) / e
-
-
-def wall_drag(mu, a, G):
-    """Force and torque of a shear flow G on a sphere resting on a wall (Goldman, Cox & Brenner
-    1967; the one formula is tests/references.sphere_on_wall_in_shear, repeated here because the
-    study must not import the tests)."""
-    return 1.7005 * 6 * math.pi * mu * a * a * G, 0.944 * 4 * math.pi * mu * a ** 3 * G
 
 
 def margins(S, speed_sqrt_mass, drag, torque):

@@ -10,6 +10,8 @@ Checked elsewhere, listed here so this is the one table of them (`table()`):
   range per DEM step, relative to a capture surface: checked every step, yade_plugin/Capture.hpp)."""
 import math
 
+from scaledem import physics
+
 # held drag: the fluid's force of an exchange is held until the next; the settling sphere stays
 # within 0.5% at 1 relaxation time m/beta per exchange and diverges at 2 (bench/drag_relaxation.json)
 HELD_INTERVAL_OVER_TAU = 1.0
@@ -76,7 +78,7 @@ class LimitError(ValueError):
 def relaxation_time(S):
     """Stokes relaxation time of a crystal, rho_p d^2 / (18 mu) [s]: m/beta as Re_p -> 0 (at larger
     Re_p the drag is larger and m/beta shorter, so above Re_p ~ 1 this is not conservative)."""
-    return S["crystals"]["rho"] * S["crystals"]["d"] ** 2 / (18 * S["fluid"]["mu"])
+    return physics.relaxation_time(S["crystals"]["rho"], S["crystals"]["d"], S["fluid"]["mu"])
 
 
 def check(kind, S, R, numerics, mean_velocity, cell_size, scale="default"):

@@ -13,6 +13,7 @@ sections (dtb: [seed_fit]); and run scales [scales.<name>].
 import math
 import tomllib
 
+from scaledem.physics import STANDARD_GRAVITY   # g in F_adh = f_adh g m: standard g as a unit, whatever the scene's gravity
 from scaledem.coupling.models import DISPERSION_DRIFTS, DISPERSION_MODELS, FLOW_MODELS
 
 # a key's (check, description, type)
@@ -26,11 +27,6 @@ FLAG = (lambda v: isinstance(v, bool), "true or false", bool)
 def one_of(*names):
     return (lambda v: v in names, "one of " + ", ".join(names), str)
 
-
-# g in F_adh = f_adh g m (the seed's f_adh is adhesion over weight: standard g as a unit, whatever
-# the scene's gravity); the plugin's is standardGravity in yade_plugin/ConstantAdhesion.hpp.
-# Also the magnitude of the scenes' gravity vectors and of the tests' reference gravity.
-STANDARD_GRAVITY = 9.81
 
 # volume flow rate units -> m3/s (the seed gives mL/min for the DTB and m3/day for the valve)
 FLOW_UNITS = {"mL/min": lambda v: v * 1e-6 / 60, "m3/s": lambda v: v, "m3/h": lambda v: v / 3600.0,

@@ -31,6 +31,7 @@ import numpy as np
 
 from scaledem.coupling import wall_shear, yadefoam
 from scaledem.foamio import case as foam_case
+from scaledem.physics import relaxation_time
 from scaledem.study import capture_roll, capture_validity, limits, scene_file
 from scaledem.study.captured_deposit import CapturedDeposit
 from scaledem.study.rested_deposit import RestedDeposit
@@ -218,7 +219,6 @@ class StudyError(SystemExit):
 
 
 DRY_RUN_CRYSTALS = 20
-CAPTURE_SWEPT = 0.5   # CaptureEngine.sweptFraction (its default)
 # groupMasks: crystals in flight keep the injector's 1; walls (and the capture model's deposit
 # crystals) get DEPOSIT_MASK, which shares a bit with the collider's avoidSelfInteractionMask, so the
 # collider pairs crystals with walls and deposit but never wall with wall (the full law's 62k facets
@@ -343,9 +343,11 @@ class Study:
             if flight != N["safety"] and S["forces"]["drag_coupling"] != "relaxed":
                 raise StudyError(f"{self.kind}: [numerics] flight_safety = {flight:g} needs [forces] drag_coupling = "
                                  "\"relaxed\" (the held drag is explicit: its step must resolve the relaxation time)")
-            tau = S["crystals"]["rho"] * d ** 2 / (18 * S["fluid"]["mu"])
+            tau = relaxation_time(S["crystals"]["rho"], d, S["fluid"]["mu"])
             self.flight_speed = 4 * geo.mean_velocity
-            self._dt_flight = (flight * tau, CAPTURE_SWEPT * min(ranges) / 2)   # (relaxation, swept length)
+            from yade import CaptureEngine
+            swept = CaptureEngine().sweptFraction   # the engine's own default: no copy of it here
+            self._dt_flight = (flight * tau, swept * min(ranges) / 2)   # (relaxation, swept length)
             self.dt_capture = min(self._dt_flight[0], self._dt_flight[1] / self.flight_speed)
             self.sub = max(1, math.ceil(self.fluid_dt / self.dt_capture))
         O.dt = self.fluid_dt / self.sub
