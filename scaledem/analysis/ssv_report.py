@@ -12,6 +12,7 @@ from scaledem import REPO
 from scaledem.analysis import acceleration_error, actuation, study_run
 from scaledem.study import limits
 from scaledem.foamio.foam_fields import read_csv, region_names
+from scaledem.geometry.triangles import triangle_areas
 from scaledem.physics import relaxation_time, settling_velocity
 from scaledem.study.scene_file import crystal_mass, flow_rate
 
@@ -69,7 +70,7 @@ def deposit_on_facets(folder, factor, rho):
     if len(pos):
         _, k = cKDTree(tris.mean(axis=1)).query(pos)
         np.add.at(on, k, mass)
-    area = 0.5 * np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1)
+    area = triangle_areas(tris)
     return tris, w["region"], [str(n) for n in w["regions"]], on * factor, area, pos
 
 

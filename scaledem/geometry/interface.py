@@ -103,8 +103,9 @@ def points_on_walls(tris, n, rng, offset=0.0):
     Generator, drawn in a fixed order (triangles, then the two barycentric draws) so a seeded call
     gives the same points (a resumed run rebuilds the same layer)."""
     import numpy as np
+    from scaledem.geometry.triangles import triangle_normals
     t = np.asarray(tris, float)
-    nrm = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
+    nrm = triangle_normals(t)
     area = 0.5 * np.linalg.norm(nrm, axis=1)
     j = np.minimum(np.searchsorted(np.cumsum(area) / area.sum(), rng.random(n)), len(t) - 1)
     a, b = rng.random(n), rng.random(n)

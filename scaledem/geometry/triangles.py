@@ -1,5 +1,17 @@
-"""Triangle geometry of the walls: the distance from points to triangles."""
+"""Triangle geometry of the walls: normals, areas and the distance from points to triangles.
+Triangles are (T,3,3) arrays of their corners."""
 import numpy as np
+
+
+def triangle_normals(tris):
+    """(T,3) normals (b - a) x (c - a), of length twice the triangle's area (right-handed a, b, c)."""
+    t = np.asarray(tris, float)
+    return np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
+
+
+def triangle_areas(tris):
+    """(T,) areas [m2]."""
+    return 0.5 * np.linalg.norm(triangle_normals(tris), axis=1)
 
 
 def _segment_distance(p, a, b):

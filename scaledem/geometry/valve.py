@@ -26,6 +26,7 @@ import weakref
 import numpy as np
 
 from scaledem.geometry.interface import MAX_CELLS, Frame, Injection, MeshTooLarge, StudyGeometry
+from scaledem.geometry.triangles import triangle_areas, triangle_normals
 from scaledem.foamio.polymesh import cell_centres_and_volumes, read_polymesh
 
 # the keys of [geometry.valve] (their values and meaning: yade_scripts/scenes/ssv.toml, SPEC.md 3b)
@@ -367,7 +368,7 @@ class Valve(StudyGeometry):
         if not np.array_equal(key[order][np.minimum(k, len(key) - 1)], _face_keys(wall_nodes)):
             raise RuntimeError("Valve: a wall triangle bounds no tetrahedron of the mesh")
         inward = xyz[where[opposite[order][k]]] - tris.mean(axis=1)
-        n = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
+        n = triangle_normals(tris)
         flip = (n * inward).sum(axis=1) > 0
         tris[flip] = tris[flip][:, [0, 2, 1]]
         return tris
@@ -464,7 +465,7 @@ class Valve(StudyGeometry):
         start, n = patches["inlet"]
         tri = np.array([pts[f] for f in faces[start:start + n]])   # gmshToFoam's inlet faces are triangles
         self.inlet_face_centres = tri.mean(1)
-        self.inlet_face_areas = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+        self.inlet_face_areas = triangle_areas(tri)
 
     # --- the study geometry interface (scaledem/geometry/interface.py) -------------------------------------
     def _written(self):

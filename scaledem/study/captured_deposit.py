@@ -20,6 +20,8 @@ import math
 
 import numpy as np
 
+from scaledem.geometry.triangles import paired_triangle_distance, triangle_normals
+
 N_PROBES = 48
 # archived crystals are written to constant/depositCrystals under keys from here on (YADE reuses an
 # erased body's id)
@@ -44,14 +46,13 @@ class WallDistance:
         c = self.tris.mean(axis=1)
         self.reach = float(np.linalg.norm(self.tris - c[:, None, :], axis=2).max())
         self.tree = cKDTree(c)
-        n = np.cross(self.tris[:, 1] - self.tris[:, 0], self.tris[:, 2] - self.tris[:, 0])
+        n = triangle_normals(self.tris)
         self.normal = n / np.linalg.norm(n, axis=1)[:, None]
 
     def __call__(self, points, radius):
         """Signed distance [m] of points (N,3) to the wall; +inf for a point farther than 4 radius
         from every wall element (each point is tested against the elements near it only: the cost
         grows with the points, not with points x wall)."""
-        from scaledem.geometry.triangles import paired_triangle_distance
         p = np.asarray(points, float).reshape(-1, 3)
         out = np.full(len(p), np.inf)
         if not len(p):

@@ -31,6 +31,7 @@ import numpy as np
 
 from scaledem.coupling import wall_shear, yadefoam
 from scaledem.foamio import case as foam_case
+from scaledem.geometry.triangles import triangle_areas
 from scaledem.physics import relaxation_time
 from scaledem.study import capture_roll, capture_validity, limits, scene_file
 from scaledem.study.captured_deposit import CapturedDeposit
@@ -320,7 +321,7 @@ class Study:
         for i in np.asarray(self.wall_ids)[entrance]:
             O.bodies[int(i)].mat = self.entrance_mat
         self.wall_tris = t = np.asarray(tris, float)
-        area = 0.5 * np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
+        area = triangle_areas(t)
         self.region_area = {r: float(area[[rn == r for rn in region_of]].sum()) for r in self.regions}   # m2
         # the wall facets with their regions, for a report's picture of where deposits sit
         np.savez_compressed(os.path.join(self.out_dir, "walls.npz"), triangles=t, regions=np.array(self.regions),
@@ -478,7 +479,7 @@ class Study:
         adhesive = [k for k, i in enumerate(self.wall_ids) if O.bodies[i].material.id == self.wall_mat.id]
         Gc = cap.criticalShear(self.park, self.wall_ids[adhesive[0]]) if adhesive else float("inf")
         t = self.wall_tris[adhesive]
-        area = 0.5 * np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
+        area = triangle_areas(t)
         g = np.linalg.norm(G[adhesive], axis=1)
         self.sticking = dict(model="edges", critical_shear_1_s=Gc, moment_factor=cap.momentFactor,
                              wall_shear_1_s={"min": float(g.min()), "median": float(np.median(g)), "max": float(g.max())},
