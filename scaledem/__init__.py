@@ -9,7 +9,9 @@ or those below it (tests/test_architecture.py enforces it):
     study      the study machinery: scene schema, DEM set-up, the run loop, checkpoints, outputs
     analysis   fits, calibration arithmetic and the studies' reports
 
-Runners (yade_scripts/, postproc/), bench/ and tests/ sit above the package.
+Below every layer, at the root: physics.py (the formulas and constants used in more than one
+place, each once) and schema.py (the scene files' value types). Runners (yade_scripts/,
+postproc/), bench/ and tests/ sit above the package.
 """
 import os
 

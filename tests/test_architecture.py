@@ -83,8 +83,11 @@ def violations(g):
 
 
 def test_every_module_is_in_a_layer():
-    stray = [m for m in modules() if m != "scaledem" and layer(m) < 0]
-    assert not stray, f"modules outside the layers {LAYERS}: {stray}"
+    """A module sits in a layer's folder, or at the package's root below every layer (physics.py,
+    schema.py: the formulas and value types all layers share), importing nothing of the package."""
+    g = graph()
+    stray = [m for m in g if m != "scaledem" and layer(m) < 0 and (m.count(".") != 1 or g[m] - {"scaledem"})]
+    assert not stray, f"modules outside the layers {LAYERS} (or root modules that import the package): {stray}"
 
 
 def test_no_upward_import_and_no_circle():

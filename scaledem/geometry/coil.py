@@ -2,7 +2,14 @@
 (arc-length segment x inner/outer side of the coil) and the laminar curved-pipe correlation."""
 import math
 
+from scaledem.geometry import registry
 from scaledem.geometry.tube import Helix, SweptConduit
+from scaledem.schema import COUNT, POSITIVE
+
+# [geometry.coil] (yade_scripts/scenes/dtb_case_*.toml)
+SCHEMA = {"inner_diameter": POSITIVE, "coil_diameter": POSITIVE, "pitch": POSITIVE, "length": POSITIVE,
+          "n_core": COUNT, "n_ring": COUNT, "cell_length": POSITIVE, "segments": COUNT}
+registry.register("coil", SCHEMA, module=__name__)
 
 
 def coil(g, flow_rate, length=None):

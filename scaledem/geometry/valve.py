@@ -25,14 +25,22 @@ import weakref
 
 import numpy as np
 
+from scaledem.geometry import registry
 from scaledem.geometry.interface import MAX_CELLS, Frame, Injection, MeshTooLarge, StudyGeometry
 from scaledem.geometry.triangles import triangle_areas, triangle_normals
 from scaledem.foamio.polymesh import cell_centres_and_volumes, read_polymesh
+from scaledem.schema import COUNT, HEIGHTS, NON_NEGATIVE, POSITIVE
 
-# the keys of [geometry.valve] (their values and meaning: yade_scripts/scenes/ssv.toml, SPEC.md 3b)
-KEYS = ("casing_id", "housing_od", "bore_diameter", "duct_id", "port_diameter", "ports_per_row", "row_z",
-        "port_angle0", "annulus_length", "sump_z", "ledge_z", "duct_top", "trim_margin", "ledge_band", "sump_band",
-        "sector", "cell_size", "port_cell_size", "injection_z", "sleeve_od")
+# [geometry.valve] (values and meaning: yade_scripts/scenes/ssv.toml; SPEC.md 3b: an assumed geometry
+# around the seed's 16 x 32 mm ports)
+SCHEMA = {
+    "casing_id": POSITIVE, "housing_od": POSITIVE, "bore_diameter": POSITIVE, "duct_id": POSITIVE,
+    "port_diameter": POSITIVE, "ports_per_row": COUNT, "row_z": HEIGHTS, "port_angle0": NON_NEGATIVE,
+    "annulus_length": POSITIVE, "sump_z": POSITIVE, "ledge_z": POSITIVE, "duct_top": POSITIVE,
+    "trim_margin": POSITIVE, "ledge_band": POSITIVE, "sump_band": POSITIVE,
+    "sector": (lambda v: 0 < v <= 360, "in (0, 360] degrees", float), "cell_size": POSITIVE, "port_cell_size": POSITIVE,
+    "injection_z": HEIGHTS, "sleeve_od": POSITIVE}
+KEYS = tuple(SCHEMA)
 REGIONS = ("trim", "ledge", "sump", "annulus", "bore", "duct")
 _GMSH_UP = False
 _MODELS = itertools.count()
@@ -543,3 +551,6 @@ def _set_wall_types(boundary):
         raise RuntimeError(f"Valve: no 'wall' patch in {boundary}")
     rest = rest.replace("type            patch;", "type            wall;", 1).replace("type patch;", "type wall;", 1)
     open(boundary, "w").write(head + sep + rest)
+
+
+registry.register("valve", SCHEMA, check=lambda g: Valve(g), module=__name__)

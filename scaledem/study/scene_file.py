@@ -13,19 +13,12 @@ sections (dtb: [seed_fit]); and run scales [scales.<name>].
 import math
 import tomllib
 
+from scaledem.geometry import registry as geometries
+from scaledem.schema import (COUNT, FLAG, FRACTION, NON_NEGATIVE, POSITIVE, RANGE, SceneFileError, check_keys, numbers,
+                             one_of)
 from scaledem.physics import STANDARD_GRAVITY   # g in F_adh = f_adh g m: standard g as a unit, whatever the scene's gravity
 from scaledem.coupling.models import DISPERSION_DRIFTS, DISPERSION_MODELS, FLOW_MODELS
 
-# a key's (check, description, type)
-POSITIVE = (lambda v: v > 0, "> 0", float)
-NON_NEGATIVE = (lambda v: v >= 0, ">= 0", float)
-FRACTION = (lambda v: 0 < v <= 1, "in (0, 1]", float)
-COUNT = (lambda v: 1 <= v <= 1e9 and float(v).is_integer(), "an integer in [1, 1e9]", float)
-FLAG = (lambda v: isinstance(v, bool), "true or false", bool)
-
-
-def one_of(*names):
-    return (lambda v: v in names, "one of " + ", ".join(names), str)
 
 
 # volume flow rate units -> m3/s (the seed gives mL/min for the DTB and m3/day for the valve)
@@ -93,25 +86,6 @@ SHARED = {
 TURBULENCE_KEYS = {"turbulence_intensity", "turbulence_length"}
 OPTIONAL = {"flow": TURBULENCE_KEYS | {"dispersion", "turbulent_schmidt", "dispersion_drift"}, "contact": {"model", "sticking"},
             "numerics": {"precursor_dt", "precursor_settle", "flight_safety", "ddt_correction"}}
-GEOMETRIES = {
-    "coil": {"inner_diameter": POSITIVE, "coil_diameter": POSITIVE, "pitch": POSITIVE, "length": POSITIVE,
-             "n_core": COUNT, "n_ring": COUNT, "cell_length": POSITIVE, "segments": COUNT},
-    "pipe": {"diameter": POSITIVE, "length": POSITIVE, "n_core": COUNT, "n_ring": COUNT, "cell_length": POSITIVE,
-             "segments": COUNT},
-}
-HEIGHTS = (lambda v: isinstance(v, list) and len(v) >= 1 and all(
-    isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) and x > 0 for x in v),
-    "a list of numbers > 0", list)
-GEOMETRIES["valve"] = {   # SPEC.md 3b: an assumed geometry around the seed's 16 x 32 mm ports (scaledem/geometry/valve.py)
-    "casing_id": POSITIVE, "housing_od": POSITIVE, "bore_diameter": POSITIVE, "duct_id": POSITIVE,
-    "port_diameter": POSITIVE, "ports_per_row": COUNT, "row_z": HEIGHTS, "port_angle0": NON_NEGATIVE,
-    "annulus_length": POSITIVE, "sump_z": POSITIVE, "ledge_z": POSITIVE, "duct_top": POSITIVE,
-    "trim_margin": POSITIVE, "ledge_band": POSITIVE, "sump_band": POSITIVE,
-    "sector": (lambda v: 0 < v <= 360, "in (0, 360] degrees", float), "cell_size": POSITIVE, "port_cell_size": POSITIVE,
-    "injection_z": HEIGHTS, "sleeve_od": POSITIVE}
-RANGE = (lambda v: isinstance(v, list) and len(v) == 2 and all(
-    isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) and x > 0 for x in v) and v[0] <= v[1],
-    "[low, high], two numbers 0 < low <= high", list)
 SCENES = {  # each scene kind's own sections
     "dtb": {"seed_fit": {"A": POSITIVE, "B": NON_NEGATIVE, "t_fit": POSITIVE, "t_extrapolate": POSITIVE}},
     "pipe": {},
@@ -122,18 +96,11 @@ SCENES = {  # each scene kind's own sections
             # could the deposit jam the sleeve (scaledem/analysis/actuation.py)
             "actuation": {"gap_band": POSITIVE, "shear_strength": RANGE, "actuator_force": RANGE}},
 }
-def _numbers(n_min, integer=False):
-    what = f"a list of at least {n_min} {'integers >= 1' if integer else 'numbers > 0'}"
-    return (lambda v: isinstance(v, list) and len(v) >= n_min and all(
-        isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) and x > 0
-        and (not integer or float(x).is_integer()) for x in v), what, list)
-
-
 # make dtb-calibrate (yade_scripts/dtb_calibrate.py): the one scene entry it varies, the values and
 # seeds of its profile, the run scale of its surrogate and the scene entries that surrogate fixes
 # ("section.key=value", e.g. the ranges the calibrated value holds with); optional in a dtb scene
 CALIBRATION = {"parameter": (lambda v: isinstance(v, str) and v.count(".") == 1, "\"section.key\"", str),
-               "values": _numbers(2), "seeds": _numbers(2, integer=True), "scale": (lambda v: True, "a run scale", str),
+               "values": numbers(2), "seeds": numbers(2, integer=True), "scale": (lambda v: True, "a run scale", str),
                "fixed": (lambda v: isinstance(v, list) and all(isinstance(x, str) and "=" in x and "." in x.split("=")[0]
                                                                for x in v), "a list of \"section.key=value\"", list)}
 OPTIONAL_SECTIONS = {"dtb": {"calibration"}}
@@ -153,28 +120,6 @@ SCALE_KIND_DEFAULTS = {"ssv": {"mesh_factor": 1.0}}
 TOP = {"scene", "title", "gravity", "geometry", "scales", "calibrated"} | set(SHARED)
 
 
-class SceneFileError(ValueError):
-    pass
-
-
-def _check_keys(section, keys, where, optional=()):
-    if not isinstance(section, dict):
-        raise SceneFileError(f"{where} must be a section")
-    for key in keys:
-        if key not in section and key not in optional:
-            raise SceneFileError(f"{where} {key} is missing")
-    for key, v in section.items():
-        if key not in keys:
-            raise SceneFileError(f"{where} unknown key {key!r}; known: {sorted(keys)}")
-        ok, what, typ = keys[key]
-        if typ is float and (isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v)):
-            raise SceneFileError(f"{where} {key} must be a number, got {v!r}")
-        if typ is str and not isinstance(v, str):
-            raise SceneFileError(f"{where} {key} must be a string, got {v!r}")
-        if not ok(v):
-            raise SceneFileError(f"{where} {key} must be {what}, got {v!r}")
-
-
 def validate(data, path="<scene>"):
     kind = data.get("scene")
     if not isinstance(kind, str) or kind not in SCENES:
@@ -191,7 +136,7 @@ def validate(data, path="<scene>"):
     for section, keys in {**SHARED, **SCENES[kind]}.items():
         if section not in data:
             raise SceneFileError(f"{path}: section [{section}] is missing")
-        _check_keys(data[section], keys, f"{path}: [{section}]", OPTIONAL.get(section, ()))
+        check_keys(data[section], keys, f"{path}: [{section}]", OPTIONAL.get(section, ()))
     flow = data["flow"]
     if flow["model"] == "realizableKE":
         for key in sorted(TURBULENCE_KEYS - set(flow)):
@@ -199,23 +144,21 @@ def validate(data, path="<scene>"):
     elif flow.get("dispersion", "none") != "none":
         raise SceneFileError(f"{path}: [flow] dispersion = \"{flow['dispersion']}\" needs a RAS flow model (k and nu_t); "
                              f"model is \"{flow['model']}\"")
-    geo = data.get("geometry")
-    if not isinstance(geo, dict) or len(geo) != 1 or next(iter(geo)) not in GEOMETRIES:
-        raise SceneFileError(f"{path}: exactly one [geometry.<kind>] section is needed, kind one of {sorted(GEOMETRIES)}; "
+    geo, kinds = data.get("geometry"), geometries.kinds()
+    if not isinstance(geo, dict) or len(geo) != 1 or next(iter(geo)) not in kinds:
+        raise SceneFileError(f"{path}: exactly one [geometry.<kind>] section is needed, kind one of {sorted(kinds)}; "
                              f"got {sorted(geo) if isinstance(geo, dict) else geo!r}")
     gk = next(iter(geo))
-    _check_keys(geo[gk], GEOMETRIES[gk], f"{path}: [geometry.{gk}]")
-    if gk == "valve":   # the relations between dimensions (scaledem/geometry/valve.py), named like the keys
-        from scaledem.geometry.valve import Valve
-        try:
-            Valve(geo[gk])
-        except ValueError as e:
-            raise SceneFileError(f"{path}: {e}")
+    check_keys(geo[gk], kinds[gk].schema, f"{path}: [geometry.{gk}]")
+    try:   # the relations between dimensions, named like the keys (the geometry's own check)
+        kinds[gk].check(geo[gk])
+    except ValueError as e:
+        raise SceneFileError(f"{path}: {e}")
     scales = data.get("scales")
     if not isinstance(scales, dict) or not scales:
         raise SceneFileError(f"{path}: no [scales.<name>] section")
     for name, sc in scales.items():
-        _check_keys(sc, dict(SCALE, **SCALE_KIND.get(kind, {})), f"{path}: [scales.{name}]",
+        check_keys(sc, dict(SCALE, **SCALE_KIND.get(kind, {})), f"{path}: [scales.{name}]",
                     optional=dict(SCALE_DEFAULTS, **SCALE_KIND_DEFAULTS.get(kind, {})))
     _check_calibration(data, path)
     c = data["contact"]
@@ -250,7 +193,7 @@ def _entry(data, dotted, where):
 def _check_calibration(data, path):
     if "calibration" in data:
         C = data["calibration"]
-        _check_keys(C, CALIBRATION, f"{path}: [calibration]")
+        check_keys(C, CALIBRATION, f"{path}: [calibration]")
         _entry(data, C["parameter"], f"{path}: [calibration] parameter")
         if C["scale"] not in data["scales"]:
             raise SceneFileError(f"{path}: [calibration] scale {C['scale']!r} has no [scales.{C['scale']}]")
