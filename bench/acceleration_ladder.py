@@ -50,7 +50,7 @@ CAPTURE = ["contact.model=capture"]
 OUT_OF_DEM = CAPTURE + ["deposit.model=wallLayer", "deposit.surface=held"]
 # name, what it changes, its arguments (after bench/deposit_setup.py's; the full law needs
 # contact.model=full, the set-up selects the capture model) and the rungs it combines, named as
-# postproc/acceleration_error.rungs_used names a run's (a study report finds its row by them)
+# scaledem/analysis/acceleration_error.rungs_used names a run's (a study report finds its row by them)
 HELD, RELAXED = ["numerics.flow_hold=0.01"], ["forces.drag_coupling=relaxed", f"fluid_dt={RELAXED_DT:g}"]
 OUT_PARTS = ["capture", "deposits out"]
 RUNGS = [

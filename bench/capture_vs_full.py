@@ -122,7 +122,7 @@ def dtb_run(name, seed, soften=None, t_end=None):
 
 
 def structure(out, run):
-    """Wall-gap classes of the adhered crystals and overlapping pairs at the end (postproc/deposit_structure)."""
+    """Wall-gap classes of the adhered crystals and overlapping pairs at the end (scaledem/analysis/deposit_structure)."""
     from scaledem.geometry.coil import coil
     from scaledem.analysis.deposit_structure import structure as measure
     arr = np.load(os.path.join(out, "checkpoint.npz"))

@@ -14,9 +14,9 @@ centre's velocity G a the crystal's Reynolds number is about 18, where the stand
 about twice Stokes' (given beside it: context, not a check).
 
 From it: the crystals at rest per second that the seed's growth needs on this piece (its B as a
-rate c, postproc/calibrate.rate_as_B, times the clean dp, over the dp per crystal), the events per
+rate c, scaledem/analysis/calibrate.rate_as_B, times the clean dp, over the dp per crystal), the events per
 seed a 95% interval within the target's tolerance needs from 3 seeds
-(postproc/calibrate.events_for_interval), hence the flow time per evaluation, and, at the wall time
+(scaledem/analysis/calibrate.events_for_interval), hence the flow time per evaluation, and, at the wall time
 per flow time of the scene's profile runs (its calibration.json), the hours per evaluation.
     /usr/bin/python3 bench/dp_per_rest.py [case=I] [batches=100,100,200,200] [steps=60] [seeds=1,2,3]
 Writes bench/dp_per_rest.json."""

@@ -11,7 +11,7 @@ crystals captured over the coil (SPEC.md §3, per-m3-solution reading). dp rise 
 Since the weak-adhesion runs: the dp's slope over the run's last 40% (a growing deposit against the
 steady dp of crystals in flight), and in the summary that slope over the clean dp, per variant over
 its seeds, against the seed's growth read the same way (its B fitted with A fixed is a relative
-rate of rise, postproc/fit.fit_B_fixed_A).
+rate of rise, scaledem/analysis/fit.fit_B_fixed_A).
 Writes bench/dtb_deposition_sensitivity.json (runs kept: resumes).
     /usr/bin/python3 bench/dtb_deposition_sensitivity.py [t_end=0.01] [seeds=1] [variants=all | "name;name"]"""
 import glob
@@ -183,7 +183,7 @@ for seed in (int(x) for x in str(P["seeds"]).split(",")):
             rec.save()
 
 # the seed's growth as a dp slope on this piece: B of a slow linear rise A (1 + c t) fitted with A fixed
-# on 0-t_fit is proportional to c (postproc/calibrate.rate_as_B), so the seed's B is a relative rate c*
+# on 0-t_fit is proportional to c (scaledem/analysis/calibrate.rate_as_B), so the seed's B is a relative rate c*
 c_seed = S["seed_fit"]["B"] / rate_as_B(1.0, S["seed_fit"]["t_fit"])
 
 

@@ -2,7 +2,7 @@
 crystals change what the study measures? Each variant runs the default scale's sector at the m3/h
 reading (realizable k-epsilon, the README's command: precursor 3 s at 5e-3 s) to t_end, with the
 parcel weight W and seeds 1..n; the error of the heavier parcels against the lightest, defined once
-(postproc/acceleration_error.error: adhered mass and mass per region, at equal time, counted where
+(scaledem/analysis/acceleration_error.error: adhered mass and mass per region, at equal time, counted where
 the reference's signal exceeds 5 seed spreads), with its resolution (2 standard errors of the
 difference of the seed means: below it W's effect is not told from the counting noise). The valve's
 deposit is sparse over such a window, so W acts through the counting noise (and the 1/W of the

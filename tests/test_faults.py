@@ -2,7 +2,7 @@
 ms, checkpoints every 0.2 ms) killed inside a checkpoint write (YADE, at each of its four steps, and
 the fluid solver), on a full disk (an injected ENOSPC after N bytes, and a real 300 kB folder where
 mounting is allowed), and resumed; a corrupted checkpoint is refused. The fault hooks are
-yade_scripts/study.WriteFaults ($SCALEDEM_FAULTS)."""
+scaledem/study/study.WriteFaults ($SCALEDEM_FAULTS)."""
 import json
 import os
 import shutil

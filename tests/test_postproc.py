@@ -186,7 +186,7 @@ def test_landing_bins_widen_downstream_and_cover_the_length():
 
 
 def test_report_names_the_rungs_a_run_used_with_the_ladders_error(tmp_path):
-    """postproc/acceleration_error.rungs_used reads a run's settings as ladder rungs, and
+    """scaledem/analysis/acceleration_error.rungs_used reads a run's settings as ladder rungs, and
     ladder_errors takes the long window's bound over the short window's error (a rung measured on
     both is reported with the window where the deposit developed). Catches a rung left out of a
     report (e.g. the morphological factor), or the error of the wrong window."""
@@ -252,7 +252,7 @@ def test_calibration_finds_where_a_profile_meets_its_target():
 
 
 def test_acceleration_error_finds_a_bias_and_not_the_seeds_scatter():
-    """postproc/acceleration_error.error (issue 14's one definition): synthetic runs whose masses
+    """scaledem/analysis/acceleration_error.error (issue 14's one definition): synthetic runs whose masses
     grow as m0 t with 5% seed scatter. An accelerated set 30% high on one region is reported 30%
     there (within its resolution) and resolved; a set drawn from the reference's own distribution
     stays within its resolution; a region whose signal is below 5 seed spreads is not counted, and
@@ -281,7 +281,7 @@ def test_acceleration_error_finds_a_bias_and_not_the_seeds_scatter():
 
 
 def test_growth_B_reads_the_seeds_curve_and_tells_a_step_by_its_shape():
-    """postproc/calibrate.growth_B on the seed's case-I curve, 9843 t^(1.05e-3 t) to 27 s with 0.3%
+    """scaledem/analysis/calibrate.growth_B on the seed's case-I curve, 9843 t^(1.05e-3 t) to 27 s with 0.3%
     noise: the "fit" reading gives B within 2% and R2 > 0.9; a run too short for 27 s rising linearly
     at the seed's rate (3.15e-3 /s, 30 ms) gives the same B as a "late rate" (within 2%); a dp that
     steps up by 6% within 0.1 s and stays also gives about the seed's B (within 25%), but with R2 < 0:
@@ -301,7 +301,7 @@ def test_growth_B_reads_the_seeds_curve_and_tells_a_step_by_its_shape():
 
 
 def test_events_for_an_interval_are_what_poisson_counts_need():
-    """postproc/calibrate.events_for_interval against sampling: 3 seeds of Poisson(N) counts at the
+    """scaledem/analysis/calibrate.events_for_interval against sampling: 3 seeds of Poisson(N) counts at the
     N it gives for 10% give interval95 half-widths (relative to the mean) whose rms is 10% (E[s^2] =
     sigma^2; to the sampling error of 1e4 draws, 0.5%), at the Student t of 2 degrees of freedom; with
     the normal quantile (1.96) instead, N would be 4.8x too small and the rms 22%."""

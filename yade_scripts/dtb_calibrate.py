@@ -2,8 +2,8 @@
 case. The scene's [calibration] names the entry (`parameter`), the values of its profile, the
 seeds, the run scale of the surrogate (`scale`, e.g. [scales.calibrate]: a short piece) and the
 entries that surrogate fixes. Each evaluation is one dtb run (yade_scripts/dtb.py) whose growth is
-read as the seed's B with A its own clean dp (postproc/calibrate.growth_B); the profile's crossing
-of the seed's B (postproc/calibrate.solve, 95% interval from the seeds) is then checked with the
+read as the seed's B with A its own clean dp (scaledem/analysis/calibrate.growth_B); the profile's crossing
+of the seed's B (scaledem/analysis/calibrate.solve, 95% interval from the seeds) is then checked with the
 same seeds at the crossing. Only a check within `tolerance` of the target writes the value (and
 the fixed entries) into the scene file, with a comment naming the calibration
 (scene_file.write_calibrated); otherwise the report says why not. Evaluations are kept in
@@ -216,13 +216,13 @@ def report(out, rec):
 Resolution (`bench/dp_per_rest.json`): one crystal at rest on this piece's wall adds {z['dp_per_crystal_Pa']:.3g} Pa, so
 the target B is {z['rests_per_s']:.3g} crystals coming to rest per second here; a surrogate run holds {z['events_in_run']:.3g}
 of them, against the {z['events_needed']:.0f} per seed that a 95% interval within {100 * rec['tolerance']:g}% needs from
-{len(C['seeds'])} seeds (Poisson counts: postproc/calibrate.events_for_interval). Resolving the target needs
+{len(C['seeds'])} seeds (Poisson counts: scaledem/analysis/calibrate.events_for_interval). Resolving the target needs
 {z['flow_needed_s']:.3g} s of flow per evaluation{'' if z['hours_needed'] is None else f", about {z['hours_needed']:.3g} h at the profile's median cost"}.
 """
     text = f"""# make dtb-calibrate: {C['parameter']} against B = {target:.4g}
 
 Scene `{rec['scene']}`, surrogate `[scales.{C['scale']}]` with {', '.join(f'`{x}`' for x in C['fixed']) or 'no fixed entries'};
-B read as `{', '.join(rec['readings'])}` (postproc/calibrate.growth_B: "fit" is A t^(B t) fitted on t_dep up to the seed's
+B read as `{', '.join(rec['readings'])}` (scaledem/analysis/calibrate.growth_B: "fit" is A t^(B t) fitted on t_dep up to the seed's
 t_fit with A the run's own clean dp; "late rate" is a run too short for that: its dp slope over the last 40% over A, as the
 B of a linear rise at that rate, the way the seed's B is a rate of 3.2e-3 /s). A calibrated value is a calibration, not
 a result.

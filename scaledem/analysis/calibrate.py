@@ -57,7 +57,7 @@ def solve(profile, target):
 
 
 def rate_as_B(c, t_fit):
-    """The B that the seed's fit with A fixed on 0..t_fit (postproc/fit.fit_B_fixed_A) gives a
+    """The B that the seed's fit with A fixed on 0..t_fit (scaledem/analysis/fit.fit_B_fixed_A) gives a
     slow linear rise at relative rate c (dp = A (1 + c t), c t_fit << 1; linear in c, so a falling
     dp reads as a negative B): how a run too short to reach t_fit, and the seed's own B, are compared
     as rates (B = 1.05e-3 on 27 s is c = 3.2e-3 /s)."""

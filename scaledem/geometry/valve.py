@@ -136,7 +136,7 @@ class Valve(StudyGeometry):
         self.inlet = Frame(np.array([r_m * math.cos(a), r_m * math.sin(a), 0.0]), np.array([0, 0, 1.0]), r["casing"])
         self.outlet = Frame(np.array([0, 0, self.g["duct_top"]]), np.array([0, 0, 1.0]), r["duct"])
         self._cells = None
-        # symGaussSeidel diverges across the rotational cyclic seams (coupling/yadefoam.U_SOLVERS)
+        # symGaussSeidel diverges across the rotational cyclic seams (scaledem/coupling/yadefoam.U_SOLVERS)
         whole = self.g["sector"] >= 360.0 - 1e-9
         self.u_solver = "smooth" if whole else "krylov"
         self.seams = None if whole else dict(axisPoint=(0.0, 0.0, 0.0), axis=(0.0, 0.0, 1.0), seam0=(1.0, 0.0, 0.0),
