@@ -88,7 +88,7 @@ def test_valve_wall_regions_are_the_spec_surfaces(sector):
 
 
 def test_the_sliding_gap_band_is_the_port_walls_around_the_sleeve_od(sector):
-    """postproc/actuation's band: the port-wall facets within +-5 mm of r = sleeve_od/2 have the
+    """scaledem/analysis/actuation's band: the port-wall facets within +-5 mm of r = sleeve_od/2 have the
     area of two port bores' strips, 2 x 2 pi r_p x 10 mm (within 15%: the band's two edges cut 3 mm
     facets), all in the trim region; a band taken at the housing's radius (half of it outside the
     port) or one that also takes the bore's or housing's walls fails it."""
