@@ -30,8 +30,8 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.deposit_setup import SCENE, dtb_capture_cmd, lengths  # noqa: E402
-from bench.resumable import Record, run_study, sig7  # noqa: E402
-from bench.stats import spread  # noqa: E402
+from bench.harness import Record, run_checked, sig7# noqa: E402
+from bench.harness import spread  # noqa: E402
 from scaledem.analysis import acceleration_error  # noqa: E402
 from scaledem.foamio.foam_fields import read_csv, region_names  # noqa: E402
 from scaledem.study import scene_file  # noqa: E402
@@ -96,7 +96,7 @@ def run(name, window, seed):
     clock = dict(injection=arg(name, "injection"), morph=morph, morph_spinup=W["spinup"] if morph > 1 else 0.0)
     cmd = dtb_capture_cmd(out, seed, scene_file.flow_time(clock, W["t_dep"]), *extra)
     t0 = time.time()
-    stopped = run_study(cmd)   # a capture run that left its validity: compare what it reached
+    stopped = run_checked(cmd)   # a capture run that left its validity: compare what it reached
     s, g = read_csv(os.path.join(out, "series.csv")), read_csv(os.path.join(out, "regions.csv"))
     info = json.load(open(os.path.join(out, "run.json")))
 

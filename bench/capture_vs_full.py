@@ -27,17 +27,17 @@ import os
 import subprocess
 import sys
 import tempfile
-import time
 
 import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
-from bench.stats import spread  # noqa: E402
+from bench import harness  # noqa: E402
+from bench.harness import spread  # noqa: E402
 from scaledem.foamio.foam_fields import read_csv, region_names  # noqa: E402
 from scaledem.physics import sticking_edge  # noqa: E402
-from scaledem.study import capture_validity, scene_file  # noqa: E402
-from scaledem.study.scene_tools import parse_args, write_json  # noqa: E402
+from scaledem.study import scene_file  # noqa: E402
+from scaledem.study.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(parts="sticking,dtb,softening", seeds="1,2,3", t_end=4e-3, injection=1.0, work="", runs="full,full1,capture"),
                sys.argv[1:])
@@ -46,12 +46,10 @@ SCENE = os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml")
 S = scene_file.load(SCENE)
 work = P["work"] or tempfile.mkdtemp(prefix="capture_vs_full_")   # work=DIR: the run folders of an earlier bench
 done = json.load(open(OUT)) if os.path.exists(OUT) else {}
-done["command"] = "/usr/bin/python3 bench/capture_vs_full.py " + " ".join(f"{k}={v}" for k, v in P.items())
 
 
 def save():
-    done["date"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
-    write_json(OUT, done)
+    done.update(harness.save(OUT, done, "bench/capture_vs_full.py", P))
 
 
 def yade(script, args):

@@ -3,14 +3,15 @@ gradient over Ergun's (1952) and over the lattice-Boltzmann random-array drag of
 (2007) at 4 superficial Reynolds numbers: the packed-bed test harness (tests/test_fluid.run_bed)
 with voidage none, DiFelice and Gidaspow. Writes bench/closures_vs_ergun.json.
     /usr/bin/python3 bench/closures_vs_ergun.py"""
-import json
 import os
 import sys
 import tempfile
 import time
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, REPO)
 sys.path.insert(0, os.path.join(REPO, "tests"))
+from bench.harness import save  # noqa: E402
 from references import beetstra_gradient, ergun_gradient  # noqa: E402
 from test_fluid import BED, run_bed  # noqa: E402
 
@@ -23,6 +24,4 @@ with tempfile.TemporaryDirectory() as d:
             rows.append(dict(voidage=closure, Re_s=Re, eps=eps, dp_over_ergun=dp[-1] / L / ergun_gradient(*args),
                              dp_over_beetstra=dp[-1] / L / beetstra_gradient(*args)))
             print(rows[-1], flush=True)
-with open(os.path.join(REPO, "bench", "closures_vs_ergun.json"), "w") as fh:
-    json.dump(dict(command="/usr/bin/python3 bench/closures_vs_ergun.py",
-                   date=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), rows=rows), fh, indent=1)
+save(os.path.join(REPO, "bench", "closures_vs_ergun.json"), dict(date=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), rows=rows), "bench/closures_vs_ergun.py", {})

@@ -18,10 +18,10 @@ import time
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
-from scaledem.study.scene_tools import parse_args, write_json  # noqa: E402
-from bench.yade_json import run_yade_json  # noqa: E402
+from scaledem.study.scene_tools import parse_args  # noqa: E402
+from bench.harness import run_yade_json, save  # noqa: E402
 from bench import packed_positions as pp  # noqa: E402
-from bench.stats import spread  # noqa: E402
+from bench.harness import spread  # noqa: E402
 
 P = parse_args(dict(reps=3, sizes="1000,10000,100000", steps=0, out=os.path.join(REPO, "bench", "contact_law_speed.json")))
 WARMUP = 100
@@ -156,4 +156,4 @@ res = dict(command="/usr/bin/python3 bench/contact_law_speed.py reps=%d sizes=%s
            contended=f"a run is counted in contended_runs when its CPU time over wall time is below {CONTENDED} (YADE: "
                      "the timed run; LIGGGHTS: the whole process), i.e. it shared its core and its speed is low",
            target="ours within 15% of stock (ours_over_stock >= 0.85)", rows=rows)
-write_json(P["out"], res)
+save(P["out"], res, "bench/contact_law_speed.py", P)

@@ -13,8 +13,8 @@ import time
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from scaledem.study.scene_tools import parse_args  # noqa: E402
-from bench.stats import spread  # noqa: E402
-from bench.yade_json import run_yade_json  # noqa: E402
+from bench.harness import save, spread  # noqa: E402
+from bench.harness import run_yade_json  # noqa: E402
 
 P = parse_args(dict(reps=5, sizes="1000,10000,100000", sub=50))
 # exchanges per size: >= 10 s of timed run (measured 14 ms, 50 ms and ~1 s per exchange)
@@ -39,5 +39,4 @@ for n in [int(s) for s in P["sizes"].split(",")]:
 out = dict(command="/usr/bin/python3 bench/coupled_cost.py " + " ".join(f"{k}={v}" for k, v in P.items()),
            date=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), cells=4000, reps=P["reps"],
            target="exchange at most 10% of wall time at 1e4 particles", rows=rows)
-with open(os.path.join(REPO, "bench", "coupled_cost.json"), "w") as fh:
-    json.dump(out, fh, indent=1)
+save(os.path.join(REPO, "bench", "coupled_cost.json"), out, "bench/coupled_cost.py", P)

@@ -18,7 +18,7 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.deposit_setup import dtb_capture_cmd  # noqa: E402
-from bench.resumable import Record, run_study  # noqa: E402
+from bench.harness import Record, run_checked# noqa: E402
 from scaledem.foamio.foam_fields import read_csv, region_names  # noqa: E402
 from scaledem.study.scene_tools import parse_args  # noqa: E402
 
@@ -34,7 +34,7 @@ runs = rec.runs
 def run(model, seed):
     out = os.path.join(work, f"{model}_{seed}")
     cmd = dtb_capture_cmd(out, seed, P["t_end"], *MODELS[model], "timing=1")
-    stopped = run_study(cmd)   # a capture run that left its validity: measure what it reached
+    stopped = run_checked(cmd)   # a capture run that left its validity: measure what it reached
     s, g = read_csv(os.path.join(out, "series.csv")), read_csv(os.path.join(out, "regions.csv"))
     t, w = s["t"], s["wall_s"]
     per_ms = []

@@ -21,6 +21,7 @@ import time
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 sys.path.insert(0, os.path.join(REPO, "tests"))
+from bench.harness import save  # noqa: E402
 from scaledem.analysis.convergence import gci  # noqa: E402
 from references import brinkman_lined_tube_dp_ratio, kozeny_carman_permeability, sphere_on_wall_in_shear  # noqa: E402
 from scaledem.study.scene_tools import parse_args  # noqa: E402
@@ -84,10 +85,8 @@ if len(meshes) == 3:
         for k in ("one_way", "two_way"):
             s = sparse[name][k]
             convergence[f"sparse {name} {k}"] = gci(s[f]["F_over_GCB"], s[mid]["F_over_GCB"], s[c]["F_over_GCB"], 2.0)
-with open(os.path.join(REPO, "bench", "deposit_representation.json"), "w") as fh:
-    json.dump(dict(command="/usr/bin/python3 bench/deposit_representation.py " + " ".join(f"{k}={v}" for k, v in P.items()),
-                   date=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+save(os.path.join(REPO, "bench", "deposit_representation.json"), dict(date=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
                    setup="tests/deposit_cases.py defaults: R 250 um, L 3 mm, d 25 um, mu 0.01 Pa s, U 1 mm/s (Re 0.05); "
                          "meshes: O-grid n_core x n_ring, 0.1 mm cells along; lined: shells 1 d apart, packing 0.52",
-                   lined=lined, sparse=sparse, grid_convergence=convergence), fh, indent=1)
+                   lined=lined, sparse=sparse, grid_convergence=convergence), "bench/deposit_representation.py", P)
 print(json.dumps(convergence, indent=1))

@@ -32,6 +32,7 @@ import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
+from bench.harness import save  # noqa: E402
 from scaledem.coupling import yadefoam  # noqa: E402
 from scaledem.coupling import deposit_file  # noqa: E402
 from scaledem.geometry.coil import coil  # noqa: E402
@@ -161,7 +162,6 @@ res["summary"] = dict(
     seed_rate_per_s=c_seed, seed_rise_Pa_per_s=c_seed * A_piece, rests_per_s_for_the_seeds_B=rests_per_s,
     events_per_seed_for_10pct_from_3_seeds=N, flow_s_per_evaluation=flow_s, cost=cost)
 res["date"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
-with open(OUT, "w") as fh:
-    json.dump(res, fh, indent=1)
+save(OUT, res, "bench/dp_per_rest.py", P)
 print(json.dumps(res["summary"], indent=1))
 shutil.rmtree(work, ignore_errors=True)

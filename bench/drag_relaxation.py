@@ -22,6 +22,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 sys.path.insert(0, os.path.join(REPO, "tests"))
 from references import cd_morsi_alexander  # noqa: E402
+from bench.harness import save  # noqa: E402
 from scaledem.physics import STANDARD_GRAVITY as G  # noqa: E402
 from scaledem.study.scene_tools import parse_args  # noqa: E402
 
@@ -67,6 +68,5 @@ for coupling in ("held", "relaxed"):
     ok = [r for r in ratios if res["runs"][f"{coupling} {r:g}"].get("within_3pct")]
     res[f"largest_interval_{coupling}_over_tau"] = max(ok) if ok else None
 res["date"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
-with open(OUT, "w") as fh:
-    json.dump(res, fh, indent=1)
+save(OUT, res, "bench/drag_relaxation.py", P)
 print(json.dumps({k: v for k, v in res.items() if k != "runs"}, indent=1))

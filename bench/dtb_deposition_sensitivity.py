@@ -26,7 +26,7 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.deposit_setup import SCENE, dtb_capture_cmd, lengths  # noqa: E402
-from bench.resumable import Record, run_study  # noqa: E402
+from bench.harness import Record, run_checked# noqa: E402
 from scaledem.analysis.calibrate import rate_as_B  # noqa: E402
 from scaledem.foamio.foam_fields import read_csv, region_names  # noqa: E402
 from scaledem.study import scene_file  # noqa: E402
@@ -125,7 +125,7 @@ def run(name, seed):
     out = os.path.join(work, f"{len(runs)}")
     cmd = dtb_capture_cmd(out, seed, P["t_end"], *VARIANTS[name])
     try:
-        stopped = run_study(cmd)   # the capture model may leave its validity: what it reached counts, flagged
+        stopped = run_checked(cmd)   # the capture model may leave its validity: what it reached counts, flagged
     except SystemExit as e:   # another refusal (e.g. the capture engine's swept step): recorded, the bench goes on
         return dict(failed=str(e)[-600:])
     s, g = read_csv(os.path.join(out, "series.csv")), read_csv(os.path.join(out, "regions.csv"))

@@ -25,6 +25,7 @@ import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
+from bench.harness import save  # noqa: E402
 from bench.deposit_setup import SCENE, dtb_capture_cmd  # noqa: E402
 from scaledem.coupling import yadefoam  # noqa: E402
 from scaledem.coupling import deposit_file  # noqa: E402
@@ -106,6 +107,5 @@ for a, b in zip(holds, holds[1:]):
         ra, rb = res["held"][repr(a)], res["held"][repr(b)]
         ra["halving_changes_dp_end_by"] = abs(ra["dp_end_Pa"] - rb["dp_end_Pa"]) / rb["dp_end_Pa"]
 res["date"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
-with open(OUT, "w") as fh:
-    json.dump(res, fh, indent=1)
+save(OUT, res, "bench/flow_hold.py", P)
 print(json.dumps(res, indent=1))

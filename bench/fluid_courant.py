@@ -20,10 +20,11 @@ import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
+from bench.harness import save  # noqa: E402
 from scaledem.geometry.pipe import pipe  # noqa: E402
 from scaledem.foamio.foam_fields import read_csv  # noqa: E402
 from scaledem.study import scene_file  # noqa: E402
-from scaledem.study.scene_tools import parse_args, write_json  # noqa: E402
+from scaledem.study.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(dts="2e-5,5e-5,1e-4,2e-4,2.5e-4,3e-4"), sys.argv[1:])
 S = scene_file.load(os.path.join(REPO, "yade_scripts", "scenes", "pipe.toml"))
@@ -58,10 +59,9 @@ for r in rows:
         r["clean_dp_over_smallest_step"] = r["clean_dp_over_hagen_poiseuille"] / base
 ok = [r["courant"] for r in rows if r["survived"] and abs(r.get("clean_dp_over_smallest_step", 2) - 1) < 0.01]
 failed = [r["courant"] for r in rows if not r["survived"]]
-write_json(os.path.join(REPO, "bench", "fluid_courant.json"), dict(
-    command="/usr/bin/python3 bench/fluid_courant.py " + " ".join(f"{k}={v}" for k, v in P.items()),
+save(os.path.join(REPO, "bench", "fluid_courant.json"), dict(
     date=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), cell_m=cell, mean_velocity_m_s=geo.mean_velocity,
     hagen_poiseuille_dp_Pa=dp_hp, runs=rows, largest_stable_courant=max(ok) if ok else None,
     smallest_unstable_courant=min(failed) if failed else None,
-    note="one scene (the pipe's O-grid, laminar, 1 outer corrector), one seed; the first step of a run is the precursor's"))
+    note="one scene (the pipe's O-grid, laminar, 1 outer corrector), one seed; the first step of a run is the precursor's"), "bench/fluid_courant.py", P)
 print(f"fluid_courant: stable up to Co {max(ok) if ok else None}, unstable from {min(failed) if failed else None}")

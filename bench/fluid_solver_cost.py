@@ -13,6 +13,7 @@ import time
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
+from bench.harness import save  # noqa: E402
 from scaledem.coupling import yadefoam  # noqa: E402
 from scaledem.geometry.tube import Straight, Tube  # noqa: E402
 from scaledem.study.scene_tools import parse_args  # noqa: E402
@@ -51,6 +52,5 @@ res = dict(command="/usr/bin/python3 bench/fluid_solver_cost.py reps=%d steps=%d
            date=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), cells=tube.n_cells, steps=P["steps"],
            ours_s_per_step=statistics.median(ours), stock_s_per_step=statistics.median(stock),
            ours_over_stock=statistics.median(ratio), runs=dict(ours=ours, stock=stock), target="at most 1.2")
-with open(os.path.join(REPO, "bench", "fluid_solver_cost.json"), "w") as fh:
-    json.dump(res, fh, indent=1)
+save(os.path.join(REPO, "bench", "fluid_solver_cost.json"), res, "bench/fluid_solver_cost.py", P)
 print(json.dumps(res, indent=1))

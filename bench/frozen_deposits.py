@@ -12,8 +12,8 @@ import time
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from scaledem.study.scene_tools import parse_args  # noqa: E402
-from bench.stats import spread  # noqa: E402
-from bench.yade_json import run_yade_json  # noqa: E402
+from bench.harness import save, spread  # noqa: E402
+from bench.harness import run_yade_json  # noqa: E402
 
 P = parse_args(dict(steps=60000, f_adh=50.0, vz=0.0, vx=0.05, rest_duration=2e-5, seeds="1,2,3"))
 
@@ -41,6 +41,5 @@ res = dict(command="/usr/bin/python3 bench/frozen_deposits.py " + " ".join(f"{k}
            adhered_mass_change=spread(r["adhered_mass_change"] for r in per_seed),
            speedup=spread(r["speedup"] for r in per_seed), frozen_at_end=spread(r["freeze_on"]["frozen"] for r in per_seed),
            per_seed=per_seed)
-with open(os.path.join(REPO, "bench", "frozen_deposits.json"), "w") as fh:
-    json.dump(res, fh, indent=1)
+save(os.path.join(REPO, "bench", "frozen_deposits.json"), res, "bench/frozen_deposits.py", P)
 print(json.dumps(res, indent=1))

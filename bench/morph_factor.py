@@ -20,7 +20,7 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.deposit_setup import SCENE, dtb_capture_cmd  # noqa: E402
-from bench.resumable import Record, run_study, sig7  # noqa: E402
+from bench.harness import Record, run_checked, sig7# noqa: E402
 from scaledem.analysis import acceleration_error  # noqa: E402
 from scaledem.foamio.foam_fields import read_csv, region_names  # noqa: E402
 from scaledem.study import scene_file  # noqa: E402
@@ -47,7 +47,7 @@ def run(morph, seed):
     cmd = dtb_capture_cmd(out, seed, t_end, *SETUP, "deposit.model=wallLayer", f"morph={morph:g}",
                           f"morph_spinup={ts:g}", "beyond_limits=1")
     t0 = time.time()
-    if run_study(cmd):
+    if run_checked(cmd):
         raise SystemExit(f"{' '.join(cmd)} left the capture model's validity")
     s, g = read_csv(os.path.join(out, "series.csv")), read_csv(os.path.join(out, "regions.csv"))
     info = json.load(open(os.path.join(out, "run.json")))

@@ -18,6 +18,7 @@ import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
+from bench.harness import save  # noqa: E402
 from bench.deposit_setup import dtb_capture_cmd  # noqa: E402
 from scaledem.foamio.foam_fields import read_csv, region_names  # noqa: E402
 from scaledem.study.scene_tools import parse_args  # noqa: E402
@@ -89,6 +90,5 @@ for name in seeds[0]["regions"]:
 doc = {"command": "/usr/bin/python3 bench/resume_match.py " + " ".join(f"{k}={v}" for k, v in P.items()),
        "runs": runs, "compare": compare, "all_within_spread": all(c["within_spread"] for c in compare.values()),
        "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
-with open(OUT, "w") as fh:
-    json.dump(doc, fh, indent=1)
+save(OUT, doc, "bench/resume_match.py", P)
 print(json.dumps(doc, indent=1))

@@ -17,6 +17,7 @@ import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
+from bench.harness import save  # noqa: E402
 from scaledem.study.scene_tools import parse_args  # noqa: E402
 
 P = parse_args(dict(part="dtb", t_end=4e-4, reps=3))
@@ -54,7 +55,7 @@ if P["part"] == "dense":
                          date=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
                          scene="bench/coupled_cost_scene.py: 0.1 mm crystals in a 4000-cell duct, 50 DEM steps per exchange",
                          rows=rows)
-    json.dump(data, open(JSON, "w"), indent=1)
+    save(JSON, data, "bench/study_scaling.py", P)
     for r in rows:
         print(r)
     raise SystemExit(0)
@@ -79,6 +80,6 @@ rows = [dict(yade_threads=j, fluid_ranks=npr, wall_s=stats(w), speedup_vs_1x1=fl
 data["dtb"] = dict(command="/usr/bin/python3 bench/study_scaling.py " + " ".join(f"{k}={v}" for k, v in P.items()),
                    date=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), cores=os.cpu_count(),
                    scene="yade_scripts/scenes/dtb_case_I.toml, scale default", rows=rows)
-json.dump(data, open(JSON, "w"), indent=1)
+save(JSON, data, "bench/study_scaling.py", P)
 for r in rows:
     print(r)

@@ -325,10 +325,10 @@ def test_a_resumed_runs_wall_time_is_the_sum_of_its_segments():
 
 
 def test_a_bench_record_names_every_call_that_saved_runs(tmp_path):
-    """bench/resumable.Record: a bench extended with other arguments keeps the earlier call in
+    """bench/harness.Record: a bench extended with other arguments keeps the earlier call in
     `commands` (it used to be overwritten by the last call's, losing how the earlier runs were
     made); a call that saves nothing is not named; `command` is the latest."""
-    from bench.resumable import Record
+    from bench.harness import Record
     path = str(tmp_path / "b.json")
     r = Record(path, "bench/x.py", dict(variants="a"))
     r.runs["a"] = 1
@@ -340,4 +340,7 @@ def test_a_bench_record_names_every_call_that_saved_runs(tmp_path):
     import json
     d = json.load(open(path))
     assert d["commands"] == ["/usr/bin/python3 bench/x.py variants=a", "/usr/bin/python3 bench/x.py variants=b"], d
+    # the one record format: provenance of the latest call (bench/harness.PROVENANCE)
+    assert d["command"] == "/usr/bin/python3 bench/x.py variants=b" and d["runs"] == {"a": 1, "b": 2}
+    assert len(d["commit"]) >= 7 and d["date"].endswith("Z") and "cores" in d["machine"], d
     assert d["command"].endswith("variants=b") and d["runs"] == {"a": 1, "b": 2}

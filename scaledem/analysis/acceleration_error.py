@@ -3,11 +3,10 @@
 reference at the same deposit time t_dep, on the window both reach. Quantities are the means over
 seeds; a difference counts only where the reference's signal exceeds SIGNAL_OVER_SPREAD times its
 seed spread (standard deviation over seeds), and the result says which did not count."""
-import json
-import os
 
 import numpy as np
 
+from scaledem.analysis import records
 from scaledem.foamio.foam_fields import region_names
 
 SIGNAL_OVER_SPREAD = 5.0
@@ -74,7 +73,7 @@ def error(reference, runs, n_points=10, t_from=0.0, skip=(), quantum=None):
 
 # The measured ladder (bench/acceleration_ladder.py): a study report lists the rungs its run used
 # with their error from here.
-LADDER = "bench/acceleration_ladder.json"
+LADDER = records.LADDER.path
 
 
 def rungs_used(run):
@@ -106,7 +105,8 @@ def rungs_used(run):
 
 def _ladder(path):
     """The ladder JSON's summary, or None if it was not measured here."""
-    return json.load(open(path)).get("summary", {}) if os.path.exists(path) else None
+    rec = records.read(records.Declared(path, records.LADDER.keys))
+    return None if rec is None else rec.get("summary", {})
 
 
 def ladder_errors(rungs, path):

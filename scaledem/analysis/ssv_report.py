@@ -3,13 +3,12 @@ clean baseline and the hydrostatic head apart, linear fits A t + B extrapolated 
 seed and the experiment, where deposits sit (a picture and a VTK file of the wall facets), from
 a run folder of yade_scripts/ssv.py. Masses are of the whole valve (a sector's times 360/sector).
     /usr/bin/python3 postproc/ssv_report.py runs/ssv_default"""
-import json
 import os
 
 import numpy as np
 
 from scaledem import REPO
-from scaledem.analysis import acceleration_error, actuation, study_run
+from scaledem.analysis import acceleration_error, actuation, records, study_run
 from scaledem.study import limits
 from scaledem.foamio.foam_fields import read_csv, region_names
 from scaledem.geometry.triangles import triangle_areas
@@ -165,14 +164,9 @@ def analyse(folder):
     return res, series, regions, names, whole
 
 
-# the valve's own measurements of its accelerations (bench/*.py write them)
-VALVE_EXCHANGE, VALVE_CLEAN_FLOW = "bench/valve_exchange.json", "bench/valve_clean_flow.json"
-VALVE_PARCELS = "bench/valve_parcels.json"
-
-
-def _bench(repo, path):
-    p = os.path.join(repo, path)
-    return json.load(open(p)) if os.path.exists(p) else None
+# the valve's own measurements of its accelerations (bench/*.py write them): scaledem/analysis/records.py
+VALVE_EXCHANGE, VALVE_CLEAN_FLOW, VALVE_PARCELS = (r.path for r in (records.VALVE_EXCHANGE, records.VALVE_CLEAN_FLOW,
+                                                                      records.VALVE_PARCELS))
 
 
 def _exchange_variants(ex, held=True):
@@ -205,7 +199,7 @@ def valve_rungs(run, folder, parcels_adhered):
     repo = REPO
     S, N = run["scene_data"], run["numerics"]
     rows = []
-    clean = _bench(repo, VALVE_CLEAN_FLOW)
+    clean = records.read(records.VALVE_CLEAN_FLOW, repo)
     # both benches ran the scene at its printed rate (the clean-flow bench records it)
     other = clean and abs(flow_rate(S) / clean["flow_rate_m3_s"] - 1) > 1e-6
     at = f" (measured at {clean['flow_rate_m3_s']:.3g} m3/s, not this run's rate)" if other else ""
@@ -219,7 +213,7 @@ def valve_rungs(run, folder, parcels_adhered):
     rows.append(("mesh", f"mesh factor {f:g}", None if err is None else abs(err),
                  "clean dp against mesh factor 1 (the paper mesh)" + at if f == 2 else "the finest mesh measured" if f == 1
                  else "not measured at this factor", VALVE_CLEAN_FLOW))
-    ex = _bench(repo, VALVE_EXCHANGE)
+    ex = records.read(records.VALVE_EXCHANGE, repo)
     # the exchange bench's variant at this run's fluid step and flight step (both measured together)
     here = next((v for dt, fs, v in _exchange_variants(ex) if abs(dt / run["fluid_dt"] - 1) < 1e-6
                  and fs == N["flight_safety"]), None) if ex else None
@@ -283,7 +277,7 @@ def valve_rungs(run, folder, parcels_adhered):
     W = run.get("parcel_weight", 1.0)
     if W > 1:
         # a parcel is one sphere: the fluid and later crystals meet 1/W of the deposit's volume
-        pb = _bench(repo, VALVE_PARCELS)
+        pb = records.read(records.VALVE_PARCELS, repo)
         summary = (pb or {}).get("summary", {})
         measured = summary.get(f"{W:g}", {})
         tail = (f"; the fluid and later crystals meet 1/{W:g} of the deposit's volume (its dp rise and the "
