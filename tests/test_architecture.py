@@ -122,3 +122,12 @@ def test_library_code_leaves_sys_path_alone(name):
     edits = [n.lineno for n in ast.walk(tree) if isinstance(n, ast.Attribute) and n.attr == "path"
              and isinstance(n.value, ast.Name) and n.value.id == "sys"]
     assert not edits, f"{name} touches sys.path at lines {edits}"
+
+
+MAX_LINES = 400
+
+
+def test_no_module_of_the_package_is_long():
+    """A module over MAX_LINES mixes concerns a reader should find apart (the old study.py had 1050)."""
+    long = {m: n for m, p in modules().items() if (n := sum(1 for _ in open(p))) > MAX_LINES}
+    assert not long, f"modules over {MAX_LINES} lines: {long}"
