@@ -17,7 +17,7 @@ J      ?= 1
 SET    ?=
 DTB_OUT = runs/dtb_case_$(CASE)_$(SCALE)
 
-.PHONY: setup plugin solver test dtb dtb-report dtb-calibrate ssv ssv-report bench-setup clean-runs
+.PHONY: docs-tables test-fast setup plugin solver test dtb dtb-report dtb-calibrate ssv ssv-report bench-setup clean-runs
 
 setup:
 	@bash toolchain/setup.sh
@@ -59,6 +59,10 @@ ssv: setup
 
 ssv-report:
 	$(CLEAN_ENV) $(PY) postproc/ssv_report.py $(SSV_OUT)
+
+# The generated tables of docs/ (limits, the acceleration ladder, the tests): tests/test_docs.py fails when stale
+docs-tables:
+	$(CLEAN_ENV) $(PY) docs/make_tables.py
 
 # Measures a first build from an empty cache and a plugin-only rebuild -> bench/setup_times.json
 bench-setup:

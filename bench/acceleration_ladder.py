@@ -30,7 +30,7 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.deposit_setup import SCENE, dtb_capture_cmd, lengths  # noqa: E402
-from bench.harness import Record, run_checked, sig7# noqa: E402
+from bench.harness import Record, run_checked, sig7  # noqa: E402
 from bench.harness import spread  # noqa: E402
 from scaledem.analysis import acceleration_error  # noqa: E402
 from scaledem.foamio.foam_fields import read_csv, region_names  # noqa: E402
@@ -211,27 +211,5 @@ done["budget"] = BUDGET
 save()
 
 
-def pct(row, key="error"):
-    if key not in row:
-        return "-"
-    if not row.get("counted", True):
-        return "not resolved"
-    if row[key] is None:
-        return "-"
-    res = row.get("error_resolution") if key == "error" else None
-    return f"{100 * row[key]:.0f}%" + (f" (+-{100 * res:.0f}%)" if res is not None else "")
-
-
-# the README table: one row per rung and window
-lines = ["| window | rung | wall s per s of t_dep (after the spin-up) | speed-up vs its reference | error vs its reference "
-         "(+- resolution) | masses alone | error bound vs direct | quantities counted |", "|---|---|---|---|---|---|---|---|"]
-for window, W in summary.items():
-    for name, row in W["rungs"].items():
-        w, wa, sp = row["wall_s_per_s_t_dep"], row["wall_s_per_s_t_dep_after_spinup"], row.get("speedup")
-        spd = "reference" if sp is None else f"{sp['median']:.2f} ({sp['min']:.2f}-{sp['max']:.2f})"
-        cnt = "-" if "counted" not in row else f"{len(row['counted'])} of {len(row['counted']) + len(row['not_counted'])}"
-        lines.append(f"| {window} {W['t_dep'] * 1e3:g} ms | {name} | {w['median']:.3g} ({wa['median']:.3g}) | {spd} | "
-                     f"{pct(row)} | {pct(row, 'error_masses')} | "
-                     f"{pct(row, 'error_bound_vs_direct') if window == 'long' else pct(row)} | {cnt} |")
-print("\n".join(lines))
+print(acceleration_error.ladder_table(summary))
 print(json.dumps(targets, indent=1))

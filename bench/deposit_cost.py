@@ -18,7 +18,7 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.deposit_setup import dtb_capture_cmd  # noqa: E402
-from bench.harness import Record, run_checked# noqa: E402
+from bench.harness import Record, run_checked  # noqa: E402
 from scaledem.foamio.foam_fields import read_csv, region_names  # noqa: E402
 from scaledem.study.scene_tools import parse_args  # noqa: E402
 

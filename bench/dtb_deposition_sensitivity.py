@@ -26,7 +26,7 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.deposit_setup import SCENE, dtb_capture_cmd, lengths  # noqa: E402
-from bench.harness import Record, run_checked# noqa: E402
+from bench.harness import Record, run_checked  # noqa: E402
 from scaledem.analysis.calibrate import rate_as_B  # noqa: E402
 from scaledem.foamio.foam_fields import read_csv, region_names  # noqa: E402
 from scaledem.study import scene_file  # noqa: E402

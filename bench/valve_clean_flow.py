@@ -16,7 +16,7 @@ import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
-from bench.harness import Record, sig7# noqa: E402
+from bench.harness import Record, sig7  # noqa: E402
 from scaledem.coupling import yadefoam  # noqa: E402
 from scaledem.geometry.valve import Valve, coarsened  # noqa: E402
 from scaledem.study import scene_file  # noqa: E402

@@ -30,7 +30,7 @@ import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
-from bench.harness import Record# noqa: E402
+from bench.harness import Record  # noqa: E402
 from scaledem.physics import relaxation_time  # noqa: E402
 from scaledem.study import scene_file  # noqa: E402
 from scaledem.study.scene_tools import parse_args  # noqa: E402

@@ -20,7 +20,7 @@ import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
-from bench.harness import Record, sig7# noqa: E402
+from bench.harness import Record, sig7  # noqa: E402
 from scaledem.analysis import acceleration_error  # noqa: E402
 from scaledem.foamio.foam_fields import read_csv, region_names  # noqa: E402
 from scaledem.study.scene_tools import parse_args  # noqa: E402

@@ -91,6 +91,7 @@ def test_every_module_is_in_a_layer():
 
 
 def test_no_upward_import_and_no_circle():
+    """The package's import graph: no module imports a higher layer, and no circle of imports."""
     upward, circle = violations(graph())
     assert not upward, "upward imports (a layer may use only itself and those below):\n" + "\n".join(
         f"  {a} -> {b}" for a, b in upward)

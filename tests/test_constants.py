@@ -57,6 +57,7 @@ def cpp_offences(text):
 
 
 def test_no_literal_of_the_home_elsewhere():
+    """No 9.81, 1.7005, 0.944 or inline rho d^2 / (18 mu) in the code outside scaledem/physics.py."""
     bad = []
     for f in files(PY_DIRS, (".py",)):
         if f != HOME:

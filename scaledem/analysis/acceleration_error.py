@@ -140,3 +140,30 @@ def combination_error(rungs, path):
             if sorted(row.get("parts", [None])) == names and row.get(key) is not None:
                 return row[key], f"ladder row '{name}', {window} window ({1e3 * summary[window]['t_dep']:g} ms)"
     return None
+
+
+def _pct(row, key="error"):
+    if key not in row:
+        return "-"
+    if not row.get("counted", True):
+        return "not resolved"
+    if row[key] is None:
+        return "-"
+    res = row.get("error_resolution") if key == "error" else None
+    return f"{100 * row[key]:.0f}%" + (f" (+-{100 * res:.0f}%)" if res is not None else "")
+
+
+def ladder_table(summary):
+    """The ladder as a markdown table (docs/speed-and-accuracy.md; bench/acceleration_ladder.py
+    prints it): one row per rung and window."""
+    lines = ["| window | rung | wall s per s of t_dep (after the spin-up) | speed-up vs its reference | error vs its reference "
+             "(+- resolution) | masses alone | error bound vs direct | quantities counted |", "|---|---|---|---|---|---|---|---|"]
+    for window, W in summary.items():
+        for name, row in W["rungs"].items():
+            w, wa, sp = row["wall_s_per_s_t_dep"], row["wall_s_per_s_t_dep_after_spinup"], row.get("speedup")
+            spd = "reference" if sp is None else f"{sp['median']:.2f} ({sp['min']:.2f}-{sp['max']:.2f})"
+            cnt = "-" if "counted" not in row else f"{len(row['counted'])} of {len(row['counted']) + len(row['not_counted'])}"
+            lines.append(f"| {window} {W['t_dep'] * 1e3:g} ms | {name} | {w['median']:.3g} ({wa['median']:.3g}) | {spd} | "
+                         f"{_pct(row)} | {_pct(row, 'error_masses')} | "
+                         f"{_pct(row, 'error_bound_vs_direct') if window == 'long' else _pct(row)} | {cnt} |")
+    return "\n".join(lines)

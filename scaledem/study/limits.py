@@ -11,6 +11,7 @@ Checked elsewhere, listed here so this is the one table of them (`table()`):
 import math
 
 from scaledem import physics
+from scaledem.geometry.interface import MAX_CELLS
 
 # held drag: the fluid's force of an exchange is held until the next; the settling sphere stays
 # within 0.5% at 1 relaxation time m/beta per exchange and diverges at 2 (bench/drag_relaxation.json)
@@ -152,11 +153,12 @@ def table():
             ("[numerics] flight_safety (capture model, relaxed drag)",
              ", ".join(f"{k}: {v:g}" for k, v in FLIGHT_SAFETY_MAX.items()) + "; others: = safety", "bench/valve_exchange.json"),
             ("turbulent walk: rms step per fluid step / cell size (well-mixed drift)", f"{WALK_STEP_OVER_CELL_MAX:g} in every cell",
-             "tests/test_fluid.py (well-mixed tracers), README"),
+             "tests/test_fluid.py (well-mixed tracers), docs/fluid-solver.md"),
+            ("mesh size", f"{MAX_CELLS:.0e} cells", "scaledem/geometry/interface.py (MAX_CELLS)"),
             ("morphological factor", ", ".join(f"{k}: {v:g}" for k, v in MORPH_MAX.items()) or "1 (none validated)",
              "bench/morph_factor.json"),
             ("contact softening", "crystal-wall overlap <= [numerics] overlap_limit d", "scene files, scaledem/study/limits.py"),
-            ("DEM step", "safety <= 1 x the critical step", "scaledem/study/scene_file.py (FRACTION), study.py (override)"),
+            ("DEM step", "safety <= 1 x the critical step", "scaledem/study/scene_file.py (FRACTION), scaledem/study/config.py (override)"),
             ("capture model", "energy, force and moment margins (energy and moment modelled, not refused, with [contact] "
              "sticking = \"edges\": tests/test_contact_law.py against the full law)", "scaledem/study/capture_validity.py"),
             ("capture swept step", "sweptFraction x smallest range per step", "yade_plugin/Capture.hpp")]
