@@ -15,6 +15,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 from bench.harness import save  # noqa: E402
 from scaledem.coupling import yadefoam  # noqa: E402
+from scaledem.foamio import case as foam_case  # noqa: E402
 from scaledem.geometry.tube import Straight, Tube  # noqa: E402
 from scaledem.study.scene_tools import parse_args  # noqa: E402
 
@@ -28,8 +29,8 @@ def run(exe, case):
     for t in os.listdir(case):  # always start from 0
         if t != "0" and t.replace(".", "").replace("e-", "").isdigit():
             shutil.rmtree(os.path.join(case, t))
-    env = dict(os.environ, WM_PROJECT_DIR="/usr/share/openfoam", WM_PROJECT_VERSION="v1912")
-    p = subprocess.run([exe, "-case", case], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
+    p = subprocess.run([exe, "-case", case], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                       env=foam_case.foam_environment())
     if p.returncode != 0:
         raise SystemExit(f"{exe} failed:\n{p.stdout[-2000:]}")
     t = [float(x) for x in re.findall(r"ExecutionTime = ([0-9.eE+-]+) s", p.stdout)]

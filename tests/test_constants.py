@@ -105,3 +105,13 @@ def test_the_plugin_header_is_generated_from_the_home(tmp_path):
     assert "ScaledemPhysics.hpp" in open(os.path.join(REPO, "yade_plugin", "Makefile")).read()
     assert "scaledem/physics.py" in open(os.path.join(REPO, "toolchain", "build_plugin.sh")).read(), \
         "the plugin's cache key must include physics.py, or a changed constant keeps a stale plugin"
+
+
+def test_the_openfoam_environment_is_set_in_one_place():
+    """Debian OpenFOAM's run settings come from toolchain/foam_env.sh (scaledem.foamio.case.foam_environment
+    sources it): no Python file sets WM_PROJECT_* itself, and the environment it gives is v1912's."""
+    from scaledem.foamio.case import foam_environment
+    bad = [f for f in files(PY_DIRS, (".py",)) if re.search(r"WM_PROJECT\w*\s*=|/usr/share/openfoam", open(os.path.join(REPO, f)).read())]
+    assert not bad, f"the OpenFOAM environment written again in {bad}"
+    env = foam_environment()
+    assert env["WM_PROJECT_VERSION"] == "v1912" and os.path.isdir(env["WM_PROJECT_DIR"]), env.get("WM_PROJECT_DIR")

@@ -67,7 +67,8 @@ def analyse(folder):
                                   - series["present_mass_kg"][-1]
                                   - series["removed_mass_kg"][-1] - series["lost_mass_kg"][-1]
                                   - (series["archived_mass_kg"][-1] if "archived_mass_kg" in series else 0.0))),
-        rungs=rungs_text_rows(run), calibrated=S.get("calibrated", {}), accelerations=run["accelerations"], dem_dt=run["dem_dt"], dem_dt_crit=run["dem_dt_crit"],
+        rungs=rungs_text_rows(run), calibrated=S.get("calibrated", {}), accelerations=run["accelerations"],
+        simulated_length_fraction=run["simulated_length_fraction"], dem_dt=run["dem_dt"], dem_dt_crit=run["dem_dt_crit"],
         dean_number=run["dean_number"], wall_seconds=study_run.wall_seconds(series), clean_dp_correlation_Pa=clean_dp(S, run),
         injection_deferred=int(run.get("injection_deferred", 0)), entrance_length_m=float(run.get("entrance_length_m", 0.0)),
         entrance_wall_m=float(run.get("entrance_wall_m", 0.0)))
@@ -284,7 +285,7 @@ and dp rise against the direct reference, 3 seeds):
 | clean dp of the full {S_len:g} m coil (Poiseuille x White) | {res['full_coil_clean_dp_correlation_Pa']:.5g} Pa, seed A = {seed['A']:g} Pa ({100 * (res['full_coil_clean_dp_correlation_Pa'] / seed['A'] - 1):+.1f}%) |
 
 The seed fits the full coil over {seed['t_fit']:g} s of simulated time; this run covers a
-{res['accelerations']['length simulated / full length']:.3g} fraction of the coil for
+{res['simulated_length_fraction']:.3g} fraction of the coil for
 {res['t_end']:.3g} s (lab-time reading {res['lab_time_span_s']:.3g} s), so its numbers check the
 method (clean dp, deposit build-up, ledger, fit machinery), not the seed's 350 s value. Plots: `pressure.png` (data, fit, extrapolation beside the
 seed's curve), `adhered_mass.png`, `hotspots.png`, `landing.png`.

@@ -5,6 +5,8 @@ import os
 import re
 import subprocess
 
+from scaledem import REPO
+
 
 def foam_value(v):
     """Python value -> OpenFOAM dictionary text."""
@@ -56,10 +58,23 @@ def latest_time(case_dir):
     return max(times, key=times.get)
 
 
+_FOAM_ENV = {}
+
+
+def foam_environment():
+    """This process's environment with Debian OpenFOAM's run settings, as toolchain/foam_env.sh
+    (the one place they are written) sets them."""
+    if not _FOAM_ENV:
+        script = os.path.join(REPO, "toolchain", "foam_env.sh")
+        p = subprocess.run(["bash", "-c", f'. "{script}" run && env -0'], stdout=subprocess.PIPE, check=True)
+        _FOAM_ENV.update(kv.split("=", 1) for kv in p.stdout.decode().split("\0") if "=" in kv)
+    return dict(_FOAM_ENV)
+
+
 def foam_run(cmd, case_dir):
     """Runs a Debian OpenFOAM utility in case_dir; a failure raises with its log."""
     log = os.path.join(case_dir, "log." + cmd[0])
-    env = dict(os.environ, WM_PROJECT_DIR="/usr/share/openfoam", WM_PROJECT_VERSION="v1912")
+    env = foam_environment()
     with open(log, "w") as fh:
         rc = subprocess.call(cmd + ["-case", case_dir], stdout=fh, stderr=subprocess.STDOUT, env=env)
     if rc != 0:

@@ -166,6 +166,7 @@ class Study(StudyConfig, DemSetup, FluidCase, Checkpointing, CaptureSide, RunLoo
         yadefoam.stop_fluid(fc)
         S, R, P = self.scene, self.scale, self.params
         full = scene_file.geometry_section(S).get("length")   # a conduit's length (a valve has none)
+        length_fraction = R["length"] / full if full else 1.0
         st.write_json(os.path.join(self.out_dir, "run.json"), dict(
             scene=os.path.abspath(P["scene"]), scene_data=S, scale_name=P["scale"], scale=R, numerics=self.numerics,
             params=P, title=S["title"],
@@ -175,7 +176,7 @@ class Study(StudyConfig, DemSetup, FluidCase, Checkpointing, CaptureSide, RunLoo
                            "morphological factor (deposit growth multiplied by)": R["morph"],
                            "morphological factor from flow time [s]": R["morph_spinup"],
                            "deposit time over flow time at the end": scene_file.deposit_time(R, self.t_end) / self.t_end,
-                           "length simulated / full length": R["length"] / full if full else 1.0,
+                           "length simulated / full length": length_fraction,
                            "share of the scene simulated (a sector of a symmetric scene)": self.share,
                            "parcel weight (crystals per simulated crystal)": R["parcel_weight"],
                            "frozen deposits": bool(R["freeze"]),
@@ -184,7 +185,7 @@ class Study(StudyConfig, DemSetup, FluidCase, Checkpointing, CaptureSide, RunLoo
             contact_model=self.contact_model, capture=self._capture_summary(),
             dem_dt=O.dt, dem_dt_crit=self.dt_crit, dem_steps_per_fluid_step=self.sub, fluid_dt=self.fluid_dt,
             mass_rate_kg_s=rate, mean_velocity=geo.mean_velocity, cells=geo.n_cells, regions=self.regions,
-            region_area_m2=self.region_area, tube_volume_m3=geo.volume, simulated_length_m=R["length"],
+            region_area_m2=self.region_area, tube_volume_m3=geo.volume, simulated_length_m=R["length"], simulated_length_fraction=length_fraction,
             resumed_from=t0, wall_seconds_this_run=wall, ledger=self.ledger_state(), present_mass_kg=self.ledger.presentMass(),
             entrance_length_m=self.numerics["entrance_length"] * S["crystals"]["d"], entrance_wall_m=self.entrance_m,
             injection_deferred=self.injector.deferred, beyond_limits=self.beyond_limits,
