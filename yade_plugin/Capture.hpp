@@ -8,26 +8,26 @@
 #include <pkg/dem/ScGeom.hpp>
 #include "ConstantAdhesion.hpp"
 #include "Injection.hpp"
+#include "CaptureIndex.hpp"
+#include "CapturePhysics.hpp"
 #include <boost/weak_ptr.hpp>
 #include <random>
 #include <unordered_map>
+#include <string>
+#include <vector>
 
 namespace yade {
 
-// Indices in a uniform grid of cubic cells: the deposit crystals and wall elements near a capture
-// event without a loop over all of them (that loop made each capture cost O(bodies)).
-class CellGrid {
-public:
-	Real h = 0; // cell size [m]
-	void clear() { cells.clear(); }
-	bool empty() const { return cells.empty(); }
-	void insert(int idx, const Vector3r& lo, const Vector3r& hi); // into every cell the box [lo, hi] overlaps
-	std::vector<int> near(const Vector3r& x, Real reach) const;    // those in the cells of the box x +- reach, sorted, unique
-
-private:
-	std::unordered_map<long long, std::vector<int>> cells;
-	void cellRange(const Vector3r& lo, const Vector3r& hi, Vector3i& a, Vector3i& b) const;
-};
+// The engine's parts, one file each (CaptureEngine's members below are grouped alike):
+//   Capture.cpp              registration, the law functor, action() (the step), the capture records
+//   CaptureAgglomerates.cpp  agglomerates in flight: members, joins
+//   CaptureIndex.cpp         the grids of the deposit crystals and of the wall elements (CellGrid: CaptureIndex.hpp)
+//   CaptureLanding.cpp       landing (pull-in, roll, sweep), capture and settling
+//   CaptureHeld.cpp          held spheres and their seam images
+//   CaptureCopies.cpp        the morphological factor's copies
+//   CaptureRolling.cpp       rolling on walls; bouncing and rolling off deposit crystals (bounce)
+//   CapturePhysics.hpp       the pure formulas (also static methods of CaptureEngine in Python)
+//   CaptureDetail.hpp        helpers shared by the Capture*.cpp files
 
 class Law2_ScGeom_AdhesivePhys_Capture : public LawFunctor {
 public:
@@ -111,6 +111,7 @@ public:
 		"6 pi mu a^2 |v_t| about the contact point, beats the pair's rolling limit mu_r R* F_adh (R* = r_i r_j / (r_i + "
 		"r_j)): it goes on past it (its normal velocity removed), as the full law's crystal rolls over a deposit "
 		"crystal that sticks out into the flow (the rotational drag of the local vorticity is left out there).",
+		// landing and settling
 		((bool, pullInTravel, true, , "Land a body captured by a wall where the full law's adhesion would bring it: moved along the wall by its tangential velocity times the pull-in time t = (sqrt(v_n^2 + 2 a gap) - v_n)/a, a = F_adh/M (false: straight onto the wall). Onto a deposit crystal it always lands straight: a translation along a sphere's tangent would leave it hanging off the sphere."))
 		((Real, rollTime, 0, , "After landing on a wall, a lone crystal rolls along it by v_t rollTime (v_t its velocity along the wall at capture), up to the first deposit crystal in its way: the full law's roll after the impact, linear in v_t (scaledem/study/capture_roll.py measures rollTime with the full law; 0: no roll) [s]."))
 		((bool, settle, true, , "Let a lone captured crystal roll to rest under the adhesive pulls (false: it stays where it was captured)."))
@@ -119,6 +120,7 @@ public:
 		((long, nSettled, 0, , "Captured crystals that rolled while settling; set on resume."))
 		((long, nSettleTruncated, 0, , "Settlings stopped at maxSettleTravel; set on resume."))
 		((Real, settleTravel, 0, , "Summed settling travel of all captured crystals [m]; set on resume."))
+		// capture surfaces, the inlet slab and the swept test
 		((int, depositMask, 0, , "groupMask given to a crystal when it is captured (0: unchanged). With the walls' mask equal to it and sharing a bit with the collider's avoidSelfInteractionMask, deposit-deposit and deposit-wall pairs are never made: a captured crystal's own such pairs are erased at capture, so the deposit costs the collider nothing (SPEC.md section 4)."))
 		((Vector3r, entrancePoint, Vector3r::Zero(), , "A point of the inlet plane [m] (with entranceNormal and entranceLength)."))
 		((Vector3r, entranceNormal, Vector3r::UnitX(), , "Unit normal of the inlet plane, into the domain."))
@@ -126,6 +128,7 @@ public:
 		((Real, sweptFraction, 0.5, , "Largest fraction of the smallest adhesive range a crystal may move in one step, at twice the fastest crystal's speed (a pair approaching head-on)."))
 		((Real, minRange, 0, Attr::readonly, "Smallest adhesive range of the crystals' materials [m] (set on the first step)."))
 		((Real, maxSpeed, 0, Attr::readonly, "Fastest crystal in flight at the last step [m/s]."))
+		// counters and largest values (the checkpointed ones: checkpointCounters)
 		((long, nCaptured, 0, , "Crystals captured so far (members of captured agglomerates included); set on resume."))
 		((long, nCaptureEvents, 0, , "Capture events (one per captured agglomerate or lone crystal); set on resume."))
 		((long, nJoins, 0, , "Joins of crystals or agglomerates in flight; set on resume."))
@@ -136,9 +139,11 @@ public:
 		((Real, speedSqrtMassSeen, 0, , "Largest speedSqrtMass since it was last reset."))
 		((Real, approachSqrtMassSeen, 0, , "Largest v_n sqrt(M) over the capture events and joins so far: v_n the approach speed along the pair's normal at the range's edge (relative, for a join), M the mass the one contact holds (the captured body's; the reduced mass, for a join) [m/s kg^0.5]. The energy margin compares it (scaledem/study/capture_validity.py): the full law's sticking edge is a normal speed (bench/capture_vs_full.json part sticking). Set on resume."))
 		((Real, largestMassSeen, 0, , "Largest largestGroupMass since it was last reset [kg]."))
+		// the deposit grid
 		((int, depositRebuild, 200, , "Steps between rebuilds of the deposit crystals' grid from the bodies (the engine adds its own captures as they happen; a non-dynamic sphere made elsewhere, e.g. restored on resume, is seen from the next rebuild; the first step builds it)."))
 		((long, depositBuilt, -1, Attr::noSave | Attr::readonly, "Iteration of the last rebuild of the deposit grid (-1: none yet)."))
 		((Real, gridCell, 0, , "Cell size of the deposit grid [m] (0: twice the largest sphere radius plus the smallest adhesive range, at the first build)."))
+		// morphological copies
 		((Real, morphFactor, 1, , "Morphological factor M: each captured crystal adds the volume of M crystals to the deposit, itself and M - 1 copies that land beside it, while the crystals in flight stay as many as the flow brings: the deposit grows at M times its rate, and deposit time is M times flow time (sediment-transport morphological acceleration). A copy starts where the captured crystal was in flight, offset sideways (across the capture's normal) by up to morphSpread diameters and one diameter farther back along the approach at each try, moves along that normal until it meets a deposit crystal or a wall (at most two diameters past the crystal's landing) and settles; a copy that finds no free start or nothing to land on in maxCloneTries tries stays owed (cloneDebt) and is placed at a later capture, so the deposit's volume is kept and only its place moves to where there is room."))
 		((Real, morphSpread, 1, , "Largest sideways offset of a copy's approach over the crystal's diameter (uniform over the disc)."))
 		((int, maxCloneTries, 20, , "Tries to place a copy before it is dropped."))
@@ -149,9 +154,11 @@ public:
 		((Real, cloneDebt, 0, , "Copies owed: (M - 1) per crystal captured while morphFactor = M, minus those placed; a copy without room at its capture is placed at a later one; set on resume."))
 		((long, nClonesNoStart, 0, , "Placements deferred for want of a free start within maxCloneTries tries; set on resume."))
 		((long, nClonesNoLanding, 0, , "Placements deferred with a free start but nothing to land on; set on resume."))
+		// bouncing
 		((bool, bounce, false, , "Bodies arriving faster than the sticking edge bounce instead of sticking (see the class doc)."))
 		((long, nBounces, 0, , "Bounces so far; set on resume."))
 		((long, nRollOffs, 0, , "Arrivals at a deposit crystal that went on past it (the flow's moment above the rolling limit); set on resume."))
+		// rolling on walls
 		((Real, fluidViscosity, 0, , "Dynamic viscosity mu of the fluid for the rolling criterion on walls [Pa s] (0: no rolling, every landing on a wall is a capture)."))
 		((Real, momentFactor, 10, , "The flow's moment about the contact point of a sphere at rest on a wall, over pi mu a^3 G: 10 with free-space Stokes drag at the centre and rotational drag (the coupled solver's forces), 13.98 with Goldman, Cox & Brenner's wall corrections."))
 		((bool, rollAgglomerates, true, , "Agglomerates perched on one wall contact roll too (see the class doc); false: an agglomerate landing on a wall is captured."))
@@ -160,6 +167,7 @@ public:
 		((long, nRollReleased, 0, , "Rolls that ended with no wall element within range (the crystal flies on); set on resume."))
 		((Real, rollTravel, 0, , "Summed travel of the rolling crystals [m]; set on resume."))
 		((int, nRolling, 0, Attr::readonly, "Crystals rolling on walls at the last step."))
+		// held spheres across sector seams
 		((shared_ptr<Engine>, seams, , , "SectorSeams of a sector scene (optional): a held sphere within its capture reach (its diameter plus its particle range) of a seam gets a rotated image beyond the other seam, so a crystal in flight near one seam is captured on, lands on and settles against the deposit held near the other, as across the whole ring. Deposit crystals still in the body list (captured since the last hold) and crystals in flight have no images: the study holds the deposit at every output, and joins across a seam are left out (dilute).")),
 		/*init*/,
 		/*ctor*/,
@@ -178,25 +186,56 @@ public:
 		.def("criticalShear", &CaptureEngine::criticalShear, (boost::python::arg("crystal"), boost::python::arg("wall")), "G_c of a crystal on a wall element (body ids) [1/s].")
 		.def("rngState", &CaptureEngine::rngState, "State of the copies' random generator (text), for a checkpoint.")
 		.def("restoreRng", &CaptureEngine::restoreRng, (boost::python::arg("state")), "Restores rngState().")
+		.def("pullInTime", &capture_physics::pullInTime, (boost::python::arg("vn"), boost::python::arg("gap"), boost::python::arg("adhForce"), boost::python::arg("M")), "Pull-in time t = (sqrt(v_n^2 + 2 a gap) - v_n)/a, a = F_adh/M, from the range's edge (gap/v_n without adhesion, 0 if not approaching) [s]: CaptureEngine's landing.").staticmethod("pullInTime")
+		.def("reducedMass", &capture_physics::reducedMass, (boost::python::arg("ma"), boost::python::arg("mb")), "Reduced mass m_a m_b/(m_a + m_b) [kg].").staticmethod("reducedMass")
+		.def("effectiveRadius", &capture_physics::effectiveRadius, (boost::python::arg("ri"), boost::python::arg("rj")), "Effective radius R* = r_i r_j/(r_i + r_j) of two spheres in contact [m].").staticmethod("effectiveRadius")
+		.def("bilinearRestitution", &capture_physics::bilinearRestitution, (boost::python::arg("kn"), boost::python::arg("kUnload")), "Restitution e = sqrt(k_n/k_unload) of a bilinear normal spring (1 if kUnload <= 0): the e of a pair in the bounce test.").staticmethod("bilinearRestitution")
+		.def("escapesReceding", &capture_physics::escapesReceding, (boost::python::arg("vn"), boost::python::arg("adhForce"), boost::python::arg("M"), boost::python::arg("range"), boost::python::arg("gap")), "A body within range moving apart (approach speed vn <= 0) escapes iff vn^2 > 2 F_adh/M max(range - gap, 0) (always without adhesion or range).").staticmethod("escapesReceding")
+		.def("adhesiveSpeedSquared", &capture_physics::adhesiveSpeedSquared, (boost::python::arg("adhForce"), boost::python::arg("range"), boost::python::arg("M")), "k = 2 F_adh delta/M: the squared speed adhesion adds over the range delta [m^2/s^2].").staticmethod("adhesiveSpeedSquared")
+		.def("sticksOnImpact", &capture_physics::sticksOnImpact, (boost::python::arg("vn"), boost::python::arg("e"), boost::python::arg("k")), "An arrival at approach speed vn sticks iff e^2 (vn^2 + k) <= k, i.e. vn <= v* = sqrt(k) sqrt(1 - e^2)/e (k: adhesiveSpeedSquared).").staticmethod("sticksOnImpact")
+		.def("bounceExitSpeed", &capture_physics::bounceExitSpeed, (boost::python::arg("vn"), boost::python::arg("e"), boost::python::arg("k")), "Exit speed sqrt(e^2 (vn^2 + k) - k) of a bounce (where sticksOnImpact is false) [m/s].").staticmethod("bounceExitSpeed")
+		.def("rollingLimit", &capture_physics::rollingLimit, (boost::python::arg("muR"), boost::python::arg("rollR"), boost::python::arg("load")), "Rolling limit mu_r R* F: the largest moment a contact resists [N m].").staticmethod("rollingLimit")
+		.def("dragMomentAboutContact", &capture_physics::dragMomentAboutContact, (boost::python::arg("viscosity"), boost::python::arg("a"), boost::python::arg("vt")), "Moment 6 pi mu a^2 |v_t| of the Stokes drag of the flow a sphere follows, about its contact point [N m].").staticmethod("dragMomentAboutContact")
+		.def("criticalWallShear", &capture_physics::criticalWallShear, (boost::python::arg("muR"), boost::python::arg("adhForce"), boost::python::arg("momentFactor"), boost::python::arg("viscosity"), boost::python::arg("a")), "Critical wall shear rate G_c = mu_r F_adh/(momentFactor pi mu a^2) of a crystal on a wall [1/s] (criticalShear's formula).").staticmethod("criticalWallShear")
+		.def("memberMoment", &capture_physics::memberMoment, (boost::python::arg("ai"), boost::python::arg("h")), "6 a_i h^2 + 4 a_i^3: the flow's moment over pi mu G about a wall contact on a member at rest at height h [m^3].").staticmethod("memberMoment")
+		.def("loneMoment", &capture_physics::loneMoment, (boost::python::arg("a")), "10 a^3: a lone crystal's moment over pi mu G about its wall contact [m^3] (momentRatio = sum of memberMoment / loneMoment).").staticmethod("loneMoment")
+		.def("rollingVelocity", &capture_physics::rollingVelocity, (boost::python::arg("a"), boost::python::arg("g"), boost::python::arg("Gc"), boost::python::arg("G")), "Rolling velocity (10/14) a (g - Gc)/g G of a crystal on a wall in the shear G (g = |G|) [m/s].").staticmethod("rollingVelocity")
+		.def("counterNames", &CaptureEngine::counterNames, "Names of the counters a checkpoint saves and restores (scaledem/study/checkpoint.py).").staticmethod("counterNames")
 	);
 	// clang-format on
 	DECLARE_LOGGER;
-	std::vector<int>                     group;   // by body id: index in members, -1 for a lone crystal
-	std::vector<std::vector<Body::id_t>> members; // agglomerates in flight (emptied when captured or merged)
-	std::vector<std::vector<boost::weak_ptr<Body>>> who; // the same members: an erased one (outlet) is dropped, a reused id is not taken for it
-	void                                 prune();
+
+	// the counters a checkpoint saves and restores (scaledem/study/checkpoint.py reads this list)
+	static inline const std::vector<std::string> checkpointCounters { "nCaptured", "nCaptureEvents", "nJoins", "maxSpeedSeen",
+		                                                          "speedSqrtMassSeen", "approachSqrtMassSeen", "largestMassSeen",
+		                                                          "nSettled", "nSettleTruncated", "settleTravel", "nClones", "cloneDebt",
+		                                                          "nClonesNoStart", "nClonesNoLanding", "nBounces", "nRollStarts",
+		                                                          "nRollStops", "nRollReleased", "rollTravel" };
+	static boost::python::list                   counterNames(); // checkpointCounters as a list (Capture.cpp)
+
+	// Capture.cpp: the step (action) and the capture records
+	bool                                 inEntrance(const Vector3r& x) const
+	{
+		const Real s = (x - entrancePoint).dot(entranceNormal);
+		return entranceLength > 0 && s >= 0 && s < entranceLength;
+	}
 	std::map<int, long>                  capturedSize;
-	void                                 translate(const std::vector<Body::id_t>& ids, const Vector3r& dx);
-	std::vector<Body::id_t>              groupOf(Body::id_t id) const;
-	void                                 capture(Body::id_t id, const Vector3r& normal, const Vector3r& dx, const Vector3r& rollDx, Body::id_t partner);
 	std::vector<Body::id_t>              anchor;  // by body id: the wall element it was captured on (-1: none)
 	static constexpr Body::id_t          notCaptured = -2;
 	std::vector<std::pair<Body::id_t, Body::id_t>> toErase; // deposit-deposit and deposit-wall pairs, erased after the loop
 	boost::python::dict                  anchorsPy() const;
 	void                                 setAnchors(const boost::python::dict& anchors);
-	Vector3r                             roll(Body::id_t id, const Vector3r& towards) const;
-	Vector3r                             pullIn(Body::id_t id, const Vector3r& towards, Real gap, Real adhForce) const;
+
+	// CaptureAgglomerates.cpp: the agglomerates in flight
+	std::vector<int>                     group;   // by body id: index in members, -1 for a lone crystal
+	std::vector<std::vector<Body::id_t>> members; // agglomerates in flight (emptied when captured or merged)
+	std::vector<std::vector<boost::weak_ptr<Body>>> who; // the same members: an erased one (outlet) is dropped, a reused id is not taken for it
+	void                                 prune();
+	void                                 translate(const std::vector<Body::id_t>& ids, const Vector3r& dx);
+	std::vector<Body::id_t>              groupOf(Body::id_t id) const;
 	void                                 join(Body::id_t a, Body::id_t b, const Vector3r& nab, Real gap);
+
+	// CaptureIndex.cpp: the deposit grid and the wall elements
 	// the deposit crystals (non-dynamic spheres): entries (id, position where it came to rest) in a
 	// grid; an entry whose body is gone, moves or is dynamic (an id reused) is skipped
 	struct DepositEntry {
@@ -208,6 +247,25 @@ public:
 	Real                                 depositRMax = 0;
 	void                                 addDeposit(Body::id_t id);
 	std::vector<Body::id_t>              depositsNear(const Vector3r& x, Real reach); // within reach + r_j of x: body ids, held ones as heldCode(k)
+	struct Plane {
+		Body::id_t id;
+		Vector3r   p0, w; // a point, the unit normal towards the wall
+	};
+	std::vector<Plane>                   wallPlanes(const Vector3r& x, const Vector3r& inside, Real reach);
+	std::vector<Body::id_t>              facetIds; // the wall elements, gathered once
+	std::vector<Real>                    facetReach;
+	CellGrid                             facetGrid;
+	const std::vector<Body::id_t>&       facets();
+
+	// CaptureLanding.cpp: landing, capture and settling
+	Vector3r                             pullIn(Body::id_t id, const Vector3r& towards, Real gap, Real adhForce) const;
+	Vector3r                             roll(Body::id_t id, const Vector3r& towards) const;
+	bool                                 sweptOntoDeposit = false; // the last sweep stopped at a deposit crystal
+	Real                                 sweep(const std::vector<Body::id_t>& ids, const Vector3r& dx, const std::map<Body::id_t, Vector3r>& inside);
+	void                                 settleCrystal(Body::id_t id, const Vector3r& inside);
+	void                                 capture(Body::id_t id, const Vector3r& normal, const Vector3r& dx, const Vector3r& rollDx, Body::id_t partner);
+
+	// CaptureHeld.cpp: held spheres and seam images
 	// held spheres (hold()): deposit crystals out of the body list; a deposit partner j < 0 is held
 	// sphere -(j + 1), and the accessors below read either kind
 	struct Held {
@@ -246,24 +304,16 @@ public:
 	Real                                 depRadius(Body::id_t j) const;
 	Real                                 depMass(Body::id_t j) const;
 	const Material*                      depMaterial(Body::id_t j) const;
-	struct Plane {
-		Body::id_t id;
-		Vector3r   p0, w; // a point, the unit normal towards the wall
-	};
-	std::vector<Plane>                   wallPlanes(const Vector3r& x, const Vector3r& inside, Real reach);
-	bool                                 sweptOntoDeposit = false; // the last sweep stopped at a deposit crystal
-	Real                                 sweep(const std::vector<Body::id_t>& ids, const Vector3r& dx, const std::map<Body::id_t, Vector3r>& inside);
-	void                                 settleCrystal(Body::id_t id, const Vector3r& inside);
-	std::vector<Body::id_t>              facetIds; // the wall elements, gathered once
-	std::vector<Real>                    facetReach;
-	CellGrid                             facetGrid;
+
+	// CaptureCopies.cpp: the morphological factor's copies
 	std::mt19937_64                      rng;
 	bool                                 seeded = false;
 	std::string                          rngState() const;
 	void                                 restoreRng(const std::string& state);
 	void                                 addClones(Body::id_t id, const Vector3r& normal, const Vector3r& inside, Body::id_t wall);
 	bool                                 freeAt(const Vector3r& x, Real r, const Vector3r& inside);
-	const std::vector<Body::id_t>&       facets();
+
+	// CaptureRolling.cpp: rolling on walls, bouncing and rolling off deposit crystals
 	// rolling on walls: each roller's nearest wall pair within range, found by the interaction loop
 	struct Roll {
 		boost::weak_ptr<Body> who;
@@ -287,11 +337,6 @@ public:
 	void                                 moveRollers();
 	bool                                 escapes(Body::id_t a, Body::id_t b, const Vector3r& n, Real adhForce, Real range, Real e, Real gap);
 	bool                                 rollsOff(Body::id_t a, const Vector3r& n, Real adhForce, Real rollR, Real muR);
-	bool                                 inEntrance(const Vector3r& x) const
-	{
-		const Real s = (x - entrancePoint).dot(entranceNormal);
-		return entranceLength > 0 && s >= 0 && s < entranceLength;
-	}
 };
 REGISTER_SERIALIZABLE(CaptureEngine);
 

@@ -145,18 +145,13 @@ class Capture(Part):
 
     @staticmethod
     def counters(s):
-        """The capture engine's counters (empty for the full law)."""
+        """The capture engine's counters (the engine's own list, CaptureEngine.counterNames()), the
+        sizes of its captures and its random state (empty for the full law)."""
         if s.contact_model != "capture":
             return {}
         c = s._capture_engine()
-        return dict(nCaptured=c.nCaptured, nCaptureEvents=c.nCaptureEvents, nJoins=c.nJoins, maxSpeedSeen=c.maxSpeedSeen,
-                    speedSqrtMassSeen=c.speedSqrtMassSeen, approachSqrtMassSeen=c.approachSqrtMassSeen,
-                    largestMassSeen=c.largestMassSeen, nSettled=c.nSettled,
-                    nSettleTruncated=c.nSettleTruncated, settleTravel=c.settleTravel,
-                    sizes={str(k): v for k, v in c.capturedSizes().items()}, nClones=c.nClones,
-                    cloneDebt=c.cloneDebt, nClonesNoStart=c.nClonesNoStart, nClonesNoLanding=c.nClonesNoLanding,
-                    nBounces=c.nBounces, nRollStarts=c.nRollStarts, nRollStops=c.nRollStops, nRollReleased=c.nRollReleased,
-                    rollTravel=c.rollTravel, rng=c.rngState())
+        return dict({k: getattr(c, k) for k in c.counterNames()}, sizes={str(k): v for k, v in c.capturedSizes().items()},
+                    rng=c.rngState())
 
     def restore(self, s, arr, meta, restored):
         from yade import O
