@@ -163,34 +163,32 @@ class StudyOutputs:
 class Progress:
     """One line on stderr: bar, simulated time, wall time, ETA. A study's cost per simulated second
     grows as crystals fill the piece, so the rate since the start promises too early an end (make
-    dtb's first lines said 8 s of a 259 s run). The ETA is from the recent rate and its trend: wall
-    time against simulated time over the last WINDOW of the wall time so far, fitted by a parabola
-    (a cost per simulated second growing linearly, never falling) and followed to t_end."""
-    WINDOW = 0.25
+    dtb's first lines said 8 s of a 259 s run). The ETA follows the recent growth: wall time W
+    against simulated time x (both since the start) as a power law W ~ x^p, p the log-log slope
+    over the last WINDOW of the wall time so far (1: a constant rate; clipped to [1, P_MAX]),
+    followed to t_end."""
+    WINDOW, P_MAX = 0.5, 4.0
 
     def __init__(self, t0, t_end, width=30, clock=time.time):
         self.t0, self.t_end, self.width, self.clock = t0, t_end, width, clock
         self.wall0 = clock()
-        self.samples = [(0.0, t0)]   # (wall since start, simulated time)
+        self.samples = []   # (wall since start, simulated time since start), both > 0
 
     def eta(self, t):
-        """Seconds of wall time until t_end at the recent rate (nan before a rate is known)."""
-        wall = self.clock() - self.wall0
-        self.samples.append((wall, t))
-        cut = (1 - self.WINDOW) * wall
-        first = max([k for k, (w, _) in enumerate(self.samples) if w <= cut] or [0])
-        self.samples = self.samples[first:]   # what is older than the window is of no further use
-        w, s = np.array(self.samples).T
-        if len(set(s)) < 2 or w[-1] <= w[0]:
+        """Seconds of wall time until t_end (nan before a rate is known)."""
+        wall, x, x_end = self.clock() - self.wall0, t - self.t0, self.t_end - self.t0
+        if wall > 0 and x > 0:
+            self.samples.append((wall, x))
+        if not self.samples:
             return float("nan")
-        if len(set(s)) < 3:
-            return (self.t_end - t) * (w[-1] - w[0]) / (s[-1] - s[0])
-        x = s - s[-1]   # about the last sample: its cost rate is the fit's slope there
-        growth, rate, _ = np.polyfit(x, w, 2)
-        growth = max(growth, 0.0)
-        rate = max(rate, (w[-1] - w[0]) / (s[-1] - s[0]))   # not below the window's mean rate
-        d = self.t_end - t
-        return rate * d + growth * d * d
+        w1, x1 = self.samples[-1]
+        older = [(w, s) for w, s in self.samples if w <= (1 - self.WINDOW) * w1 and s < x1]
+        self.samples = self.samples[max(0, len(self.samples) - len(older) - 1 - 64):]   # bounded
+        p = 1.0
+        if older:
+            w0, x0 = older[-1]
+            p = min(max(math.log(w1 / w0) / math.log(x1 / x0), 1.0), self.P_MAX)
+        return w1 * (x_end / x1) ** p - w1 if x_end > x1 else 0.0
 
     def show(self, t, extra=""):
         f = min(1.0, max(0.0, (t - self.t0) / max(self.t_end - self.t0, 1e-300)))
