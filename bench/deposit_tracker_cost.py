@@ -10,6 +10,7 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from bench.harness import save  # noqa: E402
 from scaledem.study import scene_tools as st  # noqa: E402
+from scaledem import REPO  # noqa: E402
 from scaledem.physics import STANDARD_GRAVITY  # noqa: E402
 from yade import O, utils  # noqa: E402
 import yade  # noqa: E402
@@ -36,7 +37,7 @@ for _ in range(5):
     trk.update()
 upd = (time.time() - t0) / 5
 # inside yade -x, __file__ is YADE's executable: find the repository from our own package
-save(os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(st.__file__))), "bench", "deposit_tracker_cost.json"), dict(
+save(os.path.join(REPO, "bench", "deposit_tracker_cost.json"), dict(
     n=n, adhered=trk.adheredCount,
     update_seconds=upd, dem_step_seconds=step, update_over_step=upd / step), "bench/deposit_tracker_cost.py", P, runner="bin/yade -n -j1 -x")
 print("tracker update %.4f s, DEM step %.4f s, adhered %d" % (upd, step, trk.adheredCount))

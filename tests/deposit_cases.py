@@ -20,8 +20,8 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from scaledem.coupling import yadefoam  # noqa: E402
 from scaledem.foamio import case as foam_case  # noqa: E402
 from scaledem.coupling import deposit_file  # noqa: E402
-# under bin/yade __file__ is YADE's own launcher: find tests/ from a package of the repository
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(yadefoam.__file__))), "tests"))
+from scaledem import REPO  # noqa: E402  (under bin/yade __file__ is YADE's own launcher)
+sys.path.insert(0, os.path.join(REPO, "tests"))
 from linings import shell_lining  # noqa: E402
 from scaledem.geometry.tube import Straight, SweptConduit  # noqa: E402
 from scaledem.foamio import foam_fields  # noqa: E402

@@ -33,7 +33,7 @@ from scaledem.study import scene_file  # noqa: E402 (bin/yade puts the repositor
 from scaledem.study.scene_tools import parse_args  # noqa: E402
 from scaledem.study.study import StudyError, Study  # noqa: E402
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(scene_file.__file__)))   # under yade -x, __file__ is YADE's
+from scaledem import REPO  # noqa: E402  (under yade -x, __file__ is YADE's)
 P = parse_args(dict(cases=500, seed=1, steps=10, out="/tmp/scene_fuzz"), sys.argv[1:])
 SCENES = ["dtb_case_I", "dtb_case_II", "pipe", "ssv"]
 SHARE = [0.3, 0.3, 0.2, 0.2]   # of the cases: the valve's dry runs are the slowest (a new mesh: 3 s)

@@ -17,6 +17,8 @@ import subprocess
 import sys
 import time
 
+# a command-line runner (plain python3): the package from the repository it sits in
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from scaledem import REPO
 from scaledem.analysis import study_run
 from scaledem.analysis.calibrate import events_for_interval, growth_B, interval95, rate_as_B, solve
