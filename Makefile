@@ -31,6 +31,10 @@ solver:
 test: setup
 	cd tests && $(CLEAN_ENV) $(PY) -m pytest -v -p no:cacheprovider --durations=20 $(PYTEST_ARGS)
 
+# The edit loop's tier: every test not marked coupled (no YADE, no fluid solver; under 2 minutes)
+test-fast:
+	cd tests && $(CLEAN_ENV) $(PY) -m pytest -q -p no:cacheprovider -m "not coupled" --durations=10 $(PYTEST_ARGS)
+
 # The run, then the report (the report alone: make dtb-report).
 dtb: setup
 	@test -f yade_scripts/scenes/dtb_case_$(CASE).toml || { echo "make dtb: CASE must be I or II (no yade_scripts/scenes/dtb_case_$(CASE).toml)" >&2; exit 2; }

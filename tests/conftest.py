@@ -12,8 +12,21 @@ YADE = os.path.join(REPO, "bin", "yade")
 os.environ["PYTHONPATH"] = REPO + (os.pathsep + os.environ["PYTHONPATH"] if os.environ.get("PYTHONPATH") else "")
 
 
+# the test being set up or run: make test-fast's tier must not start YADE (run_yade refuses there)
+_current = {"coupled": True, "test": None}
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_runtest_setup(item):
+    _current.update(coupled=item.get_closest_marker("coupled") is not None, test=item.nodeid)
+
+
 def run_yade(script, args=(), timeout=600, cwd=None):
-    """Runs `bin/yade -n -x script args`; returns (returncode, output, seconds)."""
+    """Runs `bin/yade -n -x script args`; returns (returncode, output, seconds). Only from a test
+    marked coupled (or a fixture of one): the fast tier stays fast."""
+    if not _current["coupled"]:
+        pytest.fail(f"{_current['test']} starts YADE ({os.path.basename(script)}) but is not marked "
+                    "@pytest.mark.coupled: make test-fast would run it")
     t0 = time.time()
     try:
         p = subprocess.run([YADE, "-n", "-x", script, *args], cwd=cwd or REPO, stdout=subprocess.PIPE,

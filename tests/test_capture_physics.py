@@ -10,6 +10,9 @@ import pytest
 from conftest import run_yade
 from scaledem import physics
 
+# every test here reads what one YADE run computed (make test-fast leaves them out)
+pytestmark = pytest.mark.coupled
+
 # values at which each formula is evaluated in YADE: (name, args)
 CALLS = {
     "pullIn": ("pullInTime", (0.05, 2e-6, 3e-9, 2.3e-11)),

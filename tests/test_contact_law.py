@@ -15,6 +15,9 @@ import pytest
 
 from conftest import REPO, run_yade
 
+# every test here starts YADE or the fluid solver (make test-fast leaves them out)
+pytestmark = pytest.mark.coupled
+
 CASES = os.path.join(REPO, "tests", "dem_cases.py")
 
 

@@ -28,6 +28,7 @@ def clean(tmp_path_factory):
     return deposit_case("lined_clean", tmp_path_factory.mktemp("clean"), MEDIUM + ["layers=0"])
 
 
+@pytest.mark.coupled
 @pytest.mark.parametrize("layers", [2, 4])
 def test_lined_tube_pressure_rise_is_brinkman(layers, clean, tmp_path):
     """A layer of `layers` crystal diameters (shells one diameter apart, packing 0.52, h_eff =
@@ -44,6 +45,7 @@ def test_lined_tube_pressure_rise_is_brinkman(layers, clean, tmp_path):
     assert ratio > 1.5
 
 
+@pytest.mark.coupled
 @pytest.mark.parametrize("layers", [2, 4])
 def test_wall_layer_pressure_rise_is_brinkman(layers, clean, tmp_path):
     """The same linings seen by the fluid as a porous wall layer (deposit model wallLayer, the
@@ -64,6 +66,7 @@ def test_wall_layer_pressure_rise_is_brinkman(layers, clean, tmp_path):
     assert abs(ratio - ref) < 0.15 * ref, f"{layers} layers: dp ratio {ratio:.4g}, Brinkman {ref:.4g}"
 
 
+@pytest.mark.coupled
 def test_wall_layer_holds_crystals_far_smaller_than_its_faces(tmp_path):
     """Crystals of 1 um on wall faces about 100 times wider (the valve's 17 um crystals on its mm
     tets are the same case): the Gaussian that spreads a crystal's volume over the faces around it
@@ -77,6 +80,7 @@ def test_wall_layer_holds_crystals_far_smaller_than_its_faces(tmp_path):
     assert abs(r["layer_volume"] - r["crystal_volume"]) < 1e-9 * r["crystal_volume"], (r["layer_volume"], r["crystal_volume"])
 
 
+@pytest.mark.coupled
 def test_sparse_deposit_drag_is_goldman_cox_brenner(tmp_path):
     """Crystals resting on the wall, 5% of it covered, one-way (each sees the clean flow), drag
     wall-corrected (FaxenBrenner) with the fluid velocity interpolated to the centre (cellPoint):
@@ -93,6 +97,7 @@ def test_sparse_deposit_drag_is_goldman_cox_brenner(tmp_path):
     assert abs(T - T_ref) < 0.15 * T_ref, (T, T_ref)
 
 
+@pytest.mark.coupled
 def test_deposit_crystals_out_of_the_dem_are_felt_alike(tmp_path):
     """The interface of deposits out of the DEM (coupling/PROTOCOL.md §7): a two-layer lining as
     13440 YADE bodies and the same crystals written to constant/depositCrystals (YADE keeps one
@@ -105,6 +110,7 @@ def test_deposit_crystals_out_of_the_dem_are_felt_alike(tmp_path):
     assert abs(b["dpdx"] - a["dpdx"]) < 1e-8 * abs(a["dpdx"]), (a["dpdx"], b["dpdx"])
 
 
+@pytest.mark.coupled
 def test_deposit_crystals_out_of_the_dem_are_read_alike_on_two_fluid_ranks(tmp_path):
     """The deposit file on 2 fluid ranks (the solver reads constant/depositCrystals from the case,
     not from processorN/constant, where it was silently empty): the same two-layer lining gives the
@@ -117,6 +123,7 @@ def test_deposit_crystals_out_of_the_dem_are_read_alike_on_two_fluid_ranks(tmp_p
     assert one["dp_end"] > 1.5 * clean["dp_end"], (one["dp_end"], clean["dp_end"])
 
 
+@pytest.mark.coupled
 def test_held_flow_follows_the_transient_solve_on_a_growing_deposit(tmp_path):
     """The flow at the deposit's pace (flowHold, issue 13 item 2): one shell of crystals lining the
     wall joins in four batches, inlet to outlet (a deposit history replayed by the solver alone,

@@ -23,6 +23,7 @@ def _run(out, t_end, resume=False):
     return read_csv(os.path.join(out, "series.csv"))
 
 
+@pytest.mark.coupled
 def test_dtb_smoke_run_balances_its_ledger_and_resumes(tmp_path):
     out = str(tmp_path / "dtb")
     s1 = _run(out, 4e-4)
@@ -63,6 +64,7 @@ def test_dtb_smoke_run_balances_its_ledger_and_resumes(tmp_path):
     assert "## Mass budget" in text and "**Not calibrated**" in text   # the scene has no [calibrated] entries
 
 
+@pytest.mark.coupled
 def test_dtb_refuses_a_bad_scene_with_its_name(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text(open(SCENE).read().replace("d = 25e-6", "d = -25e-6", 1))
@@ -70,12 +72,14 @@ def test_dtb_refuses_a_bad_scene_with_its_name(tmp_path):
     assert rc != 0 and "[crystals] d must be > 0" in log, log[-2000:]
 
 
+@pytest.mark.coupled
 def test_dtb_resume_without_a_checkpoint_says_so(tmp_path):
     rc, log, _ = run_yade(os.path.join(REPO, "yade_scripts", "dtb.py"),
                           [f"scene={SCENE}", f"out={tmp_path / 'none'}", "resume=1"], 120)
     assert rc != 0 and "no checkpoint" in log, log[-2000:]
 
 
+@pytest.mark.coupled
 def test_dtb_with_the_capture_model_balances_resumes_and_keeps_its_deposits(tmp_path):
     """The DTB scene with [contact] model = "capture" (mu_r = 0.1, the crystal rate unscaled, where
     capture is valid): the ledger balances exactly, every adhered crystal is a non-dynamic deposit,
@@ -134,6 +138,7 @@ def test_dtb_with_the_capture_model_balances_resumes_and_keeps_its_deposits(tmp_
     assert groups1 == sorted(len(g) for g in json.load(open(os.path.join(out, "run.json")))["capture"]["resumed_groups"]), groups1
 
 
+@pytest.mark.coupled
 def test_dtb_refuses_the_capture_model_where_it_is_not_valid(tmp_path):
     """Without rolling resistance a held crystal rolls with the flow, which capture cannot do:
     refused before the run, naming the moment margin and mu_r."""
@@ -142,6 +147,7 @@ def test_dtb_refuses_the_capture_model_where_it_is_not_valid(tmp_path):
     assert rc != 0 and "moment margin" in log and "mu_r" in log, log[-2000:]
 
 
+@pytest.mark.coupled
 def test_dtb_with_the_edges_model_rolls_crystals_on_the_walls_shear_and_resumes(tmp_path):
     """[contact] sticking = "edges" in the study (f_adh 200, mu_r 0.2, where the clean coil's wall
     shear of about 4 U / R = 1.4e4 1/s beats the rolling limit on most of the wall): the study gives
@@ -179,6 +185,7 @@ def test_dtb_with_the_edges_model_rolls_crystals_on_the_walls_shear_and_resumes(
     assert np.abs(bal).max() < 1e-12 * s["injected_mass_kg"][-1], bal
 
 
+@pytest.mark.coupled
 @pytest.mark.parametrize("surface", ["bodies", "held"])
 def test_dtb_with_the_deposit_as_a_wall_layer_balances_and_resumes(surface, tmp_path):
     """[deposit] model = "wallLayer" (capture model), with the surface crystals as bodies or held
@@ -250,6 +257,7 @@ def test_dtb_with_the_deposit_as_a_wall_layer_balances_and_resumes(surface, tmp_
     assert rc != 0 and "[deposit] surface" in log and "[contact] model" in log, log[-2000:]
 
 
+@pytest.mark.coupled
 def test_dtb_full_law_with_a_wall_layer_adds_M_crystals_per_rest_and_resumes(tmp_path):
     """The full law with [deposit] model = "wallLayer" (scaledem/study/rested_deposit.py) and the
     morphological factor M = 4 (beyond the DTB's measured limit: beyond_limits=1): every crystal the
@@ -339,6 +347,7 @@ checkpoint_dt = 1e-3
     return str(path)
 
 
+@pytest.mark.coupled
 def test_calibration_recovers_a_wall_range_from_a_synthetic_target(tmp_path):
     """make dtb-calibrate's procedure (yade_scripts/dtb_calibrate.py) on a short capture-model scene: a
     target B is made with the wall range at 120 um (3 seeds), then the wall range is calibrated on a

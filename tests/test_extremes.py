@@ -18,6 +18,9 @@ from conftest import REPO, run_yade
 sys.path.insert(0, REPO)
 from scaledem.foamio.foam_fields import read_csv  # noqa: E402
 
+# every test here starts YADE or the fluid solver (make test-fast leaves them out)
+pytestmark = pytest.mark.coupled
+
 PIPE = os.path.join(REPO, "yade_scripts", "pipe.py")
 # the pressure solve's residual bound (solver_tol 1e-12 on a 0.5 mm pipe's fluxes) keeps the step's
 # continuity residual at round-off; 1e-6 of a cell's volume per step is far below anything that

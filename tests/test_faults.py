@@ -17,6 +17,9 @@ from conftest import REPO, YADE
 sys.path.insert(0, REPO)
 from scaledem.foamio.foam_fields import read_csv  # noqa: E402
 
+# every test here starts YADE or the fluid solver (make test-fast leaves them out)
+pytestmark = pytest.mark.coupled
+
 PIPE = os.path.join(REPO, "yade_scripts", "pipe.py")
 T_END = 6e-4
 

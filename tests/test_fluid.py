@@ -20,6 +20,9 @@ from scaledem.geometry.tube import Straight, Tube  # noqa: E402
 from scaledem.foamio import foam_fields  # noqa: E402
 from scaledem.physics import STANDARD_GRAVITY as G  # noqa: E402
 
+# every test here starts YADE or the fluid solver (make test-fast leaves them out)
+pytestmark = pytest.mark.coupled
+
 
 def read_dp(case):
     c = foam_fields.read_csv(os.path.join(case, "postProcessing", "pressureDrop.csv"))

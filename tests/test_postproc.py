@@ -122,6 +122,7 @@ def test_missing_scene_file_is_named(tmp_path):
         scene_file.load(str(tmp_path / "nope.toml"))
 
 
+@pytest.mark.coupled
 def test_clean_coil_pressure_drop_matches_curved_pipe_correlation(tmp_path):
     """The case-I coil (study mesh: 3 x 3 core + 2 rings, 0.1 mm cells), laminar, developed
     inflow: the developed pressure gradient over Poiseuille's equals White's (1929) curved-pipe

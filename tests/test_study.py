@@ -30,6 +30,7 @@ def test_pipe_runner_is_a_configuration_of_the_machinery():
     assert not any(re.search(r"O\.run|save_checkpoint|prepare_case|\.row\(", ln) for ln in lines)
 
 
+@pytest.mark.coupled
 def test_one_and_two_fluid_ranks_give_the_same_study(tmp_path):
     """The same short run with the fluid on 1 and on 2 ranks (OpenFOAM's decomposition cuts the
     pipe at mid-length, and crystals cross the cut): the pressure drop at every fluid step agrees
@@ -55,6 +56,7 @@ def test_one_and_two_fluid_ranks_give_the_same_study(tmp_path):
         assert np.array_equal(sa[col][:first + 1], sb[col][:first + 1]), col
 
 
+@pytest.mark.coupled
 def test_resumed_run_continues_the_uninterrupted_one(tmp_path):
     """A DTB run (fluid on 2 ranks) stopped at a checkpoint at 0.3 ms and resumed to 0.4 ms, against
     the same run without interruption (same seed). The resumed run comes back with every crystal
@@ -104,6 +106,7 @@ def test_resumed_run_continues_the_uninterrupted_one(tmp_path):
         assert abs(rf[c][-1] - rc_[c][-1]) <= m_p * (1 + 1e-9), (c, rf[c][-1], rc_[c][-1])
 
 
+@pytest.mark.coupled
 def test_resume_with_other_fluid_ranks_is_refused(tmp_path):
     out = str(tmp_path / "n")
     _run(out, "t_end=2e-4")
@@ -111,6 +114,7 @@ def test_resume_with_other_fluid_ranks_is_refused(tmp_path):
     assert rc != 0 and "was started with n_procs = 1" in log, log[-2000:]
 
 
+@pytest.mark.coupled
 @pytest.mark.parametrize("args,message", [
     (["scene=" + os.path.join(REPO, "yade_scripts", "scenes", "dtb_case_I.toml")], "is a 'dtb' scene, not 'pipe'"),
     (["n_procs=0"], "n_procs = 0 must be >= 1"),
@@ -128,6 +132,7 @@ def test_bad_study_arguments_are_named(tmp_path, args, message):
     assert rc != 0 and message in log, log[-2000:]
 
 
+@pytest.mark.coupled
 def test_realizable_ke_study_starts_from_the_precursor_and_resumes(tmp_path):
     """[flow] model = realizableKE through the study machinery: the precursor's developed k,
     epsilon and nut become the initial fields (not the template's uniform inlet values), the
@@ -199,6 +204,7 @@ def test_limits_refuse_what_was_not_measured_and_cite_their_source():
         limits.check("pipe", S, R, S["numerics"], 0.85, 8e-5)
 
 
+@pytest.mark.coupled
 def test_fuzzed_scene_files_end_in_a_dry_run_or_a_named_refusal(tmp_path, report):
     """Issue 17, item 4: 500 mutated scene files (tests/scene_fuzz.py, seed 1) through the loader and a
     dry run (scene built, 10 DEM steps, no fluid): each ends in a dry run that passes its checks or a

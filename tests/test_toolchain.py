@@ -14,6 +14,9 @@ from scipy.integrate import solve_ivp
 from conftest import run_scene, run_yade
 from references import cd_morsi_alexander
 
+# every test here starts YADE and the fluid solver (make test-fast leaves them out)
+pytestmark = pytest.mark.coupled
+
 # Morsi & Alexander (1972): Re upper bound, a1, a2, a3 (SPEC.md)
 @pytest.fixture(scope="module")
 def skeleton(tmp_path_factory):

@@ -33,6 +33,7 @@ def sector(tmp_path_factory):
     return v, case, foam_case.check_mesh(case)
 
 
+@pytest.mark.coupled
 def test_valve_sector_mesh_passes_checkmesh_with_rotational_cyclic_seams(sector):
     """The 45 deg sector: checkMesh passes, the two seams are one cyclic pair with a rotational
     transform whose points match (to 1e-9 m: meshed as rotated copies), and the mesh's volume is
@@ -103,6 +104,7 @@ def test_the_sliding_gap_band_is_the_port_walls_around_the_sleeve_od(sector):
     assert np.all(np.abs(r - G["sleeve_od"] / 2) < 5 * MM)
 
 
+@pytest.mark.coupled
 def test_the_whole_valve_is_eight_sectors(tmp_path):
     """sector = 360: the whole valve (16 ports, no seams), coarse: checkMesh passes and its
     volume is 8 sectors' within 1% (the coarse check of the 8-fold symmetry's geometry)."""
@@ -173,6 +175,7 @@ def test_ssv_scene_file_holds_seed_table_2():
     assert rate == 1.34e-5 and abs(rate / m - 1.77e6) < 0.02e6
 
 
+@pytest.mark.coupled
 def test_a_crystal_and_an_agglomerate_cross_the_sector_seams_as_rotated_images(tmp_path):
     """SectorSeams (the DEM side of the sector's rotational periodicity): a crystal in free flight
     across a 45 deg sector's seam, twice, ends where free flight in the whole valve puts it,
@@ -211,6 +214,7 @@ def _seam_case(out, images):
     return json.load(open(os.path.join(out, "result.json")))
 
 
+@pytest.mark.coupled
 def test_a_crystal_beyond_a_seam_is_coupled_at_its_image(tmp_path):
     """An agglomerate's member can sit just beyond a seam while the agglomerate's centre is inside
     (SectorSeams folds it as a whole): the solver couples it at its image rotated by the sector
@@ -246,6 +250,7 @@ def test_a_crystal_beyond_a_seam_is_coupled_at_its_image(tmp_path):
     assert set(old["n_lost"]) == {1} and np.linalg.norm(old["F_B"]) == 0, old
 
 
+@pytest.mark.coupled
 def test_the_fluid_force_held_between_exchanges_turns_with_a_crossing_crystal(tmp_path):
     """FoamCoupling holds a crystal's fluid force (and the relaxed drag its fluid velocity) from one
     exchange to the next; a crystal that crosses a seam in between is rotated by the sector angle,
@@ -265,6 +270,7 @@ def test_the_fluid_force_held_between_exchanges_turns_with_a_crossing_crystal(tm
     assert np.allclose(R["T"], rot @ np.array(R["T0"]), atol=1e-12 * np.linalg.norm(R["T0"]), rtol=0), (R["T"], R["T0"])
 
 
+@pytest.mark.coupled
 def test_a_crystal_near_a_seam_is_captured_on_the_deposit_beyond_it(tmp_path):
     """Contacts across a seam (capture model, held deposit): a held deposit crystal 1.2 r inside the
     far seam and a crystal in flight 1.2 r inside seam0 at the same radius and height are 2.4 r apart
@@ -308,6 +314,7 @@ def _clean_flows(tmp_path, geoms, steps, dt=0.05):
     return side_by_side(lambda k: _clean_flow(valves[k], str(tmp_path / re.sub(r"[^0-9A-Za-z.]+", "_", f"s{k}")), steps, dt=dt), valves)
 
 
+@pytest.mark.coupled
 def test_the_sector_clean_flow_is_stable_with_its_u_solver(sector, tmp_path):
     """The study's 45 deg sector (6/3 mm tets), 4 steps of 0.05 s from the annular inlet profile:
     with the valve's U solver (PBiCGStab) the pressure drop falls from the start-up transient
@@ -318,6 +325,7 @@ def test_the_sector_clean_flow_is_stable_with_its_u_solver(sector, tmp_path):
     assert len(dp) == 4 and np.isfinite(dp).all() and dp[-1] < 0.2 * dp[0], dp
 
 
+@pytest.mark.coupled
 def test_the_sector_clean_flow_is_near_the_whole_valves(tmp_path):
     """Coarse (12/6 mm) sector and whole valve, 20 steps of 0.05 s: after 1 s the sector's dp is
     within 25% of the whole valve's (measured 0.40 against 0.47 Pa, both still falling towards
@@ -341,6 +349,7 @@ def _ssv(out, t_end, *extra, resume=False, timeout=900, settle=0.0):
                      "numerics.precursor=2.0", f"numerics.precursor_settle={settle}", *extra], timeout)
 
 
+@pytest.mark.coupled
 def test_ssv_smoke_run_balances_its_ledger_keeps_crystals_in_the_sector_and_resumes(tmp_path):
     """The default scale's sector, 0.5 s of flow then resumed to 1 s, parcels of 200: crystals
     enter at the scene's rate times the sector's share (1.34e-5 kg/s / 8, to one parcel); every one
@@ -422,6 +431,7 @@ def test_ssv_smoke_run_balances_its_ledger_keeps_crystals_in_the_sector_and_resu
     assert "## Accelerations this run used" in open(os.path.join(out, "report.md")).read()
 
 
+@pytest.mark.coupled
 def test_ssv_turbulent_run_with_its_walk_resumes_without_loss_or_repeat(tmp_path):
     """The m3/h reading (realizable k-epsilon, the LangevinRAS walk; a 0.5 s precursor): 0.05 s,
     then resumed to 0.1 s, rows every 0.025 s: the resumed rows continue the first run's (no row lost or repeated, the
@@ -456,6 +466,7 @@ def test_ssv_turbulent_run_with_its_walk_resumes_without_loss_or_repeat(tmp_path
     assert abs(s["dp_Pa"][2] - s["dp_Pa"][1]) < 0.2 * abs(s["dp_Pa"][1]), s["dp_Pa"]
 
 
+@pytest.mark.coupled
 @pytest.mark.parametrize("args, words", [
     (["fluid.flow_rate_unit=m3/h"], 'model = "laminar" at a passage Reynolds number'),
     (["parcel_weight=0.5"], "parcel_weight = 0.5 is invalid"),
@@ -484,6 +495,7 @@ def test_make_ssv_builds_the_toolchain_first():
         assert any(f"yade_scripts/{target}.py" in ln for ln in lines[1:]), p.stdout[:2000]
 
 
+@pytest.mark.coupled
 def test_clean_valve_dp_is_mesh_and_sector_independent(tmp_path):
     """The clean valve's dp after 40 s of flow (400 steps of 0.1 s from the annular inlet profile,
     the study's precursor; mean over the last quarter): the 45 deg sector at 12/6 mm tets against
@@ -500,6 +512,7 @@ def test_clean_valve_dp_is_mesh_and_sector_independent(tmp_path):
     assert abs(dp[(45.0, 2.0)] / dp[(90.0, 2.0)] - 1) < 0.02, dp
 
 
+@pytest.mark.coupled
 def test_the_full_ddt_correction_keeps_the_steady_valve_flow_when_the_step_changes(tmp_path):
     """A steady flow must not depend on the time step it is computed with. The coarse sector's
     clean flow after the study's precursor (40 s at 0.1 s), then 20 steps at the run's 3.125e-4 s:
@@ -527,6 +540,7 @@ def test_the_full_ddt_correction_keeps_the_steady_valve_flow_when_the_step_chang
     assert off["openfoam"] > 2.0, off
 
 
+@pytest.mark.coupled
 def test_clean_valve_dp_at_the_m3h_reading_is_near_the_port_loss_network(tmp_path):
     """Issue 16's loss-coefficient check, at the m3/h reading (ports Re 8600: turbulent, as the
     named sources' data; at the printed Re 360 the network leaves out laminar developing flow):
