@@ -32,7 +32,7 @@ test: setup
 	cd tests && $(CLEAN_ENV) $(PY) -m pytest -v -p no:cacheprovider --durations=20 $(PYTEST_ARGS)
 
 # The edit loop's tier: every test not marked coupled (no YADE, no fluid solver; under 2 minutes)
-test-fast:
+test-fast: setup
 	cd tests && $(CLEAN_ENV) $(PY) -m pytest -q -p no:cacheprovider -m "not coupled" --durations=10 $(PYTEST_ARGS)
 
 # The run, then the report (the report alone: make dtb-report).
