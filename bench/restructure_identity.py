@@ -9,14 +9,11 @@ import csv
 import json
 import math
 import os
-import platform
-import subprocess
 import sys
-import time
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
-from bench.harness import save  # noqa: E402
+from bench.harness import provenance, save  # noqa: E402
 from scaledem.study.scene_tools import parse_args  # noqa: E402
 
 TABLES = ("series.csv", "regions.csv", os.path.join("case", "postProcessing", "pressureDrop.csv"))
@@ -92,17 +89,14 @@ def main():
             raise SystemExit(f"restructure_identity: {k}= is needed\n{__doc__}")
     path = os.path.join(REPO, P["out"])
     rec = json.load(open(path)) if os.path.exists(path) else {}
-    commit = subprocess.run(["git", "-C", REPO, "rev-parse", "--short", "HEAD"], stdout=subprocess.PIPE, text=True).stdout.strip()
-    dirty = subprocess.run(["git", "-C", REPO, "status", "--porcelain", "--untracked-files=no"], stdout=subprocess.PIPE,
-                           text=True).stdout.strip()
+    made = provenance("bench/restructure_identity.py", P)
     rec.setdefault("what", "the restructuring into one package (issue 40): the same study run before and after")
     rec.setdefault("compared", "series.csv (every column but wall_s), regions.csv, case/postProcessing/pressureDrop.csv "
                    "as text row by row; report.json but for keys of wall times, paths and dates")
     rec.setdefault("studies", {})[P["name"]] = dict(
-        before=f"commit {P['before_commit']} (a git worktree)", after=f"commit {commit}" + (" + uncommitted changes" if dirty else ""),
-        command=P["command"] or "/usr/bin/python3 bench/restructure_identity.py " + " ".join(f"{k}={v}" for k, v in P.items()),
-        result=compare_runs(P["before"], P["after"]), machine=f"{platform.node()} {platform.machine()} {os.cpu_count()} cores",
-        date=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()))
+        before=f"commit {P['before_commit']} (a git worktree)", after=f"commit {made['commit']}",
+        command=P["command"] or made["command"], result=compare_runs(P["before"], P["after"]), machine=made["machine"],
+        date=made["date"])
     save(P["out"], rec, "bench/restructure_identity.py", P)
     print(json.dumps(rec["studies"][P["name"]]["result"], indent=1))
 

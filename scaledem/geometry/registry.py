@@ -14,7 +14,7 @@ class Kind(NamedTuple):
 
 
 _KINDS = {}
-_found = []
+_found = {"modules": False}
 
 
 def register(kind, schema, check=None, module=None):
@@ -27,9 +27,9 @@ def register(kind, schema, check=None, module=None):
 
 def kinds():
     """{kind: Kind} of every geometry module of the package."""
-    if not _found:
+    if not _found["modules"]:
         import scaledem.geometry as pkg
         for m in pkgutil.iter_modules(pkg.__path__):
             importlib.import_module(f"{pkg.__name__}.{m.name}")
-        _found.append(True)
+        _found["modules"] = True
     return _KINDS

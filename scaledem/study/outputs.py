@@ -182,11 +182,11 @@ class Progress:
         if not self.samples:
             return float("nan")
         w1, x1 = self.samples[-1]
-        older = [(w, s) for w, s in self.samples if w <= (1 - self.WINDOW) * w1 and s < x1]
-        self.samples = self.samples[max(0, len(self.samples) - len(older) - 1 - 64):]   # bounded
+        older = [k for k, (w, s) in enumerate(self.samples) if w <= (1 - self.WINDOW) * w1 and s < x1]
         p = 1.0
         if older:
-            w0, x0 = older[-1]
+            self.samples = self.samples[older[-1]:]   # the window's start only moves on: nothing before it is needed again
+            w0, x0 = self.samples[0]
             p = min(max(math.log(w1 / w0) / math.log(x1 / x0), 1.0), self.P_MAX)
         return w1 * (x_end / x1) ** p - w1 if x_end > x1 else 0.0
 
